@@ -1,0 +1,343 @@
+//! The associative palette: port of `Color::Associate`,
+//! `Init_AssociativePalette`, `AssociativePalette` and
+//! `AssociativeAllocated` of RAYOBJ.CPP.
+//!
+//! A true colour is quantised to a cell `(R0,G0,B0)` of an `(A+1)^3` table.
+//! An empty cell allocates the next of 254 palette entries, loads it into
+//! the memory palette (`VESA_LoadColor`), activates the palette every tenth
+//! allocation, and "spreads" the new index into the empty cells up to
+//! `Spread` steps above the cell on each axis (upwards only). Once the
+//! palette is full, a colour whose cell is empty takes the first non-zero
+//! cell found in a `Search` neighbourhood, or black.
+
+use crate::real::{c_max, c_min, Real};
+use crate::trace::Color;
+
+/// The two calls `Associate` makes to RAY's VESA layer.
+pub trait PaletteSink {
+    /// `VESA_LoadColor(i, R, G, B)`: write the memory palette (6-bit values,
+    /// as `int`s; see [`AssociativePalette::associate`]).
+    fn load_color(&mut self, index: u8, r: i32, g: i32, b: i32);
+    /// `VESA_ActivatePalette()`: copy the memory palette to the DAC.
+    fn activate_palette(&mut self);
+}
+
+/// What `Associate` decided for one colour, for tools that explain it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decision {
+    /// The cell already held an index.
+    Hit,
+    /// A new entry was allocated (and loaded with these 6-bit values).
+    Allocated {
+        /// The values passed to `VESA_LoadColor`.
+        dac: [i32; 3],
+        /// Whether this allocation activated the palette (`n % 10 == 1`).
+        activated: bool,
+    },
+    /// The palette was full; `Search` found this cell's index.
+    Approximate {
+        /// The cell `(R1, G1, B1)` that held the index.
+        cell: [usize; 3],
+    },
+    /// The palette was full and nothing was found: black (index 0).
+    Black,
+}
+
+/// The outcome of one `Associate` call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Association {
+    /// The screen byte.
+    pub index: u8,
+    /// The cell `(R0, G0, B0)` of the colour.
+    pub cell: [usize; 3],
+    /// How the index was found.
+    pub decision: Decision,
+}
+
+/// Error for an impossible palette configuration.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PaletteError {
+    /// `A` outside 1..=255.
+    #[error("palette_size (A) must be between 1 and 255, not {0}")]
+    Size(i64),
+    /// `A0` outside 0..=A.
+    #[error("visibility (A0) must be between 0 and palette_size ({a}), not {a0}")]
+    Visibility {
+        /// `A`.
+        a: i64,
+        /// `A0`.
+        a0: i64,
+    },
+}
+
+/// The associative palette of RAYOBJ.CPP: the `(A+1)^3` table of indices
+/// and the allocation counter.
+#[derive(Debug, Clone)]
+pub struct AssociativePalette {
+    a: usize,
+    a0: usize,
+    side: usize,
+    /// `AssociativePalette[A+1][A+1][A+1]`, indexed `[R][G][B]`.
+    table: Vec<u8>,
+    /// `AssociativeAllocated`.
+    allocated: u32,
+}
+
+/// The palette is full when the counter reaches this value.
+const FULL: u32 = 255;
+
+impl AssociativePalette {
+    /// `A` of RAY.H.
+    pub const DEFAULT_A: usize = 63;
+    /// `A0` of RAY.H.
+    pub const DEFAULT_A0: usize = 10;
+
+    /// `Init_AssociativePalette()` with table size `A` and visibility
+    /// threshold `A0`.
+    pub fn new(a: usize, a0: usize) -> Result<Self, PaletteError> {
+        if !(1..=255).contains(&a) {
+            return Err(PaletteError::Size(a as i64));
+        }
+        if a0 > a {
+            return Err(PaletteError::Visibility {
+                a: a as i64,
+                a0: a0 as i64,
+            });
+        }
+        let side = a + 1;
+        Ok(AssociativePalette {
+            a,
+            a0,
+            side,
+            table: vec![0; side * side * side],
+            allocated: 1,
+        })
+    }
+
+    /// `AssociativeAllocated`: the next index to allocate, printed at the
+    /// end as `Colors used : N` (255 when the palette is full).
+    pub fn allocated(&self) -> u32 {
+        self.allocated
+    }
+
+    /// `A`.
+    pub fn size(&self) -> usize {
+        self.a
+    }
+
+    /// `A0`.
+    pub fn visibility(&self) -> usize {
+        self.a0
+    }
+
+    /// The index stored in cell `(r, g, b)` (0: empty).
+    pub fn cell(&self, r: usize, g: usize, b: usize) -> u8 {
+        self.table[(r * self.side + g) * self.side + b]
+    }
+
+    /// The cell of one channel: `R0=(int)R*(A+1)/256; R0=min(A,R0);
+    /// R0=max(A0,R0);` in `int` arithmetic.
+    #[inline]
+    fn channel<R: Real>(&self, c: R) -> usize {
+        let a = self.a as i32;
+        let q = c.to_c_int().wrapping_mul(a + 1) / 256;
+        c_max(self.a0 as i32, c_min(a, q)) as usize
+    }
+
+    /// The cell `(R0, G0, B0)` of a colour.
+    pub fn cell_of<R: Real>(&self, color: &Color<R>) -> [usize; 3] {
+        [
+            self.channel(color.r),
+            self.channel(color.g),
+            self.channel(color.b),
+        ]
+    }
+
+    /// Port of `Color::Associate(Spread, Search)`: the screen byte of
+    /// `color`, allocating and loading palette entries through `sink`.
+    pub fn associate<R: Real>(
+        &mut self,
+        color: &Color<R>,
+        spread: i32,
+        search: i32,
+        sink: &mut impl PaletteSink,
+    ) -> u8 {
+        self.associate_explained(color, spread, search, sink).index
+    }
+
+    /// [`associate`](Self::associate), also saying how the index was found.
+    pub fn associate_explained<R: Real>(
+        &mut self,
+        color: &Color<R>,
+        spread: i32,
+        search: i32,
+        sink: &mut impl PaletteSink,
+    ) -> Association {
+        let cell = self.cell_of(color);
+        let [r0, g0, b0] = cell;
+        let found = self.cell(r0, g0, b0);
+        if found != 0 {
+            return Association {
+                index: found,
+                cell,
+                decision: Decision::Hit,
+            };
+        }
+        let a = self.a as i64;
+        if self.allocated == FULL {
+            let search = search as i64;
+            let (r0, g0, b0) = (r0 as i64, g0 as i64, b0 as i64);
+            let upper = |c0: i64| c0..=c_min(a, c0 + search);
+            let lower = |c0: i64| c_max(0, c0 - search)..=c0;
+            for (rs, gs, bs) in [
+                (upper(r0), upper(g0), upper(b0)),
+                (lower(r0), lower(g0), lower(b0)),
+            ] {
+                for r1 in rs {
+                    for g1 in gs.clone() {
+                        for b1 in bs.clone() {
+                            let c = self.cell(r1 as usize, g1 as usize, b1 as usize);
+                            if c != 0 {
+                                return Association {
+                                    index: c,
+                                    cell,
+                                    decision: Decision::Approximate {
+                                        cell: [r1 as usize, g1 as usize, b1 as usize],
+                                    },
+                                };
+                            }
+                        }
+                    }
+                }
+            }
+            return Association {
+                index: 0,
+                cell,
+                decision: Decision::Black,
+            };
+        }
+        // Allocate a new one: min(63,R/4) is a Col, passed as an int.
+        let n = self.allocated as u8;
+        let four = R::from_f64(4.0);
+        let sixty_three = R::from_f64(63.0);
+        let dac = [
+            c_min(sixty_three, color.r / four).to_c_int(),
+            c_min(sixty_three, color.g / four).to_c_int(),
+            c_min(sixty_three, color.b / four).to_c_int(),
+        ];
+        sink.load_color(n, dac[0], dac[1], dac[2]);
+        let activated = self.allocated % 10 == 1;
+        if activated {
+            sink.activate_palette();
+        }
+        let spread = spread as i64;
+        let (r0, g0, b0) = (r0 as i64, g0 as i64, b0 as i64);
+        for r1 in r0..=c_min(a, r0 + spread) {
+            for g1 in g0..=c_min(a, g0 + spread) {
+                for b1 in b0..=c_min(a, b0 + spread) {
+                    let i = ((r1 as usize * self.side) + g1 as usize) * self.side + b1 as usize;
+                    if self.table[i] == 0 {
+                        self.table[i] = n;
+                    }
+                }
+            }
+        }
+        self.allocated += 1;
+        Association {
+            index: n,
+            cell,
+            decision: Decision::Allocated { dac, activated },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Default)]
+    struct Log(Vec<String>);
+    impl PaletteSink for Log {
+        fn load_color(&mut self, i: u8, r: i32, g: i32, b: i32) {
+            self.0.push(format!("load {i} {r} {g} {b}"));
+        }
+        fn activate_palette(&mut self) {
+            self.0.push("activate".into());
+        }
+    }
+
+    fn c(r: f32, g: f32, b: f32) -> Color<f32> {
+        Color::new(r, g, b)
+    }
+
+    #[test]
+    fn first_colour_allocates_index_one_and_activates() {
+        let mut p = AssociativePalette::new(63, 10).unwrap();
+        let mut log = Log::default();
+        assert_eq!(p.associate(&c(40.0, 40.0, 40.0), 7, 3, &mut log), 1);
+        assert_eq!(log.0, vec!["load 1 10 10 10", "activate"]);
+        assert_eq!(p.allocated(), 2);
+        // The cell is (10,10,10): below A0, clamped to A0.
+        assert_eq!(p.cell_of(&c(0.0, 0.0, 0.0)), [10, 10, 10]);
+        assert_eq!(p.associate(&c(0.0, 0.0, 0.0), 7, 3, &mut log), 1);
+    }
+
+    #[test]
+    fn spread_grows_only_upwards() {
+        let mut p = AssociativePalette::new(63, 0).unwrap();
+        let mut log = Log::default();
+        p.associate(&c(80.0, 80.0, 80.0), 2, 1, &mut log); // cell 20
+        assert_eq!(p.cell(20, 20, 20), 1);
+        assert_eq!(p.cell(22, 22, 22), 1);
+        assert_eq!(p.cell(23, 22, 22), 0);
+        assert_eq!(p.cell(19, 20, 20), 0);
+    }
+
+    #[test]
+    fn activation_every_tenth_allocation() {
+        let mut p = AssociativePalette::new(63, 0).unwrap();
+        let mut log = Log::default();
+        for k in 0..12 {
+            p.associate(&c(k as f32 * 20.0, 0.0, 0.0), 0, 1, &mut log);
+        }
+        let activations = log.0.iter().filter(|l| *l == "activate").count();
+        assert_eq!(activations, 2); // after entries 1 and 11
+    }
+
+    #[test]
+    fn full_palette_searches_then_goes_black() {
+        let mut p = AssociativePalette::new(63, 0).unwrap();
+        let mut log = Log::default();
+        let mut k = 0;
+        while p.allocated() < 255 {
+            let (r, g) = (k % 64, k / 64);
+            p.associate(&c(r as f32 * 4.0, g as f32 * 4.0, 0.0), 0, 1, &mut log);
+            k += 1;
+        }
+        assert_eq!(p.allocated(), 255);
+        // A colour whose cell is empty but whose neighbour below is set.
+        let a = p.associate_explained(&c(4.0, 4.0, 4.0), 0, 1, &mut log);
+        assert_eq!(a.decision, Decision::Approximate { cell: [0, 0, 0] });
+        assert_eq!(a.index, 1);
+        // Far away from every allocated cell: black.
+        let a = p.associate_explained(&c(250.0, 250.0, 250.0), 0, 1, &mut log);
+        assert_eq!((a.index, a.decision), (0, Decision::Black));
+        assert_eq!(p.allocated(), 255);
+    }
+
+    #[test]
+    fn dac_value_is_quarter_in_float_truncated() {
+        let mut p = AssociativePalette::new(63, 10).unwrap();
+        let mut log = Log::default();
+        p.associate(&c(255.9, 300.0, 47.99), 0, 1, &mut log);
+        assert_eq!(log.0[0], "load 1 63 63 11");
+    }
+
+    #[test]
+    fn bad_configuration_is_an_error() {
+        assert!(AssociativePalette::new(0, 0).is_err());
+        assert!(AssociativePalette::new(256, 0).is_err());
+        assert!(AssociativePalette::new(31, 32).is_err());
+        assert!(AssociativePalette::new(31, 31).is_ok());
+    }
+}

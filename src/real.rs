@@ -1,0 +1,190 @@
+//! The float type of the tracer: `Coord` and `Col` of RAYOBJ.H.
+//!
+//! The listing declares `typedef float Coord;` and `typedef float Col;`.
+//! [`Real`] abstracts over that choice so the same code is the faithful
+//! port (`f32`) and the reference of the same algorithm in double
+//! precision (`f64`, the listing with both typedefs changed to `double`).
+//!
+//! Every method here states the C++ expression whose bits it reproduces.
+
+use std::fmt::Debug;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A floating-point type the tracer can run in (`Coord` / `Col`).
+pub trait Real:
+    Copy
+    + Debug
+    + Default
+    + PartialOrd
+    + PartialEq
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Send
+    + Sync
+    + 'static
+{
+    /// `0` converted to the type.
+    const ZERO: Self;
+    /// `1.0` converted to the type.
+    const ONE: Self;
+    /// `NO_INTERSECTION` (`1e99`) returned as `Coord`: `+inf` in `f32`,
+    /// `1e99` in `f64`.
+    const NO_INTERSECTION: Self;
+    /// The name used on the command line and in reports.
+    const NAME: &'static str;
+
+    /// A `double` (a C++ literal, or a scene number) passed through a
+    /// `Coord`/`Col` parameter: rounded once.
+    fn from_f64(v: f64) -> Self;
+    /// The value as `double` (exact).
+    fn to_f64(self) -> f64;
+    /// An `int` converted to the type (`X - CameraX` with `int X`).
+    fn from_i32(v: i32) -> Self;
+    /// `sqrt` of the type (correctly rounded; `sqrt` of a float through
+    /// double is the same value).
+    fn sqrt(self) -> Self;
+    /// `(int) x` as compiled for x86 (`cvttss2si` / `cvttsd2si`):
+    /// truncation toward zero; NaN and out-of-range values give
+    /// `INT_MIN` (`0x80000000`), never a panic.
+    fn to_c_int(self) -> i32 {
+        let v = self.to_f64();
+        if v.is_nan() || v >= 2_147_483_648.0 || v <= -2_147_483_649.0 {
+            i32::MIN
+        } else {
+            v as i32
+        }
+    }
+    /// `pow(max(0,Spec),20)` as `Scene::Ray` computes it: the argument
+    /// promoted to `double`, `pow(double, 20.0)`, the result converted
+    /// back through the `Col` parameter of `Color::operator*`.
+    fn pow20(self) -> Self {
+        Self::from_f64(self.to_f64().powf(20.0))
+    }
+    /// `true` if the value is NaN.
+    fn is_nan(self) -> bool;
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const NO_INTERSECTION: Self = f32::INFINITY;
+    const NAME: &'static str = "f32";
+
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn from_i32(v: i32) -> Self {
+        v as f32
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn is_nan(self) -> bool {
+        f32::is_nan(self)
+    }
+}
+
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const NO_INTERSECTION: Self = 1e99;
+    const NAME: &'static str = "f64";
+
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn from_i32(v: i32) -> Self {
+        v as f64
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn is_nan(self) -> bool {
+        f64::is_nan(self)
+    }
+}
+
+/// The listing's `min(a,b)` macro: `((a)<(b)?(a):(b))`.
+///
+/// Unlike [`f32::min`], a NaN in either place gives `b`.
+#[inline(always)]
+pub fn c_min<T: PartialOrd>(a: T, b: T) -> T {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The listing's `max(a,b)` macro: `((a)>(b)?(a):(b))`.
+///
+/// `max(0, NaN)` is NaN, where [`f32::max`] would give 0.
+#[inline(always)]
+pub fn c_max<T: PartialOrd>(a: T, b: T) -> T {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn macro_max_keeps_nan_where_f32_max_drops_it() {
+        assert!(c_max(0.0f32, f32::NAN).is_nan());
+        assert_eq!(f32::max(0.0, f32::NAN), 0.0);
+        // NaN in the first place: the ternary picks the second operand.
+        assert_eq!(c_max(f32::NAN, 0.0f32), 0.0);
+    }
+
+    #[test]
+    fn macro_min_takes_second_operand_on_nan() {
+        assert_eq!(c_min(f32::NAN, 3.0f32), 3.0);
+        assert!(c_min(3.0f32, f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn no_intersection_is_infinite_in_f32() {
+        assert_eq!(<f32 as Real>::NO_INTERSECTION, 1e99f64 as f32);
+        assert!(<f32 as Real>::NO_INTERSECTION.is_infinite());
+        assert_eq!(<f64 as Real>::NO_INTERSECTION, 1e99);
+    }
+
+    #[test]
+    fn c_int_conversion_is_cvttss2si() {
+        assert_eq!(2.9f32.to_c_int(), 2);
+        assert_eq!((-2.9f32).to_c_int(), -2);
+        assert_eq!(f32::NAN.to_c_int(), i32::MIN);
+        assert_eq!(f32::INFINITY.to_c_int(), i32::MIN);
+        assert_eq!(3e9f32.to_c_int(), i32::MIN);
+    }
+
+    #[test]
+    fn literal_passes_through_float_parameter() {
+        // `^0.01` takes a Coord: the double literal is rounded once.
+        assert_eq!(f32::from_f64(0.01), 0.01f32);
+        assert_ne!(f32::from_f64(0.01) as f64, 0.01f64);
+    }
+}

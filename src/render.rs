@@ -1,0 +1,231 @@
+//! A whole run of RAY with its output files: what `vesaray render` does.
+//!
+//! The run is `RayTrace` as the original runs it when given a file name
+//! (no key wait, no palette display), on RAYSVGA over the card model.
+//! Every output file is created before tracing starts and renamed into
+//! place only when the whole run has succeeded.
+
+use std::path::PathBuf;
+
+use image::codecs::png::PngEncoder;
+use image::{ExtendedColorType, ImageEncoder};
+
+use crate::output::{OutputError, PendingFile};
+use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
+use crate::real::Real;
+use crate::scene::Scene;
+use crate::screen::packed_frame;
+use crate::tga;
+use crate::trace::{Color, World};
+use crate::vesa::dac::Dac;
+use crate::vesa::{Capture, CardConfig, RayScreen, RaySvga};
+
+/// The files a run writes (each optional).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Outputs {
+    /// The TGA file (type 2, or type 1 in grey mode).
+    pub tga: Option<PathBuf>,
+    /// The true-colour image as PNG (`min(255,(int)I)` per channel).
+    pub png: Option<PathBuf>,
+    /// What the screen shows (VRAM through the DAC) as PNG.
+    pub screen_png: Option<PathBuf>,
+    /// The displayed page of video memory.
+    pub vram: Option<PathBuf>,
+    /// The DAC's 768 six-bit values.
+    pub dac: Option<PathBuf>,
+}
+
+/// Why a run failed. [`exit_code`](RenderError::exit_code) says how the
+/// command line reports it.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The run could not start or went wrong in the emulated program.
+    #[error(transparent)]
+    Run(#[from] RayTraceError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Encoding a PNG failed.
+    #[error("{path}: {message}")]
+    Png {
+        /// The PNG file.
+        path: PathBuf,
+        /// The encoder's message.
+        message: String,
+    },
+}
+
+impl RenderError {
+    /// 2 for bad input (the mode cannot be set, an impossible palette), 1
+    /// for I/O failures.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            RenderError::Run(RayTraceError::Tga(_)) => 1,
+            RenderError::Run(_) => 2,
+            RenderError::Output(_) | RenderError::Png { .. } => 1,
+        }
+    }
+}
+
+/// What a finished run leaves.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// `Colors used : N`.
+    pub summary: RunSummary,
+    /// The screen just before `VESA_Close`.
+    pub capture: Capture,
+    /// The true-colour image, R,G,B, if it was asked for.
+    pub true_color: Option<Vec<u8>>,
+}
+
+/// A [`RowSource`] that also keeps the true-colour bytes of each row.
+struct KeepTrueColor<'a, S> {
+    inner: S,
+    rgb: &'a mut Vec<u8>,
+}
+
+impl<R: Real, S: RowSource<R>> RowSource<R> for KeepTrueColor<'_, S> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        self.inner.row(z, out);
+        for c in out.iter() {
+            let [b, g, r] = c.tga_bgr();
+            self.rgb.extend_from_slice(&[r, g, b]);
+        }
+    }
+}
+
+/// Runs `RayTrace` for `scene` in float type `R` on `screen`, with the
+/// TGA rows going to `tga`.
+pub fn trace_on<R: Real, S: RayScreen>(
+    scene: &Scene,
+    screen: &mut S,
+    tga: &mut impl TgaRows,
+    keep_true_color: bool,
+    ending: Ending,
+) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
+    let world: World<R> = scene.world();
+    if keep_true_color {
+        let mut rgb = Vec::new();
+        let mut rows = KeepTrueColor {
+            inner: &world,
+            rgb: &mut rgb,
+        };
+        let summary = ray_trace(&scene.render, &mut rows, screen, tga, ending)?;
+        Ok((summary, Some(rgb)))
+    } else {
+        let summary = ray_trace(&scene.render, &mut &world, screen, tga, ending)?;
+        Ok((summary, None))
+    }
+}
+
+/// Renders `scene` on a card built as `card`, writing `outputs`.
+pub fn render(scene: &Scene, card: CardConfig, outputs: &Outputs) -> Result<Rendered, RenderError> {
+    let open = |p: &Option<PathBuf>| p.as_deref().map(PendingFile::create).transpose();
+    // Every output is opened before the run starts: an unwritable path
+    // fails at once, and nothing is renamed into place unless all succeed.
+    let tga_file = open(&outputs.tga)?;
+    let png_file = open(&outputs.png)?;
+    let screen_file = open(&outputs.screen_png)?;
+    let vram_file = open(&outputs.vram)?;
+    let dac_file = open(&outputs.dac)?;
+
+    let mut svga = RaySvga::new(card);
+    let (width, height) = scene.render.resolution();
+    let kind = if scene.render.bw {
+        tga::Kind::Gray
+    } else {
+        tga::Kind::TrueColor
+    };
+    let (summary, true_color, tga_file) = match tga_file {
+        Some(file) => {
+            let path = file.path().to_path_buf();
+            let mut writer =
+                tga::Writer::new(file, kind, width, height).map_err(|e| OutputError {
+                    path: path.clone(),
+                    source: e,
+                })?;
+            let (summary, rgb) = trace_on::<f32, _>(
+                scene,
+                &mut svga,
+                &mut writer,
+                outputs.png.is_some(),
+                Ending::File,
+            )
+            .map_err(|e| match e {
+                RayTraceError::Tga(source) => RenderError::Output(OutputError {
+                    path: path.clone(),
+                    source,
+                }),
+                e => RenderError::Run(e),
+            })?;
+            let file = writer
+                .finish()
+                .map_err(|source| OutputError { path, source })?;
+            (summary, rgb, Some(file))
+        }
+        None => {
+            let (summary, rgb) = trace_on::<f32, _>(
+                scene,
+                &mut svga,
+                &mut (),
+                outputs.png.is_some(),
+                Ending::File,
+            )?;
+            (summary, rgb, None)
+        }
+    };
+    let capture = svga
+        .capture()
+        .cloned()
+        .expect("RayTrace always closes the screen");
+
+    if let Some(file) = tga_file {
+        file.commit()?;
+    }
+    if let (Some(file), Some(rgb)) = (png_file, &true_color) {
+        write_png(file, rgb, width as u32, height as u32)?;
+    }
+    if let Some(file) = screen_file {
+        let dac = Dac {
+            regs: capture.dac,
+            ..Dac::default()
+        };
+        let frame = packed_frame(capture.mode, &capture.vram, &dac);
+        write_png(
+            file,
+            &frame.to_rgb(),
+            frame.width as u32,
+            frame.height as u32,
+        )?;
+    }
+    if let Some(file) = vram_file {
+        file.write_all_and_commit(&capture.vram)?;
+    }
+    if let Some(file) = dac_file {
+        let bytes: Vec<u8> = capture.dac.iter().flatten().copied().collect();
+        file.write_all_and_commit(&bytes)?;
+    }
+    Ok(Rendered {
+        summary,
+        capture,
+        true_color,
+    })
+}
+
+/// Encodes R,G,B bytes as a PNG into `file` and commits it.
+pub fn write_png(
+    mut file: PendingFile,
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+) -> Result<(), RenderError> {
+    let path = file.path().to_path_buf();
+    PngEncoder::new(&mut file)
+        .write_image(rgb, width, height, ExtendedColorType::Rgb8)
+        .map_err(|e| RenderError::Png {
+            path,
+            message: e.to_string(),
+        })?;
+    file.commit()?;
+    Ok(())
+}

@@ -1,0 +1,21 @@
+//! A VESA VBE 1.2 Super VGA card and its BIOS, at the level a DOS program
+//! sees them: INT 10h calls with registers, a 64 KiB window at A000h over
+//! banked video memory, a 6-bit DAC behind ports 3C6h-3C9h.
+//!
+//! - [`modes`]: the eight standard modes 100h-107h and their values.
+//! - [`card`]: the hardware state (video memory, windows, DAC, mode).
+//! - [`dac`]: the DAC registers and ports.
+//! - [`bios`]: INT 10h and the VBE functions, on a [`Machine`] with
+//!   real-mode memory for ES:DI buffers.
+
+pub mod bios;
+pub mod card;
+pub mod dac;
+pub mod modes;
+
+pub use bios::{Machine, Regs, VBE_FAILED, VBE_OK};
+pub use card::{Card, CardConfig, ConfigError, VideoMode};
+pub use dac::Dac;
+pub use modes::{MemoryModel, VesaMode, MODES};
+pub mod raysvga;
+pub use raysvga::{Capture, RayScreen, RaySvga, SetModeError};

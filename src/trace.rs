@@ -129,7 +129,7 @@ impl<R: Real> Vector<R> {
 
     /// Port of `Vector::operator+`: directions added, origin of `self` kept.
     #[inline(always)]
-    pub fn add(self, v: Self) -> Self {
+    pub fn plus(self, v: Self) -> Self {
         Vector::new(
             self.x,
             self.y,
@@ -143,7 +143,7 @@ impl<R: Real> Vector<R> {
     /// Port of `Vector::operator-(Vector V)`: directions subtracted, origin
     /// of `self` kept.
     #[inline(always)]
-    pub fn sub(self, v: Self) -> Self {
+    pub fn minus(self, v: Self) -> Self {
         Vector::new(
             self.x,
             self.y,
@@ -171,7 +171,7 @@ impl<R: Real> Vector<R> {
 
     /// Port of unary `Vector::operator-`: the direction negated.
     #[inline(always)]
-    pub fn neg(self) -> Self {
+    pub fn negated(self) -> Self {
         Vector::new(self.x, self.y, self.z, -self.dx, -self.dy, -self.dz)
     }
 }
@@ -196,7 +196,7 @@ impl<R: Real> Color<R> {
 
     /// Port of `Color::operator+`.
     #[inline(always)]
-    pub fn add(self, c: Self) -> Self {
+    pub fn plus(self, c: Self) -> Self {
         Color::new(self.r + c.r, self.g + c.g, self.b + c.b)
     }
 
@@ -443,7 +443,7 @@ impl<R: Real> World<R> {
                 }
             }
             let diff = us.unit().dot(un);
-            *i = i.add(
+            *i = i.plus(
                 object
                     .color
                     .scale(f)
@@ -451,9 +451,9 @@ impl<R: Real> World<R> {
                     .scale(c_max(R::ZERO, diff)),
             );
             if self.features.contains(Features::SPECULAR) && n == 0 && object.rs > R::ZERO {
-                let ur = un.scale(R::from_f64(2.0)).scale(us.dot(un)).sub(us);
-                let spec = ur.unit().dot(v.neg());
-                *i = i.add(
+                let ur = un.scale(R::from_f64(2.0)).scale(us.dot(un)).minus(us);
+                let spec = ur.unit().dot(v.negated());
+                *i = i.plus(
                     light
                         .color
                         .scale(f)
@@ -467,10 +467,10 @@ impl<R: Real> World<R> {
             && object.rr > R::ZERO
         {
             let uw = un
-                .neg()
+                .negated()
                 .scale(R::from_f64(2.0))
                 .scale(v.dot(un))
-                .add(v)
+                .plus(v)
                 .advance(offset);
             self.ray(n + 1, uw, f * object.rr, i);
         }
@@ -541,10 +541,10 @@ mod tests {
     fn vector_ops_keep_left_origin() {
         let a = v(1.0, 2.0, 3.0, 1.0, 1.0, 1.0);
         let b = v(9.0, 9.0, 9.0, 2.0, 3.0, 4.0);
-        assert_eq!(a.add(b), v(1.0, 2.0, 3.0, 3.0, 4.0, 5.0));
-        assert_eq!(a.sub(b), v(1.0, 2.0, 3.0, -1.0, -2.0, -3.0));
+        assert_eq!(a.plus(b), v(1.0, 2.0, 3.0, 3.0, 4.0, 5.0));
+        assert_eq!(a.minus(b), v(1.0, 2.0, 3.0, -1.0, -2.0, -3.0));
         assert_eq!(a.scale(2.0), v(1.0, 2.0, 3.0, 2.0, 2.0, 2.0));
-        assert_eq!(a.neg(), v(1.0, 2.0, 3.0, -1.0, -1.0, -1.0));
+        assert_eq!(a.negated(), v(1.0, 2.0, 3.0, -1.0, -1.0, -1.0));
     }
 
     #[test]

@@ -98,9 +98,7 @@ impl Machine {
     /// The window (0 = A, 1 = B) that linear address `a` falls in, with
     /// the offset inside it.
     fn window_at(&self, a: usize) -> Option<(usize, u16)> {
-        if self.card.vesa_mode().is_none() {
-            return None;
-        }
+        self.card.vesa_mode()?;
         let base = (CardConfig::WINDOW_SEGMENT as usize) << 4;
         if (base..base + 0x10000).contains(&a) {
             Some((0, (a - base) as u16))
@@ -272,7 +270,7 @@ impl Machine {
                 }
             }
             // Not supported: AL != 4Fh.
-            _ => r.ax = 0x0000 | (r.ax & 0xFF00),
+            _ => r.ax &= 0xFF00,
         }
     }
 

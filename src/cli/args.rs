@@ -1,0 +1,129 @@
+//! Options shared by several commands, and how failures are reported.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use vesaray::scene::{check_mode, parse_features, Scene};
+use vesaray::vesa::CardConfig;
+
+/// Options shared by commands that run RAY on the card.
+#[derive(Args, Debug, Clone)]
+pub struct CardArgs {
+    /// Video memory of the emulated card in KiB (256 to 4096, a multiple of 64).
+    #[arg(long, value_name = "KIB", default_value_t = 2048)]
+    pub vram_kib: u32,
+    /// Window granularity of the emulated card in KiB (4, 16, 32 or 64).
+    #[arg(long, value_name = "KIB", default_value_t = 64)]
+    pub granularity: u32,
+}
+
+/// Options that override the scene's `[render]` table.
+#[derive(Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// Scene file (TOML); the built-in Figure 1 scene when absent.
+    pub scene: Option<PathBuf>,
+    /// VESA mode: 0x100, 0x101, 0x103, 0x105 or 0x107 (hex or decimal).
+    #[arg(long, value_parser = parse_mode)]
+    pub mode: Option<u16>,
+    /// Grey scale: the BW palette and a type-1 (colour-mapped) TGA.
+    #[arg(long)]
+    pub bw: bool,
+    /// Spread of the associative palette (0 to 255).
+    #[arg(long, value_parser = clap::value_parser!(i32).range(0..=255))]
+    pub spread: Option<i32>,
+    /// Search radius of the associative palette once it is full (0 to 255).
+    #[arg(long, value_parser = clap::value_parser!(i32).range(0..=255))]
+    pub search: Option<i32>,
+    /// RAY.H's switches, comma-separated: diffuse,specular,shadow,reflections
+    /// (an empty list turns all off).
+    #[arg(long, value_name = "LIST")]
+    pub features: Option<String>,
+    /// Size A of the associative palette table (1 to 255; default 63).
+    #[arg(long, value_name = "A", value_parser = clap::value_parser!(u16).range(1..=255))]
+    pub palette_size: Option<u16>,
+    /// Visibility threshold A0 (0 to A; default 10).
+    #[arg(long, value_name = "A0", value_parser = clap::value_parser!(u16).range(0..=255))]
+    pub visibility: Option<u16>,
+}
+
+/// Parses a mode number, hex (`0x101`) or decimal; only RAY's 256-colour modes.
+pub fn parse_mode(s: &str) -> Result<u16, String> {
+    let t = s.trim();
+    let value = match t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
+        Some(hex) => i64::from_str_radix(hex, 16),
+        None => t.parse::<i64>(),
+    }
+    .map_err(|_| format!("`{s}` is not a mode number (e.g. 0x101)"))?;
+    check_mode(value)
+}
+
+/// A failure: the message for stderr and the exit status.
+pub struct Failure {
+    /// The message, printed after `vesaray: `.
+    pub message: String,
+    /// The exit status.
+    pub code: u8,
+}
+
+impl Failure {
+    /// Bad input: exit status 2.
+    pub fn input(message: impl ToString) -> Failure {
+        Failure {
+            message: message.to_string(),
+            code: 2,
+        }
+    }
+}
+
+impl SceneArgs {
+    /// The scene with the command-line overrides applied.
+    pub fn load(&self) -> Result<Scene, Failure> {
+        let mut scene = match &self.scene {
+            Some(path) => Scene::load(path).map_err(|e| Failure {
+                code: match e {
+                    vesaray::scene::SceneError::Io { .. } => 1,
+                    _ => 2,
+                },
+                message: e.to_string(),
+            })?,
+            None => Scene::figure1(),
+        };
+        let r = &mut scene.render;
+        if let Some(m) = self.mode {
+            r.mode = m;
+        }
+        if self.bw {
+            r.bw = true;
+        }
+        if let Some(s) = self.spread {
+            r.spread = s;
+        }
+        if let Some(s) = self.search {
+            r.search = s;
+        }
+        if let Some(list) = &self.features {
+            r.features = parse_features(list.split(',')).map_err(Failure::input)?;
+        }
+        if let Some(a) = self.palette_size {
+            r.palette_size = a as usize;
+        }
+        if let Some(a0) = self.visibility {
+            r.visibility = a0 as usize;
+        }
+        if r.visibility > r.palette_size {
+            return Err(Failure::input(format!(
+                "visibility (A0 = {}) must not exceed palette_size (A = {})",
+                r.visibility, r.palette_size
+            )));
+        }
+        Ok(scene)
+    }
+}
+
+impl CardArgs {
+    /// The card configuration.
+    pub fn config(&self) -> Result<CardConfig, Failure> {
+        CardConfig::new(self.vram_kib, self.granularity).map_err(Failure::input)
+    }
+}

@@ -1,0 +1,4 @@
+//! The commands of the `vesaray` binary, one module each.
+
+pub mod args;
+pub mod render;

@@ -1,0 +1,74 @@
+//! `vesaray render` and the default command.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::args::{CardArgs, Failure, SceneArgs};
+use vesaray::render::{render, Outputs};
+use vesaray::scene::Scene;
+use vesaray::vesa::CardConfig;
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Write the TGA file here (type 2; type 1 with --bw).
+    #[arg(long, value_name = "FILE")]
+    tga: Option<PathBuf>,
+    /// Write the true-colour picture as PNG.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+    /// Write what the screen shows (video memory through the DAC) as PNG.
+    #[arg(long, value_name = "FILE")]
+    screen_png: Option<PathBuf>,
+    /// Write the displayed page of video memory (YResolution rows of
+    /// BytesPerScanLine bytes).
+    #[arg(long, value_name = "FILE")]
+    vram: Option<PathBuf>,
+    /// Write the DAC at the end of the run (768 bytes of 6-bit R, G, B).
+    #[arg(long, value_name = "FILE")]
+    dac: Option<PathBuf>,
+    #[command(flatten)]
+    card: CardArgs,
+}
+
+/// Runs `vesaray render`.
+pub fn run(args: &RenderArgs) -> Result<(), Failure> {
+    let scene = args.scene.load()?;
+    let card = args.card.config()?;
+    let outputs = Outputs {
+        tga: args.tga.clone(),
+        png: args.png.clone(),
+        screen_png: args.screen_png.clone(),
+        vram: args.vram.clone(),
+        dac: args.dac.clone(),
+    };
+    let rendered = render(&scene, card, &outputs).map_err(|e| Failure {
+        code: e.exit_code() as u8,
+        message: e.to_string(),
+    })?;
+    println!("{}", rendered.summary.colors_line());
+    Ok(())
+}
+
+/// `vesaray` with no command: Figure 1 to `ray1.tga`, like RAY1.EXE.
+pub fn run_default() -> Result<(), Failure> {
+    let path = PathBuf::from("ray1.tga");
+    eprintln!(
+        "vesaray: rendering Figure 1 of the article (Listing Two) to {}",
+        path.display()
+    );
+    let outputs = Outputs {
+        tga: Some(path.clone()),
+        ..Outputs::default()
+    };
+    let rendered =
+        render(&Scene::figure1(), CardConfig::default(), &outputs).map_err(|e| Failure {
+            code: e.exit_code() as u8,
+            message: e.to_string(),
+        })?;
+    println!("{}", rendered.summary.colors_line());
+    eprintln!("vesaray: wrote {}", path.display());
+    Ok(())
+}

@@ -27,14 +27,26 @@
 //! - [`tga`]: the TARGA writer (and a small reader).
 //! - [`screen`]: video memory through the DAC, as the monitor shows it.
 //! - [`render`]: a whole run with its output files (`vesaray render`).
+//! - [`cost`]: the 486 cost model (operations counted per row, weighted
+//!   with the 486's cycle counts); [`pace`]: `--speed`.
+//! - [`play`]: a run shown live on a display (`vesaray play`); `window`
+//!   (cargo feature `window`): the minifb window it draws in.
+//! - [`record`]: recordings of RAY's screen calls (`--record`, `vesaray
+//!   replay`).
 
+pub mod cost;
 pub mod output;
+pub mod pace;
 pub mod palette;
+pub mod play;
 pub mod raytrace;
 pub mod real;
+pub mod record;
 pub mod render;
 pub mod scene;
 pub mod screen;
 pub mod tga;
 pub mod trace;
 pub mod vesa;
+#[cfg(feature = "window")]
+pub mod window;

@@ -558,9 +558,7 @@ impl RowMeter {
     /// The traced colours of the last row measured (the same bits as the
     /// faithful tracer's).
     pub fn colors(&self) -> impl Iterator<Item = Color<f32>> + '_ {
-        self.colors
-            .iter()
-            .map(|c| Color::new(c.r.0, c.g.0, c.b.0))
+        self.colors.iter().map(|c| Color::new(c.r.0, c.g.0, c.b.0))
     }
 }
 
@@ -568,9 +566,9 @@ impl RowMeter {
 pub fn picture_work(scene: &Scene) -> Work {
     let (w, h) = scene.render.resolution();
     let mut meter = RowMeter::new(scene);
-    (1..=h as i32)
-        .rev()
-        .fold(Work::default(), |acc, z| acc.plus(&meter.row(z, w as usize)))
+    (1..=h as i32).rev().fold(Work::default(), |acc, z| {
+        acc.plus(&meter.row(z, w as usize))
+    })
 }
 
 /// A [`RowSource`] that gives the faithful `f32` rows of `world` and, for

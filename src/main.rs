@@ -10,8 +10,9 @@ mod cli;
 /// RAY (Dr. Dobb's Journal, 1994), faithfully: the ray tracer, its
 /// associative palette and TARGA files, on an emulated VESA Super VGA card.
 ///
-/// With no command, renders Figure 1 of the article to `ray1.tga` in the
-/// current directory.
+/// With no command, traces Figure 1 of the article in a window, as RAY1.EXE
+/// did on a 486DX-33; without a display, renders it to `ray1.tga` in the
+/// current directory and says so.
 #[derive(Parser, Debug)]
 #[command(name = "vesaray", version, about, long_about)]
 struct Cli {
@@ -27,13 +28,26 @@ enum Command {
     /// Prints `Colors used : N` like the original. Without SCENE the
     /// built-in Figure 1 scene (Listing Two) is traced.
     Render(cli::render::RenderArgs),
+    /// Watch RAY trace a scene on the emulated screen, in a window, as it
+    /// does without a file name: rows as they are written, through the DAC
+    /// as it is at that moment; then beep, a key, the palette, a key, and
+    /// back to text mode.
+    ///
+    /// Keys: Esc quits, Space pauses and resumes, S saves the screen as
+    /// PNG. Without a display, use `vesaray render`.
+    Play(cli::play::PlayArgs),
+    /// Play back a recording made with `vesaray play --record FILE`, in the
+    /// window or (with --screen-png) headless.
+    Replay(cli::replay::ReplayArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        None => cli::render::run_default(),
+        None => cli::play::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),
+        Some(Command::Play(args)) => cli::play::run(args),
+        Some(Command::Replay(args)) => cli::replay::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

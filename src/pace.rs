@@ -22,7 +22,9 @@ pub enum Speed {
 
 /// A `--speed` value that is not one of the accepted forms.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("`{0}` is not a speed: use instant, 486dx33, 486sx25 or Nx (N times the 486DX-33, e.g. 4x)")]
+#[error(
+    "`{0}` is not a speed: use instant, 486dx33, 486sx25 or Nx (N times the 486DX-33, e.g. 4x)"
+)]
 pub struct SpeedError(pub String);
 
 impl FromStr for Speed {

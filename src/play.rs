@@ -235,7 +235,11 @@ impl<D: Display> Live<D> {
     /// Saves `frame` as PNG in the save directory.
     fn save(&mut self, frame: &Frame) {
         let path = (1..)
-            .map(|n| self.options.save_dir.join(format!("vesaray-screen-{n}.png")))
+            .map(|n| {
+                self.options
+                    .save_dir
+                    .join(format!("vesaray-screen-{n}.png"))
+            })
             .find(|p| !p.exists())
             .unwrap_or_else(|| self.options.save_dir.join("vesaray-screen.png"));
         let result = PendingFile::create(&path)
@@ -387,7 +391,11 @@ impl<D: Display> RayScreen for Live<D> {
         }
         match self.options.hold {
             Some(d) => {
-                self.say(&format!("holding {:.1} s ({})", d.as_secs_f64(), self.phase));
+                self.say(&format!(
+                    "holding {:.1} s ({})",
+                    d.as_secs_f64(),
+                    self.phase
+                ));
                 self.linger(Some(d), false);
             }
             None => {
@@ -472,11 +480,21 @@ mod tests {
     fn live_run_is_byte_identical_and_ends_in_text_mode() {
         let scene = Scene::figure1();
         let world: World<f32> = scene.world();
-        let mut live = Live::new(RaySvga::new(CardConfig::default()), Film::default(), options());
+        let mut live = Live::new(
+            RaySvga::new(CardConfig::default()),
+            Film::default(),
+            options(),
+        );
         let slot = live.work_slot();
         let mut rows = MeteredRows::new(&scene, &world, move |w| slot.set(Some(w)));
-        let summary =
-            ray_trace(&scene.render, &mut rows, &mut live, &mut (), Ending::Interactive).unwrap();
+        let summary = ray_trace(
+            &scene.render,
+            &mut rows,
+            &mut live,
+            &mut (),
+            Ending::Interactive,
+        )
+        .unwrap();
         assert_eq!(summary.colors_used, 255);
         assert!(!live.quit());
         let est = live.pacer().estimate_s();
@@ -515,7 +533,14 @@ mod tests {
             inner: &world,
             quit: live.quit_flag(),
         };
-        ray_trace(&scene.render, &mut rows, &mut live, &mut (), Ending::Interactive).unwrap();
+        ray_trace(
+            &scene.render,
+            &mut rows,
+            &mut live,
+            &mut (),
+            Ending::Interactive,
+        )
+        .unwrap();
         assert!(live.quit());
         assert_eq!(live.display().frames.len(), 5);
     }

@@ -177,11 +177,7 @@ impl Recording {
 
     /// Decodes a recording (`path` names it in errors).
     pub fn parse(bytes: &[u8], path: &Path) -> Result<Recording, RecordError> {
-        let mut r = Reader {
-            bytes,
-            at: 0,
-            path,
-        };
+        let mut r = Reader { bytes, at: 0, path };
         if bytes.len() < 8 || bytes[..8] != MAGIC {
             return Err(RecordError::Magic {
                 path: path.to_path_buf(),
@@ -285,16 +281,22 @@ impl Reader<'_> {
         Ok(self.take(1)?[0])
     }
     fn u16(&mut self) -> Result<u16, RecordError> {
-        Ok(u16::from_le_bytes(self.take(2)?.try_into().unwrap_or([0; 2])))
+        Ok(u16::from_le_bytes(
+            self.take(2)?.try_into().unwrap_or([0; 2]),
+        ))
     }
     fn u32(&mut self) -> Result<u32, RecordError> {
-        Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap_or([0; 4])))
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().unwrap_or([0; 4]),
+        ))
     }
     fn i32(&mut self) -> Result<i32, RecordError> {
         Ok(self.u32()? as i32)
     }
     fn u64(&mut self) -> Result<u64, RecordError> {
-        Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap_or([0; 8])))
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().unwrap_or([0; 8]),
+        ))
     }
 }
 

@@ -1,4 +1,6 @@
 //! The commands of the `vesaray` binary, one module each.
 
 pub mod args;
+pub mod play;
 pub mod render;
+pub mod replay;

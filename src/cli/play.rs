@@ -1,0 +1,224 @@
+//! `vesaray play`, and the default command with a display.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::Args;
+
+use super::args::{CardArgs, Failure, SceneArgs};
+use vesaray::cost::MeteredRows;
+use vesaray::output::PendingFile;
+use vesaray::pace::Speed;
+use vesaray::play::{Display, Live, PlayOptions, Stoppable};
+use vesaray::raytrace::{ray_trace, Ending, RayTraceError};
+use vesaray::record::Recorder;
+use vesaray::scene::Scene;
+use vesaray::trace::World;
+use vesaray::vesa::{CardConfig, RaySvga};
+
+/// Options of the live display, shared by `play` and `replay`.
+#[derive(Args, Debug, Clone)]
+pub struct ShowArgs {
+    /// Pace: instant (as fast as it traces), 486dx33, 486sx25, or Nx (N
+    /// times the 486DX-33 estimate, e.g. 4x).
+    #[arg(long, default_value = "486dx33", value_parser = parse_speed)]
+    pub speed: Speed,
+    /// Replace each key wait at the end by a pause of this many seconds.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_hold)]
+    pub hold: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+pub struct PlayArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    show: ShowArgs,
+    /// Record every call RAY makes to the card into FILE (see `vesaray
+    /// replay`).
+    #[arg(long, value_name = "FILE")]
+    record: Option<PathBuf>,
+    #[command(flatten)]
+    card: CardArgs,
+}
+
+fn parse_speed(s: &str) -> Result<Speed, String> {
+    s.parse::<Speed>().map_err(|e| e.to_string())
+}
+
+fn parse_hold(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=86_400.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a number of seconds between 0 and 86400"
+        )),
+    }
+}
+
+impl ShowArgs {
+    /// The play options for a picture of `total_rows` rows.
+    pub fn options(&self, label: String, total_rows: u32) -> PlayOptions {
+        PlayOptions {
+            speed: self.speed,
+            hold: self.hold.map(Duration::from_secs_f64),
+            save_dir: PathBuf::from("."),
+            label,
+            total_rows,
+            verbose: true,
+        }
+    }
+}
+
+/// The display, or the failure that says to use `render`.
+#[cfg(feature = "window")]
+pub fn open_display(
+    width: u16,
+    height: u16,
+    title: &str,
+) -> Result<vesaray::window::Window, String> {
+    vesaray::window::Window::open(width as usize, height as usize, title).map_err(|e| e.to_string())
+}
+
+/// The display, or the failure that says to use `render`.
+#[cfg(not(feature = "window"))]
+pub fn open_display(_: u16, _: u16, _: &str) -> Result<NoWindow, String> {
+    Err("this vesaray was built without the `window` feature".to_string())
+}
+
+/// Stands in for the window in builds without one (never constructed).
+#[cfg(not(feature = "window"))]
+pub enum NoWindow {}
+
+#[cfg(not(feature = "window"))]
+impl Display for NoWindow {
+    fn show(&mut self, _: &vesaray::screen::Frame, _: &str) -> Vec<vesaray::play::Input> {
+        match *self {}
+    }
+}
+
+/// The failure of `command` without a display.
+pub fn no_display(command: &str, reason: &str) -> Failure {
+    Failure {
+        code: 1,
+        message: format!(
+            "{command} needs a display ({reason}).\n\
+             Without one, use `vesaray render` (e.g. `vesaray render --tga ray1.tga --screen-png screen.png`)."
+        ),
+    }
+}
+
+/// Runs `vesaray play`.
+pub fn run(args: &PlayArgs) -> Result<(), Failure> {
+    let scene = args.scene.load()?;
+    let card = args.card.config()?;
+    let label = match &args.scene.scene {
+        Some(p) => p.display().to_string(),
+        None => "Figure 1".to_string(),
+    };
+    if scene.render.vesa_mode().is_none() {
+        return Err(Failure::input(format!(
+            "mode {:#x} is not a 256-colour VESA mode",
+            scene.render.mode
+        )));
+    }
+    let (w, h) = scene.render.resolution();
+    let display = open_display(w, h, &format!("vesaray {label}"))
+        .map_err(|reason| no_display("vesaray play", &reason))?;
+    play(
+        &scene,
+        card,
+        display,
+        args.show.options(label, h as u32),
+        args.record.as_deref(),
+    )
+}
+
+/// Traces `scene` on `display` as RAY does without a file name, recording
+/// to `record` if given; prints `Colors used : N`.
+pub fn play<D: Display>(
+    scene: &Scene,
+    card: CardConfig,
+    display: D,
+    options: PlayOptions,
+    record: Option<&std::path::Path>,
+) -> Result<(), Failure> {
+    let file = record
+        .map(PendingFile::create)
+        .transpose()
+        .map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+    let world: World<f32> = scene.world();
+    let live = Live::new(RaySvga::new(card), display, options);
+    let slot = live.work_slot();
+    let quit = live.quit_flag();
+    let mut screen = Recorder::new(live, file, card).with_work(slot.clone());
+    let mut rows = Stoppable {
+        inner: MeteredRows::new(scene, &world, move |w| slot.set(Some(w))),
+        quit: quit.clone(),
+    };
+    let summary = ray_trace(
+        &scene.render,
+        &mut rows,
+        &mut screen,
+        &mut (),
+        Ending::Interactive,
+    )
+    .map_err(|e| Failure {
+        code: match e {
+            RayTraceError::Tga(_) => 1,
+            _ => 2,
+        },
+        message: e.to_string(),
+    })?;
+    if quit.get() {
+        // Dropping the recorder drops its unfinished file.
+        drop(screen);
+        eprintln!(
+            "vesaray: stopped{}",
+            if record.is_some() {
+                "; the recording was not written"
+            } else {
+                ""
+            }
+        );
+        return Ok(());
+    }
+    let live = screen.finish(summary.colors_used).map_err(|e| Failure {
+        code: 1,
+        message: e.to_string(),
+    })?;
+    println!("{}", summary.colors_line());
+    if let Some(path) = record {
+        eprintln!("vesaray: recorded the run to {}", path.display());
+    }
+    drop(live);
+    Ok(())
+}
+
+/// `vesaray` with no command: Figure 1 in a window like RAY1.EXE; without a
+/// display, Figure 1 to `ray1.tga`.
+pub fn run_default() -> Result<(), Failure> {
+    let scene = Scene::figure1();
+    let (w, h) = scene.render.resolution();
+    match open_display(w, h, "vesaray Figure 1") {
+        Ok(display) => {
+            let show = ShowArgs {
+                speed: Speed::Dx33,
+                hold: None,
+            };
+            play(
+                &scene,
+                CardConfig::default(),
+                display,
+                show.options("Figure 1".into(), h as u32),
+                None,
+            )
+        }
+        Err(reason) => {
+            eprintln!("vesaray: no display ({reason}); writing the picture to a file instead");
+            super::render::run_default()
+        }
+    }
+}

@@ -1,0 +1,165 @@
+//! `vesaray play` in a real window, under Xvfb: a screenshot taken during
+//! the first hold (after the final activation and the beep) must show
+//! exactly Figure 1's video memory through its DAC.
+//!
+//! Skipped, loudly, when Xvfb or xwd is not installed, unless
+//! `VESARAY_REQUIRE_XVFB` is set (as `.ci/run` does), which makes their
+//! absence a failure.
+#![cfg(feature = "window")]
+
+mod xwd;
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn which(tool: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(tool))
+        .find(|p| p.is_file())
+}
+
+/// Kills the X server we started when the test ends.
+struct Server(Child);
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn start_xvfb(xvfb: &Path) -> (Server, String) {
+    let base = 60 + (std::process::id() % 200);
+    for n in base..base + 50 {
+        if Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            || Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+        {
+            continue;
+        }
+        let child = Command::new(xvfb)
+            .args([
+                &format!(":{n}"),
+                "-screen",
+                "0",
+                "1024x768x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start Xvfb");
+        let mut server = Server(child);
+        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+        let began = Instant::now();
+        while began.elapsed() < Duration::from_secs(10) {
+            if socket.exists() {
+                return (server, format!(":{n}"));
+            }
+            if let Ok(Some(_)) = server.0.try_wait() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        drop(server);
+    }
+    panic!("could not start Xvfb on any display");
+}
+
+/// Figure 1's screen: `ray1.vram` through `ray1.dac`, 6-bit values shown
+/// as `(c << 2) | (c >> 4)`.
+fn expected_screen() -> Vec<u32> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/ray1");
+    let vram = std::fs::read(dir.join("ray1.vram")).unwrap();
+    let dac = std::fs::read(dir.join("ray1.dac")).unwrap();
+    let c = |v: u8| u32::from((v << 2) | (v >> 4));
+    vram[..640 * 480]
+        .iter()
+        .map(|&i| {
+            let e = &dac[3 * i as usize..3 * i as usize + 3];
+            (c(e[0]) << 16) | (c(e[1]) << 8) | c(e[2])
+        })
+        .collect()
+}
+
+#[test]
+fn play_shows_figure1_exactly_during_the_hold() {
+    let (Some(xvfb), Some(xwd_tool)) = (which("Xvfb"), which("xwd")) else {
+        if std::env::var_os("VESARAY_REQUIRE_XVFB").is_some() {
+            panic!("Xvfb and xwd are required (VESARAY_REQUIRE_XVFB is set)");
+        }
+        eprintln!();
+        eprintln!("!!!!!!!! SKIPPED: the window test needs Xvfb and xwd !!!!!!!!");
+        eprintln!("!!!!!!!! (apt-get install -y xvfb x11-apps; .ci/run does) !!!!!!!!");
+        eprintln!();
+        return;
+    };
+    let (_server, display) = start_xvfb(&xvfb);
+    let dir = std::env::temp_dir().join(format!("vesaray-xvfb-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vesaray"))
+        .args(["play", "--speed", "instant", "--hold", "2"])
+        .env("DISPLAY", &display)
+        .current_dir(&dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run vesaray play");
+    let stderr = child.stderr.take().unwrap();
+    let mut lines = BufReader::new(stderr).lines();
+    let mut log = String::new();
+    // Wait for the first hold: the traced picture after the final
+    // activation and the beep.
+    loop {
+        let line = lines
+            .next()
+            .unwrap_or_else(|| panic!("vesaray ended before the hold; stderr:\n{log}"))
+            .unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if line.contains("holding") {
+            assert!(
+                line.contains("(done)"),
+                "first hold is not the picture: {line}"
+            );
+            break;
+        }
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let shot = Command::new(&xwd_tool)
+        .args(["-root", "-silent", "-display", &display])
+        .output()
+        .expect("run xwd");
+    assert!(shot.status.success(), "xwd failed");
+    // The rest of stderr, then the exit status and stdout.
+    for line in lines {
+        log.push_str(&line.unwrap());
+        log.push('\n');
+    }
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "exit status {:?}; stderr:\n{log}",
+        out.status
+    );
+    assert!(stdout.contains("Colors used : 255"), "stdout: {stdout}");
+
+    let dump = xwd::parse(&shot.stdout).expect("parse the xwd screenshot");
+    let expected = expected_screen();
+    match dump.find(&expected, 640, 480) {
+        Some((x, y)) => eprintln!("the window shows Figure 1 exactly, at ({x}, {y})"),
+        None => {
+            let (cx, cy) = ((dump.width - 640) / 2, (dump.height - 480) / 2);
+            panic!(
+                "the screenshot does not contain ray1.vram through ray1.dac; \
+                 {} of 640x480 pixels differ at the centre of the screen",
+                dump.differences(&expected, 640, 480, cx, cy)
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -521,6 +521,29 @@ mod tests {
     }
 
     #[test]
+    fn space_pauses_and_s_saves_the_screen() {
+        let scene = Scene::figure1();
+        let world: World<f32> = scene.world();
+        let dir = std::env::temp_dir().join(format!("vesaray-save-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let film = Film {
+            script: vec![(3, Input::Pause), (5, Input::Save), (6, Input::Pause)],
+            ..Film::default()
+        };
+        let mut opts = options();
+        opts.save_dir = dir.clone();
+        let mut live = Live::new(RaySvga::new(CardConfig::default()), film, opts);
+        ray_trace(&scene.render, &mut &world, &mut live, &mut (), Ending::File).unwrap();
+        let frames = &live.display().frames;
+        assert!(frames[3].1.contains("PAUSED") && frames[4].1.contains("PAUSED"));
+        assert!(!frames[6].1.contains("PAUSED"));
+        assert_eq!(live.saved().len(), 1);
+        let png = image::open(&live.saved()[0]).unwrap().to_rgb8();
+        assert_eq!((png.width(), png.height()), (640, 480));
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
     fn escape_stops_the_run() {
         let scene = Scene::figure1();
         let world: World<f32> = scene.world();

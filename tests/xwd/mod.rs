@@ -115,7 +115,6 @@ impl Dump {
     }
 
     /// The part `(ox, oy, w, h)` as R, G, B bytes.
-    #[allow(dead_code)]
     pub fn crop_rgb(&self, ox: usize, oy: usize, w: usize, h: usize) -> Vec<u8> {
         let mut out = Vec::with_capacity(w * h * 3);
         for y in oy..oy + h {

@@ -483,26 +483,47 @@ impl PaletteMeter {
             let assoc = p.associate_explained(c, self.spread, self.search, &mut sink);
             let [r0, g0, b0] = assoc.cell.map(|v| v as i64);
             let span = |c0: i64, d: i64| (c_min(a, c0 + d) - c0 + 1).max(0) as u64;
-            let low = |c0: i64, d: i64| (c0 - c_max(0, c0 - d) + 1).max(0) as u64;
-            let s = self.search as i64;
-            let upper = span(r0, s) * span(g0, s) * span(b0, s);
-            let lower = low(r0, s) * low(g0, s) * low(b0, s);
             w.palette_cells += match assoc.decision {
                 Decision::Hit => 0,
                 Decision::Allocated { .. } => {
                     let d = self.spread as i64;
                     span(r0, d) * span(g0, d) * span(b0, d)
                 }
-                // The search stops at the cell it found; counted as half
-                // of the boxes it may have walked (a bound, not an exact
-                // walk: the cost of a search is small beside the tracing).
-                Decision::Approximate { .. } => (upper + lower) / 2,
-                Decision::Black => upper + lower,
+                Decision::Approximate { cell } => {
+                    search_visits([r0, g0, b0], a, self.search as i64, Some(cell))
+                }
+                Decision::Black => search_visits([r0, g0, b0], a, self.search as i64, None),
             };
         }
         w.palette_loads += sink.loads;
         w.activations += sink.activations;
     }
+}
+
+/// The cells `Associate`'s search reads from cell `c0` (table size `a`,
+/// radius `search`) until it reaches `found` (all of both boxes when
+/// nothing is found): the order of RAYOBJ.CPP, the box above first, then
+/// the box below, nested R, G, B.
+fn search_visits(c0: [i64; 3], a: i64, search: i64, found: Option<[usize; 3]>) -> u64 {
+    let upper = |c: i64| c..=c_min(a, c + search);
+    let lower = |c: i64| c_max(0, c - search)..=c;
+    let mut n = 0;
+    for (rs, gs, bs) in [
+        (upper(c0[0]), upper(c0[1]), upper(c0[2])),
+        (lower(c0[0]), lower(c0[1]), lower(c0[2])),
+    ] {
+        for r in rs {
+            for g in gs.clone() {
+                for b in bs.clone() {
+                    n += 1;
+                    if found == Some([r as usize, g as usize, b as usize]) {
+                        return n;
+                    }
+                }
+            }
+        }
+    }
+    n
 }
 
 /// Measures the [`Work`] of each row: traces it with a `World<Counted>`
@@ -645,6 +666,18 @@ mod tests {
         assert_eq!(w.pixels, 640 * 480);
         assert_eq!(w.palette_loads, 254);
         assert_eq!(w.activations, 26);
+    }
+
+    #[test]
+    fn search_visits_follow_the_listing_order() {
+        // Both 2x2x2 boxes when nothing is found.
+        assert_eq!(search_visits([10, 10, 10], 63, 1, None), 16);
+        // Clipped at A above and at 0 below.
+        assert_eq!(search_visits([63, 0, 0], 63, 1, None), 2 * 2 + 2);
+        // Stops at the cell found: (10,10,11) is the second of the box above,
+        // (9,9,9) the first of the box below.
+        assert_eq!(search_visits([10, 10, 10], 63, 1, Some([10, 10, 11])), 2);
+        assert_eq!(search_visits([10, 10, 10], 63, 1, Some([9, 9, 9])), 9);
     }
 
     #[test]

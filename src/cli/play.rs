@@ -121,6 +121,16 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
             scene.render.mode
         )));
     }
+    // The recording's file first: a bad path fails before a window opens.
+    let file = args
+        .record
+        .as_deref()
+        .map(PendingFile::create)
+        .transpose()
+        .map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
     let (w, h) = scene.render.resolution();
     let display = open_display(w, h, &format!("vesaray {label}"))
         .map_err(|reason| no_display("vesaray play", &reason))?;
@@ -129,26 +139,20 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
         card,
         display,
         args.show.options(label, h as u32),
-        args.record.as_deref(),
+        file,
     )
 }
 
 /// Traces `scene` on `display` as RAY does without a file name, recording
-/// to `record` if given; prints `Colors used : N`.
+/// into `file` if given; prints `Colors used : N`.
 pub fn play<D: Display>(
     scene: &Scene,
     card: CardConfig,
     display: D,
     options: PlayOptions,
-    record: Option<&std::path::Path>,
+    file: Option<PendingFile>,
 ) -> Result<(), Failure> {
-    let file = record
-        .map(PendingFile::create)
-        .transpose()
-        .map_err(|e| Failure {
-            code: 1,
-            message: e.to_string(),
-        })?;
+    let record = file.as_ref().map(|f| f.path().to_path_buf());
     let world: World<f32> = scene.world();
     let live = Live::new(RaySvga::new(card), display, options);
     let slot = live.work_slot();

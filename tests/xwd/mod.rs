@@ -1,5 +1,8 @@
 //! A small reader of X Window Dump files (`xwd`), enough for screenshots
 //! of a TrueColor screen of 24 or 32 bits per pixel (what Xvfb makes).
+//! Shared by the window test and `examples/xwd_to_png.rs`, which do not
+//! use all of it.
+#![allow(dead_code)]
 
 /// A screenshot: `width * height` pixels, `0x00RRGGBB`.
 pub struct Dump {

@@ -13,13 +13,16 @@ use std::rc::Rc;
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
-use crate::cost::{Clock, WorkSlot};
+use std::sync::{Arc, OnceLock};
+
+use crate::cost::{picture_work, Clock, Work, WorkSlot};
 use crate::output::PendingFile;
 use crate::pace::{Pacer, Speed};
 use crate::palette::PaletteSink;
 use crate::raytrace::RowSource;
 use crate::real::Real;
 use crate::render::write_png;
+use crate::scene::Scene;
 use crate::screen::{self, Frame};
 use crate::trace::Color;
 use crate::vesa::{RayScreen, RaySvga, SetModeError};
@@ -57,8 +60,30 @@ pub struct PlayOptions {
     pub label: String,
     /// Rows the picture has (for the progress).
     pub total_rows: u32,
+    /// The work of the whole picture, once known (computed beside the
+    /// run by [`total_work_in_background`], or summed from a recording).
+    pub total_work: TotalWork,
     /// Print hints and notices on stderr.
     pub verbose: bool,
+}
+
+/// The work of a whole picture, filled in when it is known.
+pub type TotalWork = Arc<OnceLock<Work>>;
+
+/// Measures the work of the whole of `scene` on another thread (the
+/// title bar's total estimate); the result lands in the returned cell.
+pub fn total_work_in_background(scene: &Scene) -> TotalWork {
+    let cell = TotalWork::default();
+    let out = cell.clone();
+    let scene = scene.clone();
+    let spawned = std::thread::Builder::new()
+        .name("vesaray-cost".into())
+        .spawn(move || {
+            let _ = out.set(picture_work(&scene));
+        });
+    // Without a thread the title shows the estimate so far only.
+    drop(spawned);
+    cell
 }
 
 /// How often the screen is refreshed (about 60 frames a second).
@@ -158,11 +183,16 @@ impl<D: Display> Live<D> {
         let pct = self.rows.min(total) * 100 / total;
         let model = self.pacer.speed().model();
         let est = self.pacer.estimate_s();
-        let estimate = if self.tracing && self.rows > 0 && self.rows < total {
-            let projected = est * f64::from(total) / f64::from(self.rows);
-            format!("{} {} of ~{}", model.name, Clock(est), Clock(projected))
-        } else {
-            format!("{} {}", model.name, Clock(est))
+        let estimate = match self.options.total_work.get() {
+            Some(w) if self.tracing => {
+                format!(
+                    "{} {} of {}",
+                    model.name,
+                    Clock(est),
+                    Clock(model.seconds(w))
+                )
+            }
+            _ => format!("{} {}", model.name, Clock(est)),
         };
         format!(
             "vesaray {} | {mode} | row {}/{total} ({pct}%) | {} | {estimate} | {}{}{}",
@@ -472,6 +502,7 @@ mod tests {
             save_dir: std::env::temp_dir(),
             label: "test".into(),
             total_rows: 480,
+            total_work: TotalWork::default(),
             verbose: false,
         }
     }
@@ -518,6 +549,7 @@ mod tests {
             assert_eq!(*p, (c(e[0]) << 16) | (c(e[1]) << 8) | c(e[2]));
         }
         assert!(traced.1.contains("row 480/480 (100%)"), "{}", traced.1);
+        assert!(traced.1.contains("486DX-33 1:24"), "{}", traced.1);
     }
 
     #[test]

@@ -9,7 +9,7 @@ use super::args::{CardArgs, Failure, SceneArgs};
 use vesaray::cost::MeteredRows;
 use vesaray::output::PendingFile;
 use vesaray::pace::Speed;
-use vesaray::play::{Display, Live, PlayOptions, Stoppable};
+use vesaray::play::{total_work_in_background, Display, Live, PlayOptions, Stoppable, TotalWork};
 use vesaray::raytrace::{ray_trace, Ending, RayTraceError};
 use vesaray::record::Recorder;
 use vesaray::scene::Scene;
@@ -57,8 +57,9 @@ fn parse_hold(s: &str) -> Result<f64, String> {
 
 impl ShowArgs {
     /// The play options for a picture of `total_rows` rows.
-    pub fn options(&self, label: String, total_rows: u32) -> PlayOptions {
+    pub fn options(&self, label: String, total_rows: u32, total_work: TotalWork) -> PlayOptions {
         PlayOptions {
+            total_work,
             speed: self.speed,
             hold: self.hold.map(Duration::from_secs_f64),
             save_dir: PathBuf::from("."),
@@ -138,7 +139,8 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
         &scene,
         card,
         display,
-        args.show.options(label, h as u32),
+        args.show
+            .options(label, h as u32, total_work_in_background(&scene)),
         file,
     )
 }
@@ -216,7 +218,11 @@ pub fn run_default() -> Result<(), Failure> {
                 &scene,
                 CardConfig::default(),
                 display,
-                show.options("Figure 1".into(), h as u32),
+                show.options(
+                    "Figure 1".into(),
+                    h as u32,
+                    total_work_in_background(&scene),
+                ),
                 None,
             )
         }

@@ -6,9 +6,10 @@ use clap::Args;
 
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
+use vesaray::cost::Work;
 use vesaray::output::PendingFile;
-use vesaray::play::Live;
-use vesaray::record::{replay, Recording};
+use vesaray::play::{Live, TotalWork};
+use vesaray::record::{replay, Event, Recording};
 use vesaray::render::write_png;
 use vesaray::screen::packed_frame;
 use vesaray::vesa::{Dac, RaySvga};
@@ -72,7 +73,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         .events
         .iter()
         .find_map(|e| match e {
-            vesaray::record::Event::SetMode { width, height, .. } => Some((*width, *height)),
+            Event::SetMode { width, height, .. } => Some((*width, *height)),
             _ => None,
         })
         .unwrap_or((640, 400));
@@ -80,10 +81,20 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     let display = open_display(w, h, &format!("vesaray {label}"))
         .map_err(|reason| no_display("vesaray replay", &reason))?;
     let rows = recording.traced_rows() as u32;
+    let total = TotalWork::default();
+    let _ = total.set(
+        recording
+            .events
+            .iter()
+            .fold(Work::default(), |acc, e| match e {
+                Event::Cost(w) => acc.plus(w),
+                _ => acc,
+            }),
+    );
     let mut live = Live::new(
         RaySvga::new(recording.card),
         display,
-        args.show.options(label, rows),
+        args.show.options(label, rows, total),
     );
     let colors = replay(
         &recording,

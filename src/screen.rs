@@ -1,7 +1,21 @@
-//! What the monitor shows: the card state (mode, video memory, DAC) turned
-//! into 0RGB `u32` pixels, a pure function tested without a display. The
+//! What the monitor shows: the card state (mode, video memory, logical
+//! line, display start, attribute palette, PEL mask, DAC) turned into
+//! 0RGB `u32` pixels, a pure function tested without a display. The
 //! window and `--screen-png` both draw what it returns.
+//!
+//! - Packed 256-colour modes: byte → PEL mask → DAC (the attribute
+//!   controller is bypassed, as in DOSBox's SVGA modes).
+//! - Planar 16-colour modes: the four plane bits → attribute palette and
+//!   color select → PEL mask → DAC; the screen is black while the
+//!   attribute controller's palette address source bit is clear.
+//! - Text mode 03h: 80x25 cells of 8x16 pixels in their background colour
+//!   (glyphs are not drawn: enough to show that the program has left
+//!   graphics).
+//!
+//! Memory wraps at the end of the mode's address space; horizontal pel
+//! panning is not modelled.
 
+use crate::vesa::card::TEXT_BUFFER_BYTES;
 use crate::vesa::dac::Dac;
 use crate::vesa::{Card, MemoryModel, VesaMode, VideoMode};
 
@@ -26,7 +40,7 @@ impl Frame {
     }
 }
 
-/// Size of the blank text screen shown in mode 03h (80x25 cells of 8x16).
+/// Size of the blank text screen shown in mode/// Size of the text screen of mode 03h (80x25 cells of 8x16).
 pub const TEXT_SIZE: (usize, usize) = (640, 400);
 
 /// A packed 256-colour page (`BytesPerScanLine * height` indices from
@@ -53,34 +67,77 @@ pub fn packed_frame(mode: VesaMode, page: &[u8], dac: &Dac) -> Frame {
 /// The screen of `card`.
 pub fn frame(card: &Card) -> Frame {
     match card.mode {
-        VideoMode::Vesa(mode) if mode.model == MemoryModel::Packed => {
-            packed_frame(mode, &card.vram, &card.dac)
-        }
-        VideoMode::Vesa(mode) => {
-            // Planar: pixel (x, y) at plane address y*BPL + x/8, bit 7 - x%8.
-            let (w, h) = (mode.width as usize, mode.height as usize);
-            let bpl = mode.bytes_per_scan_line() as usize;
-            let mut pixels = vec![0u32; w * h];
-            for y in 0..h {
-                for x in 0..w {
-                    let a = (y * bpl + x / 8) * 4;
-                    let bit = 7 - (x % 8);
-                    let index =
-                        (0..4).fold(0u8, |acc, p| acc | (((card.vram[a + p] >> bit) & 1) << p));
-                    pixels[y * w + x] = card.dac.rgb(index);
+        VideoMode::Vesa(mode) => vesa_frame(card, mode),
+        VideoMode::Text => text_frame(card),
+    }
+}
+
+fn vesa_frame(card: &Card, mode: VesaMode) -> Frame {
+    let (w, h) = (mode.width as usize, mode.height as usize);
+    let mut pixels = vec![0u32; w * h];
+    let space = card.address_space() as usize;
+    let bpl = card.line_bytes as usize;
+    let start = card.display_start_address() as usize;
+    if space == 0 {
+        return Frame {
+            width: w,
+            height: h,
+            pixels,
+        };
+    }
+    match mode.model {
+        MemoryModel::Packed => {
+            for (y, row) in pixels.chunks_exact_mut(w).enumerate() {
+                let line = start + y * bpl;
+                for (x, p) in row.iter_mut().enumerate() {
+                    *p = card.dac.rgb(card.vram[(line + x) % space]);
                 }
             }
-            Frame {
-                width: w,
-                height: h,
-                pixels,
+        }
+        MemoryModel::Planar if !card.attribute.pas => {}
+        MemoryModel::Planar => {
+            // The 16 colours once, through the attribute controller.
+            let colors: Vec<u32> = (0..16u8)
+                .map(|i| card.dac.rgb(card.attribute.dac_index(i)))
+                .collect();
+            for (y, row) in pixels.chunks_exact_mut(w).enumerate() {
+                let line = start + y * bpl;
+                for (x, p) in row.iter_mut().enumerate() {
+                    let a = ((line + x / 8) % space) * 4;
+                    let bit = 7 - (x % 8);
+                    let index = (0..4).fold(0usize, |acc, plane| {
+                        acc | ((((card.vram[a + plane] >> bit) & 1) as usize) << plane)
+                    });
+                    *p = colors[index];
+                }
             }
         }
-        VideoMode::Text => Frame {
-            width: TEXT_SIZE.0,
-            height: TEXT_SIZE.1,
-            pixels: vec![card.dac.rgb(0); TEXT_SIZE.0 * TEXT_SIZE.1],
-        },
+    }
+    Frame {
+        width: w,
+        height: h,
+        pixels,
+    }
+}
+
+fn text_frame(card: &Card) -> Frame {
+    let (w, h) = TEXT_SIZE;
+    let mut pixels = vec![0u32; w * h];
+    if card.attribute.pas {
+        let blink = card.attribute.get(0x10) & 0x08 != 0;
+        for (y, row) in pixels.chunks_exact_mut(w).enumerate() {
+            for (x, p) in row.iter_mut().enumerate() {
+                let cell = (y / 16) * 80 + x / 8;
+                let attr = card.vram[(cell * 2 + 1) % TEXT_BUFFER_BYTES];
+                let background = if blink { (attr >> 4) & 7 } else { attr >> 4 };
+                *p = card.dac.rgb(card.attribute.dac_index(background));
+            }
+        }
+    }
+    Frame {
+        width: w,
+        height: h,
+        pixels,
     }
 }
 

@@ -5,10 +5,20 @@
 //! in memory at ES:DI (or ES:DX), as a DOS program passes them. No input
 //! of register values panics: unsupported functions answer with
 //! AL != 4Fh, failures with AX = 014Fh.
+//!
+//! Memory map: A0000h-AFFFFh is window A in the VESA modes, B0000h-BFFFFh
+//! window B when the card has one, B8000h-BFFFFh the text buffer in text
+//! mode; unmapped parts of A0000h-BFFFFh read FFh and drop writes;
+//! C0000h-FFFFFh is ROM (the BIOS's OEM string, mode list and window
+//! function), read-only for the CPU.
 
+use super::attribute::port as attr_port;
 use super::card::{Card, CardConfig, VideoMode};
 use super::dac::port as dac_port;
+use super::graphics::port as gc_port;
+use super::info::{FarPtr, ModeInfo, VbeInfo};
 use super::modes::{VesaMode, MODES};
+use super::sequencer::port as seq_port;
 
 /// The registers a BIOS call reads and writes.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -56,18 +66,35 @@ const ROM_SEGMENT: u16 = 0xC000;
 const OEM_STRING_OFFSET: u16 = 0x0100;
 const MODE_LIST_OFFSET: u16 = 0x0140;
 const WIN_FUNC_OFFSET: u16 = 0x0160;
+/// First linear address of the ROM (read-only for CPU writes).
+const ROM_START: usize = 0xC0000;
 /// The OEM string of the VbeInfoBlock.
 pub const OEM_STRING: &str = "vesaray VBE 1.2 SVGA";
 
-/// A real-mode PC reduced to what video needs: conventional memory, the
-/// card and its ports, and INT 10h.
+/// Where a CPU access to a linear address goes.
+enum Target {
+    /// Conventional memory or ROM.
+    Memory,
+    /// Window `w` of the card at this offset.
+    Window(usize, u16),
+    /// The text buffer at this offset.
+    Text(u16),
+    /// Video address space nothing answers in.
+    Unmapped,
+}
+
+/// A real-mode PC reduced to what video needs: conventional memory and
+/// ROM, the card and its ports, and INT 10h.
 #[derive(Debug, Clone)]
 pub struct Machine {
     /// The SVGA card.
     pub card: Card,
-    /// One megabyte of real-mode address space (A000h-AFFFFh is the
-    /// card's window and does not read from here).
+    /// One megabyte of real-mode address space (A0000h-BFFFFh belongs to
+    /// the card and does not read from here).
     pub memory: Vec<u8>,
+    /// The vertical-retrace bit input status 1 (3DAh) shows next: it
+    /// toggles on every read, so that retrace wait loops end.
+    pub retrace: bool,
 }
 
 impl Machine {
@@ -76,60 +103,83 @@ impl Machine {
         let mut m = Machine {
             card: Card::new(config),
             memory: vec![0; 0x10_0000],
+            retrace: false,
         };
         // The ROM: OEM string, mode list, and a RETF for WinFuncPtr.
         let mut oem = OEM_STRING.as_bytes().to_vec();
         oem.push(0);
-        m.write_block(ROM_SEGMENT, OEM_STRING_OFFSET, &oem);
+        m.rom_write(OEM_STRING_OFFSET, &oem);
         let mut list: Vec<u8> = MODES
             .iter()
             .flat_map(|md| md.number.to_le_bytes())
             .collect();
         list.extend_from_slice(&0xFFFFu16.to_le_bytes());
-        m.write_block(ROM_SEGMENT, MODE_LIST_OFFSET, &list);
-        m.write_block(ROM_SEGMENT, WIN_FUNC_OFFSET, &[0xCB]);
+        m.rom_write(MODE_LIST_OFFSET, &list);
+        m.rom_write(WIN_FUNC_OFFSET, &[0xCB]);
         m
+    }
+
+    fn rom_write(&mut self, offset: u16, data: &[u8]) {
+        let at = Self::linear(ROM_SEGMENT, offset);
+        self.memory[at..at + data.len()].copy_from_slice(data);
     }
 
     fn linear(segment: u16, offset: u16) -> usize {
         ((segment as usize) << 4).wrapping_add(offset as usize) & 0xF_FFFF
     }
 
-    /// The window (0 = A, 1 = B) that linear address `a` falls in, with
-    /// the offset inside it.
-    fn window_at(&self, a: usize) -> Option<(usize, u16)> {
-        self.card.vesa_mode()?;
-        let base = (CardConfig::WINDOW_SEGMENT as usize) << 4;
-        if (base..base + 0x10000).contains(&a) {
-            Some((0, (a - base) as u16))
-        } else {
-            None
+    /// Where linear address `a` goes.
+    fn target(&self, a: usize) -> Target {
+        if !(0xA0000..0xC0000).contains(&a) {
+            return Target::Memory;
+        }
+        match self.card.mode {
+            VideoMode::Vesa(_) => {
+                for w in 0..2 {
+                    if let Some(seg) = self.card.window_segment(w) {
+                        let base = (seg as usize) << 4;
+                        if (base..base + 0x10000).contains(&a) {
+                            return Target::Window(w, (a - base) as u16);
+                        }
+                    }
+                }
+                Target::Unmapped
+            }
+            VideoMode::Text if a >= 0xB8000 => Target::Text((a - 0xB8000) as u16),
+            VideoMode::Text => Target::Unmapped,
         }
     }
 
     /// A CPU byte write at `segment:offset`.
     pub fn write_u8(&mut self, segment: u16, offset: u16, value: u8) {
         let a = Self::linear(segment, offset);
-        match self.window_at(a) {
-            Some((w, o)) => self.card.window_write(w, o, value),
-            None => self.memory[a] = value,
+        match self.target(a) {
+            Target::Memory if a < ROM_START => self.memory[a] = value,
+            Target::Memory | Target::Unmapped => {}
+            Target::Window(w, o) => self.card.window_write(w, o, value),
+            Target::Text(o) => self.card.text_write(o, value),
         }
     }
 
-    /// A CPU byte read at `segment:offset`.
-    pub fn read_u8(&self, segment: u16, offset: u16) -> u8 {
+    /// A CPU byte read at `segment:offset` (in planar modes it loads the
+    /// latches, hence `&mut`).
+    pub fn read_u8(&mut self, segment: u16, offset: u16) -> u8 {
         let a = Self::linear(segment, offset);
-        match self.window_at(a) {
-            Some((w, o)) => self.card.window_read(w, o),
-            None => self.memory[a],
+        match self.target(a) {
+            Target::Memory => self.memory[a],
+            Target::Unmapped => 0xFF,
+            Target::Window(w, o) => self.card.window_read(w, o),
+            Target::Text(o) => self.card.text_read(o),
         }
     }
 
-    /// A CPU block write (`rep movsb`) at `segment:offset`.
+    /// A CPU block write (`rep movsb`) at `segment:offset`; the offset
+    /// wraps at 64 KiB as in real mode.
     pub fn write_block(&mut self, segment: u16, offset: u16, data: &[u8]) {
         let a = Self::linear(segment, offset);
-        if let Some((w, o)) = self.window_at(a) {
-            if usize::from(o) + data.len() <= 0x10000 {
+        if let Target::Window(w, o) = self.target(a) {
+            if usize::from(o) + data.len() <= 0x10000 && usize::from(offset) + data.len() <= 0x10000
+            {
                 self.card.window_write_block(w, o, data);
                 return;
             }
@@ -140,39 +190,50 @@ impl Machine {
     }
 
     /// A CPU block read at `segment:offset`.
-    pub fn read_block(&self, segment: u16, offset: u16, len: usize) -> Vec<u8> {
+    pub fn read_block(&mut self, segment: u16, offset: u16, len: usize) -> Vec<u8> {
         (0..len)
             .map(|i| self.read_u8(segment, offset.wrapping_add(i as u16)))
             .collect()
     }
 
-    /// `out port, al`.
+    /// `out port, al`. Ports: attribute controller 3C0h, sequencer
+    /// 3C4h/3C5h, DAC 3C6h-3C9h, graphics controller 3CEh/3CFh; others
+    /// are ignored.
     pub fn out_u8(&mut self, port: u16, value: u8) {
         match port {
+            attr_port::INDEX_DATA => self.card.attribute.write_port(port, value),
+            seq_port::INDEX | seq_port::DATA => self.card.sequencer.write_port(port, value),
             0x3C6..=0x3C9 => self.card.dac.write_port(port, value),
-            0x3C4 | 0x3C5 => self.sequencer_write(port, value),
+            gc_port::INDEX | gc_port::DATA => self.card.graphics.write_port(port, value),
             _ => {}
         }
     }
 
-    /// `in al, port`.
+    /// `in al, port` (FFh for ports nothing answers on). Reading 3DAh
+    /// resets the attribute flip-flop and returns a toggling retrace bit
+    /// (bits 3 and 0).
     pub fn in_u8(&mut self, port: u16) -> u8 {
         match port {
+            attr_port::INDEX_DATA | attr_port::DATA_READ => self.card.attribute.read_port(port),
+            seq_port::INDEX | seq_port::DATA => self.card.sequencer.read_port(port),
             0x3C6..=0x3C9 => self.card.dac.read_port(port),
+            gc_port::INDEX | gc_port::DATA => self.card.graphics.read_port(port),
+            attr_port::INPUT_STATUS_1 => {
+                self.card.attribute.reset_flip_flop();
+                self.retrace = !self.retrace;
+                if self.retrace {
+                    0x09
+                } else {
+                    0x00
+                }
+            }
             _ => 0xFF,
         }
     }
 
-    fn sequencer_write(&mut self, port: u16, value: u8) {
-        // Index register at 3C4h: only the map mask (index 2) matters here.
-        if port == 0x3C4 {
-            self.card.seq_index = value;
-        } else if self.card.seq_index == 2 {
-            self.card.map_mask = value & 0x0F;
-        }
-    }
-
-    /// INT 10h.
+    /// INT 10h. Functions: 00h (set mode; only 03h is modelled), 10h
+    /// (palette: 1000h-1003h, 1007h-1009h, 1010h, 1012h, 1015h, 1017h,
+    /// 1018h, 1019h), 4Fh (VBE). Others change nothing.
     pub fn int10(&mut self, r: &mut Regs) {
         match r.ah() {
             0x00 => self.set_vga_mode(r),
@@ -186,13 +247,62 @@ impl Machine {
     /// memory).
     fn set_vga_mode(&mut self, r: &mut Regs) {
         if r.al() & 0x7F == 0x03 {
-            self.card.set_text_mode();
+            self.card.set_text_mode(r.al() & 0x80 != 0);
         }
     }
 
-    /// INT 10h AH=10h: DAC register calls 1010h, 1012h, 1015h, 1017h.
+    /// Writes attribute register `index` through the ports as the BIOS
+    /// does: reset the flip-flop, index (screen off), value, screen on.
+    fn attribute_out(&mut self, index: u8, value: u8) {
+        self.in_u8(attr_port::INPUT_STATUS_1);
+        self.out_u8(attr_port::INDEX_DATA, index & 0x1F);
+        self.out_u8(attr_port::INDEX_DATA, value);
+        self.out_u8(attr_port::INDEX_DATA, 0x20);
+    }
+
+    /// Reads attribute register `index` through the ports.
+    fn attribute_in(&mut self, index: u8) -> u8 {
+        self.in_u8(attr_port::INPUT_STATUS_1);
+        self.out_u8(attr_port::INDEX_DATA, index & 0x1F);
+        let v = self.in_u8(attr_port::DATA_READ);
+        self.in_u8(attr_port::INPUT_STATUS_1);
+        self.out_u8(attr_port::INDEX_DATA, 0x20);
+        v
+    }
+
+    /// INT 10h AH=10h: attribute palette calls 1000h-1003h and
+    /// 1007h-1009h, DAC calls 1010h, 1012h, 1015h, 1017h, PEL mask 1018h
+    /// and 1019h. Block calls stream through the ports (the index wraps
+    /// past 255, as the DAC's does).
     fn palette_call(&mut self, r: &mut Regs) {
         match r.al() {
+            0x00 if r.bl() <= 0x14 => self.attribute_out(r.bl(), r.bh()),
+            0x01 => self.attribute_out(0x11, r.bh()),
+            0x02 => {
+                let data = self.read_block(r.es, r.dx, 17);
+                for (i, &v) in data.iter().enumerate() {
+                    self.attribute_out(if i < 16 { i as u8 } else { 0x11 }, v);
+                }
+            }
+            0x03 if r.bl() <= 1 => {
+                let mode = self.attribute_in(0x10);
+                let mode = (mode & !0x08) | (r.bl() << 3);
+                self.attribute_out(0x10, mode);
+            }
+            0x07 if r.bl() <= 0x14 => {
+                let v = self.attribute_in(r.bl());
+                r.bx = (r.bx & 0x00FF) | u16::from(v) << 8;
+            }
+            0x08 => {
+                let v = self.attribute_in(0x11);
+                r.bx = (r.bx & 0x00FF) | u16::from(v) << 8;
+            }
+            0x09 => {
+                let data: Vec<u8> = (0..17u8)
+                    .map(|i| self.attribute_in(if i < 16 { i } else { 0x11 }))
+                    .collect();
+                self.write_block(r.es, r.dx, &data);
+            }
             0x10 => {
                 self.out_u8(dac_port::WRITE_INDEX, r.bx as u8);
                 for v in [(r.dx >> 8) as u8, (r.cx >> 8) as u8, r.cx as u8] {
@@ -200,40 +310,45 @@ impl Machine {
                 }
             }
             0x12 => {
-                let count = (r.cx as usize).min(256 - (r.bx as usize & 0xFF));
-                let data = self.read_block(r.es, r.dx, count * 3);
+                let data = self.read_block(r.es, r.dx, r.cx as usize * 3);
                 self.out_u8(dac_port::WRITE_INDEX, r.bx as u8);
                 for v in data {
                     self.out_u8(dac_port::DATA, v);
                 }
             }
             0x15 => {
-                self.out_u8(dac_port::READ_INDEX, r.bx as u8);
+                self.out_u8(dac_port::READ_INDEX, r.bl());
                 let [red, g, b] = [0; 3].map(|_: u8| self.in_u8(dac_port::DATA));
                 r.dx = (r.dx & 0x00FF) | (red as u16) << 8;
                 r.cx = (g as u16) << 8 | b as u16;
             }
             0x17 => {
-                let count = (r.cx as usize).min(256 - (r.bx as usize & 0xFF));
                 self.out_u8(dac_port::READ_INDEX, r.bx as u8);
-                let data: Vec<u8> = (0..count * 3).map(|_| self.in_u8(dac_port::DATA)).collect();
+                let data: Vec<u8> = (0..r.cx as usize * 3)
+                    .map(|_| self.in_u8(dac_port::DATA))
+                    .collect();
                 self.write_block(r.es, r.dx, &data);
+            }
+            0x18 => self.out_u8(dac_port::PEL_MASK, r.bl()),
+            0x19 => {
+                let v = self.in_u8(dac_port::PEL_MASK);
+                r.bx = (r.bx & 0xFF00) | u16::from(v);
             }
             _ => {}
         }
     }
 
-    /// INT 10h AH=4Fh: the VESA BIOS Extension.
+    /// INT 10h AH=4Fh: the VESA BIOS Extension 1.2.
     fn vbe_call(&mut self, r: &mut Regs) {
         match r.al() {
             0x00 => {
-                let block = self.vbe_info_block();
+                let block = self.vbe_info().to_bytes();
                 self.write_block(r.es, r.di, &block);
                 r.ax = VBE_OK;
             }
             0x01 => match VesaMode::find(r.cx) {
                 Some(mode) if r.cx & 0x7E00 == 0 => {
-                    let block = self.mode_info_block(mode);
+                    let block = self.mode_info(mode).to_bytes();
                     self.write_block(r.es, r.di, &block);
                     r.ax = VBE_OK;
                 }
@@ -241,6 +356,11 @@ impl Machine {
             },
             0x02 => {
                 let keep = r.bx & 0x8000 != 0;
+                if r.bx & 0x7FFF == 0x0003 {
+                    self.card.set_text_mode(keep);
+                    r.ax = VBE_OK;
+                    return;
+                }
                 match VesaMode::find(r.bx) {
                     Some(mode)
                         if r.bx & 0x7E00 == 0 && mode.fits(self.card.config.vram_bytes()) =>
@@ -269,66 +389,111 @@ impl Machine {
                     _ => r.ax = VBE_FAILED,
                 }
             }
-            // Not supported: AL != 4Fh.
+            0x06 => {
+                let ok = match r.bl() {
+                    0x00 => self.card.set_scan_line(r.cx).is_ok(),
+                    0x01 => self.card.vesa_mode().is_some(),
+                    _ => false,
+                };
+                if ok {
+                    r.bx = self.card.line_bytes.min(0xFFFF) as u16;
+                    r.cx = self.card.line_pixels().min(0xFFFF) as u16;
+                    r.dx = self.card.max_lines().min(0xFFFF) as u16;
+                    r.ax = VBE_OK;
+                } else {
+                    r.ax = VBE_FAILED;
+                }
+            }
+            0x07 => match r.bl() {
+                0x00 if self.card.set_display_start(r.cx, r.dx).is_ok() => r.ax = VBE_OK,
+                0x01 if self.card.vesa_mode().is_some() => {
+                    r.bx &= 0x00FF;
+                    [r.cx, r.dx] = self.card.display_start;
+                    r.ax = VBE_OK;
+                }
+                _ => r.ax = VBE_FAILED,
+            },
+            0x08 => {
+                // The DAC is fixed at 6 bits: "set 6" succeeds, any other
+                // width fails; BH always reports 6.
+                let ok = match r.bl() {
+                    0x00 => r.bh() == 6,
+                    0x01 => true,
+                    _ => false,
+                };
+                r.bx = (r.bx & 0x00FF) | 0x0600;
+                r.ax = if ok { VBE_OK } else { VBE_FAILED };
+            }
+            // Not supported (4F04h and anything else): AL != 4Fh.
             _ => r.ax &= 0xFF00,
+        }
+    }
+
+    /// The VbeInfoBlock (4F00h) of this card.
+    pub fn vbe_info(&self) -> VbeInfo {
+        VbeInfo {
+            signature: *b"VESA",
+            version: 0x0102,
+            oem_string: FarPtr {
+                segment: ROM_SEGMENT,
+                offset: OEM_STRING_OFFSET,
+            },
+            // Fixed 6-bit DAC.
+            capabilities: 0,
+            video_modes: FarPtr {
+                segment: ROM_SEGMENT,
+                offset: MODE_LIST_OFFSET,
+            },
+            total_memory: (self.card.config.vram_kib / 64) as u16,
         }
     }
 
     /// The 256-byte VbeInfoBlock (4F00h).
     pub fn vbe_info_block(&self) -> [u8; 256] {
-        let mut b = [0u8; 256];
-        b[0..4].copy_from_slice(b"VESA");
-        b[4..6].copy_from_slice(&0x0102u16.to_le_bytes());
-        b[6..8].copy_from_slice(&OEM_STRING_OFFSET.to_le_bytes());
-        b[8..10].copy_from_slice(&ROM_SEGMENT.to_le_bytes());
-        // Capabilities 0: fixed 6-bit DAC.
-        b[0x0E..0x10].copy_from_slice(&MODE_LIST_OFFSET.to_le_bytes());
-        b[0x10..0x12].copy_from_slice(&ROM_SEGMENT.to_le_bytes());
-        let blocks = (self.card.config.vram_kib / 64) as u16;
-        b[0x12..0x14].copy_from_slice(&blocks.to_le_bytes());
-        b
+        self.vbe_info().to_bytes()
+    }
+
+    /// The ModeInfoBlock fields of `mode` (4F01h) for this card.
+    pub fn mode_info(&self, mode: VesaMode) -> ModeInfo {
+        let cfg = &self.card.config;
+        let window_b = cfg.window_b;
+        ModeInfo {
+            mode_attributes: if mode.fits(cfg.vram_bytes()) {
+                0x1B
+            } else {
+                0x1A
+            },
+            win_a_attributes: 0x07,
+            win_b_attributes: if window_b { 0x07 } else { 0x00 },
+            win_granularity: cfg.granularity_kib as u16,
+            win_size: CardConfig::WINDOW_KIB as u16,
+            win_a_segment: CardConfig::WINDOW_SEGMENT,
+            win_b_segment: if window_b {
+                CardConfig::WINDOW_B_SEGMENT
+            } else {
+                0
+            },
+            win_func_ptr: FarPtr {
+                segment: ROM_SEGMENT,
+                offset: WIN_FUNC_OFFSET,
+            },
+            bytes_per_scan_line: mode.bytes_per_scan_line(),
+            x_resolution: mode.width,
+            y_resolution: mode.height,
+            x_char_size: 8,
+            y_char_size: 16,
+            number_of_planes: mode.planes(),
+            bits_per_pixel: mode.bits_per_pixel(),
+            number_of_banks: 1,
+            memory_model: mode.model.code(),
+            bank_size: 0,
+            number_of_image_pages: mode.image_pages(cfg.vram_bytes()),
+            reserved: 1,
+        }
     }
 
     /// The 256-byte ModeInfoBlock of `mode` (4F01h) for this card.
     pub fn mode_info_block(&self, mode: VesaMode) -> [u8; 256] {
-        let cfg = &self.card.config;
-        let mut b = [0u8; 256];
-        let put16 =
-            |b: &mut [u8; 256], at: usize, v: u16| b[at..at + 2].copy_from_slice(&v.to_le_bytes());
-        let attributes = if mode.fits(cfg.vram_bytes()) {
-            0x1B
-        } else {
-            0x1A
-        };
-        put16(&mut b, 0x00, attributes);
-        b[0x02] = 0x07;
-        b[0x03] = if cfg.window_b { 0x07 } else { 0x00 };
-        put16(&mut b, 0x04, cfg.granularity_kib as u16);
-        put16(&mut b, 0x06, CardConfig::WINDOW_KIB as u16);
-        put16(&mut b, 0x08, CardConfig::WINDOW_SEGMENT);
-        put16(
-            &mut b,
-            0x0A,
-            if cfg.window_b {
-                CardConfig::WINDOW_SEGMENT
-            } else {
-                0
-            },
-        );
-        put16(&mut b, 0x0C, WIN_FUNC_OFFSET);
-        put16(&mut b, 0x0E, ROM_SEGMENT);
-        put16(&mut b, 0x10, mode.bytes_per_scan_line());
-        put16(&mut b, 0x12, mode.width);
-        put16(&mut b, 0x14, mode.height);
-        b[0x16] = 8;
-        b[0x17] = 16;
-        b[0x18] = mode.planes();
-        b[0x19] = mode.bits_per_pixel();
-        b[0x1A] = 1;
-        b[0x1B] = mode.model.code();
-        b[0x1C] = 0;
-        b[0x1D] = mode.image_pages(cfg.vram_bytes());
-        b[0x1E] = 1;
-        b
+        self.mode_info(mode).to_bytes()
     }
 }

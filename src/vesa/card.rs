@@ -1,8 +1,19 @@
-//! The SVGA card: video memory, the bank windows at A000h, the DAC and the
-//! current mode. Plain state; the BIOS ([`super::bios`]) drives it.
+//! The SVGA card: video memory, the bank windows at A000h (and B000h for
+//! an optional window B), the VGA registers (sequencer, graphics
+//! controller, attribute controller), the DAC, the current mode, the
+//! logical scan line and the display start. Plain state; the BIOS
+//! ([`super::bios`]) drives it.
+//!
+//! Video memory layout: packed modes use it linearly; planar modes hold
+//! the four planes interleaved, plane `p` of plane address `a` at
+//! `4*a + p`; text mode 03h keeps its character/attribute pairs linearly
+//! from offset 0 (the 32 KiB at B800h).
 
-use super::dac::{default_palette_256, Dac, EGA_COLORS};
+use super::attribute::Attribute;
+use super::dac::{default_palette_256, ega_palette_64, Dac};
+use super::graphics::Graphics;
 use super::modes::{MemoryModel, VesaMode};
+use super::sequencer::Sequencer;
 
 /// Errors in a card configuration.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -71,6 +82,15 @@ impl CardConfig {
     pub fn window_bytes(&self) -> u32 {
         Self::WINDOW_KIB * 1024
     }
+
+    /// The segment of window B when it exists (B000h: the two windows
+    /// together cover A0000h-BFFFFh).
+    pub const WINDOW_B_SEGMENT: u16 = 0xB000;
+
+    /// This configuration with window B present (`true`) or absent.
+    pub fn with_window_b(self, window_b: bool) -> Self {
+        CardConfig { window_b, ..self }
+    }
 }
 
 /// What the card displays.
@@ -83,13 +103,30 @@ pub enum VideoMode {
     Vesa(VesaMode),
 }
 
+/// Bytes of the text buffer at B800h (eight pages of 80x25 cells).
+pub const TEXT_BUFFER_BYTES: usize = 0x8000;
+
+/// Why a scan-line length or display start was refused (4F06h/4F07h).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum DisplayError {
+    /// Not in a VESA mode.
+    #[error("not in a VESA graphics mode")]
+    NoVesaMode,
+    /// The logical line is narrower than the screen or a screen of such
+    /// lines does not fit in memory.
+    #[error("scan line of {0} pixels not possible")]
+    ScanLine(u16),
+    /// The display start lies outside the logical screen in memory.
+    #[error("display start ({0}, {1}) outside video memory")]
+    Start(u16, u16),
+}
+
 /// The card: plain hardware state.
 #[derive(Debug, Clone)]
 pub struct Card {
     /// How the card is built.
     pub config: CardConfig,
-    /// Video memory. Packed modes use it linearly; planar modes hold four
-    /// planes interleaved, plane `p` of plane address `a` at `4*a + p`.
+    /// Video memory (see the module documentation for the layout).
     pub vram: Vec<u8>,
     /// The DAC.
     pub dac: Dac,
@@ -97,26 +134,36 @@ pub struct Card {
     pub mode: VideoMode,
     /// Window positions (A, B) in granularity units.
     pub window: [u16; 2],
-    /// Sequencer map mask (3C4h index 2), planes enabled for CPU writes.
-    pub map_mask: u8,
-    /// Sequencer index register (3C4h).
-    pub seq_index: u8,
+    /// The sequencer (map mask).
+    pub sequencer: Sequencer,
+    /// The graphics controller and the latches.
+    pub graphics: Graphics,
+    /// The attribute controller (16-colour palette).
+    pub attribute: Attribute,
+    /// The logical scan line in bytes (per plane in planar modes):
+    /// `BytesPerScanLine` after a mode set, changed by 4F06h.
+    pub line_bytes: u32,
+    /// The display start set by 4F07h: first pixel, first line.
+    pub display_start: [u16; 2],
 }
 
 impl Card {
-    /// A card in text mode with cleared memory and the default palette.
+    /// A card in text mode with a blank text screen.
     pub fn new(config: CardConfig) -> Card {
-        let mut dac = Dac::default();
-        dac.regs[..16].copy_from_slice(&EGA_COLORS);
-        Card {
+        let mut card = Card {
             config,
             vram: vec![0; config.vram_bytes() as usize],
-            dac,
+            dac: Dac::default(),
             mode: VideoMode::Text,
             window: [0, 0],
-            map_mask: 0x0F,
-            seq_index: 0,
-        }
+            sequencer: Sequencer::default(),
+            graphics: Graphics::default(),
+            attribute: Attribute::text(),
+            line_bytes: 0,
+            display_start: [0, 0],
+        };
+        card.set_text_mode(false);
+        card
     }
 
     /// The current VESA mode, if any.
@@ -142,8 +189,18 @@ impl Card {
         w == 0 || (w == 1 && self.config.window_b)
     }
 
+    /// The CPU segment of window `w`, if it exists.
+    pub fn window_segment(&self, w: usize) -> Option<u16> {
+        match w {
+            0 => Some(CardConfig::WINDOW_SEGMENT),
+            1 if self.config.window_b => Some(CardConfig::WINDOW_B_SEGMENT),
+            _ => None,
+        }
+    }
+
     /// Sets the position of window `w` in granularity units; `false` (and
-    /// nothing changed) for a missing window or a position past memory.
+    /// nothing changed) for a missing window, text mode or a position
+    /// whose start is past memory.
     pub fn set_window(&mut self, w: usize, position: u16) -> bool {
         if !self.has_window(w) || self.vesa_mode().is_none() {
             return false;
@@ -159,70 +216,140 @@ impl Card {
     /// The address (linear in packed modes, plane address in planar modes)
     /// that CPU offset `offset` in window `w` reaches, if inside memory.
     pub fn window_address(&self, w: usize, offset: u16) -> Option<u32> {
-        let address = self.window[w] as u32 * self.config.granularity_bytes() + u32::from(offset);
+        let position = *self.window.get(w)?;
+        let address = position as u32 * self.config.granularity_bytes() + u32::from(offset);
         (address < self.address_space()).then_some(address)
     }
 
     /// Sets a VESA mode: clears memory unless `keep_memory`, puts the
-    /// windows at 0 and loads the mode's default palette.
+    /// windows at 0, resets the VGA registers, the logical line and the
+    /// display start, and loads the mode's default palette (the VGA
+    /// 256-colour palette, or the EGA palette behind the default
+    /// attribute registers).
     pub fn set_vesa_mode(&mut self, mode: VesaMode, keep_memory: bool) {
         self.mode = VideoMode::Vesa(mode);
         if !keep_memory {
             self.vram.fill(0);
         }
         self.window = [0, 0];
-        self.map_mask = 0x0F;
-        self.dac.pel_mask = 0xFF;
+        self.sequencer = Sequencer::default();
+        self.graphics = Graphics::default();
+        self.attribute = Attribute::graphics16();
+        self.line_bytes = mode.bytes_per_scan_line() as u32;
+        self.display_start = [0, 0];
+        self.dac.reset_ports();
         match mode.model {
             MemoryModel::Packed => self.dac.regs = default_palette_256(),
-            MemoryModel::Planar => {
-                self.dac.regs = [[0; 3]; 256];
-                self.dac.regs[..16].copy_from_slice(&EGA_COLORS);
+            MemoryModel::Planar => self.load_ega_palette(),
+        }
+    }
+
+    fn load_ega_palette(&mut self) {
+        self.dac.regs = [[0; 3]; 256];
+        self.dac.regs[..64].copy_from_slice(&ega_palette_64());
+    }
+
+    /// Sets text mode 03h: the text registers and palette, and (unless
+    /// `keep_memory`) a blank screen of light-grey-on-black spaces.
+    pub fn set_text_mode(&mut self, keep_memory: bool) {
+        self.mode = VideoMode::Text;
+        self.window = [0, 0];
+        self.sequencer = Sequencer::default();
+        self.graphics = Graphics::default();
+        // Memory map B8000h (32 KiB), odd/even, text.
+        self.graphics.regs[super::graphics::reg::MISC as usize] = 0x0E;
+        self.attribute = Attribute::text();
+        self.line_bytes = 160;
+        self.display_start = [0, 0];
+        self.dac.reset_ports();
+        self.load_ega_palette();
+        if !keep_memory {
+            for cell in self.vram[..TEXT_BUFFER_BYTES].chunks_exact_mut(2) {
+                cell.copy_from_slice(&[0x20, 0x07]);
             }
         }
     }
 
-    /// Sets text mode 03h and its palette.
-    pub fn set_text_mode(&mut self) {
-        self.mode = VideoMode::Text;
-        self.window = [0, 0];
-        self.dac.pel_mask = 0xFF;
-        self.dac.regs = [[0; 3]; 256];
-        self.dac.regs[..16].copy_from_slice(&EGA_COLORS);
+    /// A CPU write into the text buffer at B800h:`offset` (text mode only).
+    pub fn text_write(&mut self, offset: u16, value: u8) {
+        if self.mode == VideoMode::Text && (offset as usize) < TEXT_BUFFER_BYTES {
+            self.vram[offset as usize] = value;
+        }
     }
 
-    /// A CPU write of `value` at `offset` in window `w`.
+    /// A CPU read of the text buffer at B800h:`offset` (FFh outside text
+    /// mode or the buffer).
+    pub fn text_read(&self, offset: u16) -> u8 {
+        if self.mode == VideoMode::Text && (offset as usize) < TEXT_BUFFER_BYTES {
+            self.vram[offset as usize]
+        } else {
+            0xFF
+        }
+    }
+
+    /// Byte `address` of plane `plane` (planar layout).
+    pub fn plane_byte(&self, plane: usize, address: u32) -> u8 {
+        self.vram
+            .get(address as usize * 4 + (plane & 3))
+            .copied()
+            .unwrap_or(0)
+    }
+
+    /// A CPU write of `value` at plane address `address` in a planar mode:
+    /// the graphics controller's write path, then the map mask.
+    fn planar_write(&mut self, address: u32, value: u8) {
+        let data = self.graphics.write_data(value);
+        let mask = self.sequencer.map_mask();
+        let base = address as usize * 4;
+        if let Some(planes) = self.vram.get_mut(base..base + 4) {
+            for (p, byte) in planes.iter_mut().enumerate() {
+                if mask & (1 << p) != 0 {
+                    *byte = data[p];
+                }
+            }
+        }
+    }
+
+    /// A CPU read at plane address `address` in a planar mode: loads the
+    /// latches, answers by the read mode.
+    fn planar_read(&mut self, address: u32) -> u8 {
+        let base = address as usize * 4;
+        let mut planes = [0u8; 4];
+        if let Some(src) = self.vram.get(base..base + 4) {
+            planes.copy_from_slice(src);
+        }
+        self.graphics.read(planes)
+    }
+
+    /// A CPU write of `value` at `offset` in window `w` (dropped outside
+    /// memory).
     pub fn window_write(&mut self, w: usize, offset: u16, value: u8) {
         let Some(address) = self.window_address(w, offset) else {
             return;
         };
         match self.vesa_mode().map(|m| m.model) {
             Some(MemoryModel::Packed) => self.vram[address as usize] = value,
-            Some(MemoryModel::Planar) => {
-                for plane in 0..4 {
-                    if self.map_mask & (1 << plane) != 0 {
-                        self.vram[address as usize * 4 + plane] = value;
-                    }
-                }
-            }
+            Some(MemoryModel::Planar) => self.planar_write(address, value),
             None => {}
         }
     }
 
-    /// A CPU read at `offset` in window `w` (FFh outside memory).
-    pub fn window_read(&self, w: usize, offset: u16) -> u8 {
+    /// A CPU read at `offset` in window `w` (FFh outside memory). In
+    /// planar modes it loads the latches.
+    pub fn window_read(&mut self, w: usize, offset: u16) -> u8 {
         let Some(address) = self.window_address(w, offset) else {
             return 0xFF;
         };
         match self.vesa_mode().map(|m| m.model) {
             Some(MemoryModel::Packed) => self.vram[address as usize],
-            Some(MemoryModel::Planar) => self.vram[address as usize * 4],
+            Some(MemoryModel::Planar) => self.planar_read(address),
             None => 0xFF,
         }
     }
 
     /// A CPU write of a block starting at `offset` in window `w`: what a
-    /// `rep movsb` into the window does.
+    /// `rep movsb` into the window does (bytes past the window's end are
+    /// the caller's business: they are not in this window).
     pub fn window_write_block(&mut self, w: usize, offset: u16, data: &[u8]) {
         if let (Some(MemoryModel::Packed), Some(start)) = (
             self.vesa_mode().map(|m| m.model),
@@ -240,5 +367,70 @@ impl Card {
                 self.window_write(w, o, b);
             }
         }
+    }
+
+    /// Pixels per byte of a logical line: 1 (packed) or 8 (planar).
+    fn pixels_per_byte(&self) -> u32 {
+        match self.vesa_mode().map(|m| m.model) {
+            Some(MemoryModel::Planar) => 8,
+            _ => 1,
+        }
+    }
+
+    /// The logical line in pixels.
+    pub fn line_pixels(&self) -> u32 {
+        self.line_bytes * self.pixels_per_byte()
+    }
+
+    /// How many whole logical lines video memory holds.
+    pub fn max_lines(&self) -> u32 {
+        self.address_space()
+            .checked_div(self.line_bytes)
+            .unwrap_or(0)
+    }
+
+    /// 4F06h set: a logical line of at least `pixels` pixels (rounded up
+    /// to 8 bytes in packed modes, to 2 bytes per plane in planar modes,
+    /// as the CRTC offset register counts). Refused, with nothing
+    /// changed, when narrower than the screen or when a screen of such
+    /// lines does not fit in memory.
+    pub fn set_scan_line(&mut self, pixels: u16) -> Result<(), DisplayError> {
+        let mode = self.vesa_mode().ok_or(DisplayError::NoVesaMode)?;
+        if pixels < mode.width {
+            return Err(DisplayError::ScanLine(pixels));
+        }
+        let bytes = match mode.model {
+            MemoryModel::Packed => u32::from(pixels).div_ceil(8) * 8,
+            MemoryModel::Planar => u32::from(pixels).div_ceil(16) * 2,
+        };
+        if bytes * u32::from(mode.height) > self.address_space() {
+            return Err(DisplayError::ScanLine(pixels));
+        }
+        self.line_bytes = bytes;
+        self.display_start = [0, 0];
+        Ok(())
+    }
+
+    /// The address of the first displayed byte for a display start of
+    /// pixel `x`, line `y`.
+    fn start_address(&self, x: u16, y: u16) -> u32 {
+        u32::from(y) * self.line_bytes + u32::from(x) / self.pixels_per_byte()
+    }
+
+    /// 4F07h set: the screen starts at pixel `x` of logical line `y`.
+    /// Refused, with nothing changed, when `x` is past the logical line or
+    /// the start is past memory.
+    pub fn set_display_start(&mut self, x: u16, y: u16) -> Result<(), DisplayError> {
+        self.vesa_mode().ok_or(DisplayError::NoVesaMode)?;
+        if u32::from(x) >= self.line_pixels() || self.start_address(x, y) >= self.address_space() {
+            return Err(DisplayError::Start(x, y));
+        }
+        self.display_start = [x, y];
+        Ok(())
+    }
+
+    /// The address (linear or plane address) where the screen starts.
+    pub fn display_start_address(&self) -> u32 {
+        self.start_address(self.display_start[0], self.display_start[1])
     }
 }

@@ -64,6 +64,13 @@ pub fn expand6(c: u8) -> u8 {
 }
 
 impl Dac {
+    /// What a mode set does to the DAC besides loading colours: the PEL
+    /// mask back to FFh, a half-written or half-read triple dropped.
+    pub fn reset_ports(&mut self) {
+        self.pel_mask = 0xFF;
+        self.component = 0;
+    }
+
     /// Writes one DAC port (3C6h-3C9h); other ports are ignored.
     pub fn write_port(&mut self, port: u16, value: u8) {
         match port {
@@ -150,6 +157,20 @@ pub const EGA_COLORS: [[u8; 3]; 16] = [
     [0x3F, 0x3F, 0x3F],
 ];
 
+/// The 64-colour EGA palette the BIOS loads into DAC registers 0-63 for
+/// the 16-colour modes and text mode: index bit 0 blue, 1 green, 2 red at
+/// 2Ah (2/3 intensity), bits 3, 4, 5 blue, green, red at 15h (1/3).
+pub fn ega_palette_64() -> [[u8; 3]; 64] {
+    let mut pal = [[0u8; 3]; 64];
+    for (i, entry) in pal.iter_mut().enumerate() {
+        let level = |hi: usize, lo: usize| {
+            (if i & (1 << hi) != 0 { 0x2A } else { 0 }) + if i & (1 << lo) != 0 { 0x15 } else { 0 }
+        };
+        *entry = [level(2, 5), level(1, 4), level(0, 3)];
+    }
+    pal
+}
+
 /// The default 256-colour palette of the VGA BIOS: the 16 colours, a
 /// 16-step grey ramp, 9 rings of 24 hues (three intensities times three
 /// saturations), and 8 black entries.
@@ -218,6 +239,17 @@ mod tests {
         assert_eq!(expand6(0x2A), 0xAA);
         assert_eq!(expand6(0x15), 0x55);
         assert_eq!(expand6(10), 40);
+    }
+
+    #[test]
+    fn ega_palette_through_the_attribute_defaults_gives_the_16_colours() {
+        let ega = ega_palette_64();
+        let got: Vec<[u8; 3]> = crate::vesa::attribute::DEFAULT_PALETTE
+            .iter()
+            .map(|&i| ega[i as usize])
+            .collect();
+        assert_eq!(got, EGA_COLORS.to_vec());
+        assert_eq!(ega[0x14], [0x2A, 0x15, 0x00]);
     }
 
     #[test]

@@ -3,19 +3,28 @@
 //! banked video memory, a 6-bit DAC behind ports 3C6h-3C9h.
 //!
 //! - [`modes`]: the eight standard modes 100h-107h and their values.
-//! - [`card`]: the hardware state (video memory, windows, DAC, mode).
+//! - [`info`]: the VbeInfoBlock and ModeInfoBlock byte layouts.
+//! - [`card`]: the hardware state (video memory, windows, registers, DAC,
+//!   mode, logical line, display start).
+//! - [`sequencer`], [`graphics`], [`attribute`]: the VGA registers of the
+//!   planar write/read path and the 16-colour palette.
 //! - [`dac`]: the DAC registers and ports.
 //! - [`bios`]: INT 10h and the VBE functions, on a [`Machine`] with
 //!   real-mode memory for ES:DI buffers.
 
+pub mod attribute;
 pub mod bios;
 pub mod card;
 pub mod dac;
+pub mod graphics;
+pub mod info;
 pub mod modes;
+pub mod sequencer;
 
 pub use bios::{Machine, Regs, VBE_FAILED, VBE_OK};
-pub use card::{Card, CardConfig, ConfigError, VideoMode};
+pub use card::{Card, CardConfig, ConfigError, DisplayError, VideoMode};
 pub use dac::Dac;
+pub use info::{ModeInfo, VbeInfo};
 pub use modes::{MemoryModel, VesaMode, MODES};
 pub mod raysvga;
 pub use raysvga::{Capture, RayScreen, RaySvga, SetModeError};

@@ -26,6 +26,7 @@
 //! - [`vesa`]: the card, its BIOS, and RAY's own VESA layer (RAYSVGA).
 //! - [`tga`]: the TARGA writer (and a small reader).
 //! - [`screen`]: video memory through the DAC, as the monitor shows it.
+//! - [`testcard`]: a test card drawn through BIOS calls and ports.
 //! - [`render`]: a whole run with its output files (`vesaray render`).
 
 pub mod output;
@@ -35,6 +36,7 @@ pub mod real;
 pub mod render;
 pub mod scene;
 pub mod screen;
+pub mod testcard;
 pub mod tga;
 pub mod trace;
 pub mod vesa;

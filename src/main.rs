@@ -27,6 +27,11 @@ enum Command {
     /// Prints `Colors used : N` like the original. Without SCENE the
     /// built-in Figure 1 scene (Listing Two) is traced.
     Render(cli::render::RenderArgs),
+    /// The emulated VESA BIOS's mode table, as 4F00h and 4F01h report it.
+    Modes(cli::modes::ModesArgs),
+    /// Draw a test card (a bar per colour, a grid, a frame) in any of the
+    /// eight modes through BIOS calls and ports, and write the screen.
+    Testcard(cli::testcard::TestcardArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +39,8 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),
+        Some(Command::Modes(args)) => cli::modes::run(args),
+        Some(Command::Testcard(args)) => cli::testcard::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -9,6 +9,7 @@
 //! - [`sequencer`], [`graphics`], [`attribute`]: the VGA registers of the
 //!   planar write/read path and the 16-colour palette.
 //! - [`dac`]: the DAC registers and ports.
+//! - [`probe`]: what a program learns from 4F00h and 4F01h.
 //! - [`bios`]: INT 10h and the VBE functions, on a [`Machine`] with
 //!   real-mode memory for ES:DI buffers.
 
@@ -19,6 +20,7 @@ pub mod dac;
 pub mod graphics;
 pub mod info;
 pub mod modes;
+pub mod probe;
 pub mod sequencer;
 
 pub use bios::{Machine, Regs, VBE_FAILED, VBE_OK};

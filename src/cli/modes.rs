@@ -1,0 +1,90 @@
+//! `vesaray modes`: the BIOS's mode table, as 4F00h and 4F01h report it.
+
+use clap::Args;
+use serde::Serialize;
+
+use super::args::{CardArgs, Failure};
+use vesaray::vesa::probe::probe;
+use vesaray::vesa::{Machine, ModeInfo};
+
+#[derive(Args, Debug)]
+pub struct ModesArgs {
+    #[command(flatten)]
+    card: CardArgs,
+    /// Print one JSON array, one object per mode: `mode` and the
+    /// ModeInfoBlock fields by their VBE names.
+    #[arg(long)]
+    json: bool,
+}
+
+/// One mode of the JSON output.
+#[derive(Serialize)]
+struct Row {
+    mode: u16,
+    #[serde(flatten)]
+    info: ModeInfo,
+}
+
+fn model_name(code: u8) -> &'static str {
+    match code {
+        0 => "text",
+        3 => "planar",
+        4 => "packed",
+        _ => "other",
+    }
+}
+
+/// Runs `vesaray modes`.
+pub fn run(args: &ModesArgs) -> Result<(), Failure> {
+    let config = args.card.config()?;
+    let mut machine = Machine::new(config);
+    let p = probe(&mut machine).map_err(|e| Failure {
+        message: e.to_string(),
+        code: 1,
+    })?;
+    if args.json {
+        let rows: Vec<Row> = p
+            .modes
+            .iter()
+            .map(|&(mode, info)| Row { mode, info })
+            .collect();
+        let text = serde_json::to_string_pretty(&rows).map_err(|e| Failure {
+            message: e.to_string(),
+            code: 1,
+        })?;
+        println!("{text}");
+        return Ok(());
+    }
+    println!(
+        "VESA {}.{} BIOS \"{}\": {} KiB of video memory ({} blocks of 64 KiB), capabilities {:#x}",
+        p.info.version >> 8,
+        p.info.version & 0xFF,
+        p.oem,
+        u32::from(p.info.total_memory) * 64,
+        p.info.total_memory,
+        p.info.capabilities,
+    );
+    println!(
+        "mode   resolution  colours  model   attr  window A      gran  size  bytes/line  planes  pages  supported"
+    );
+    for (mode, m) in &p.modes {
+        println!(
+            "{:#05x}  {:>4}x{:<5}  {:>7}  {:<6}  {:02X}h   {:02X}h at {:04X}h  {:>4}  {:>4}  {:>10}  {:>6}  {:>5}  {}",
+            mode,
+            m.x_resolution,
+            m.y_resolution,
+            1u32 << m.bits_per_pixel.min(31),
+            model_name(m.memory_model),
+            m.mode_attributes,
+            m.win_a_attributes,
+            m.win_a_segment,
+            m.win_granularity,
+            m.win_size,
+            m.bytes_per_scan_line,
+            m.number_of_planes,
+            m.number_of_image_pages,
+            if m.supported() { "yes" } else { "no (memory)" },
+        );
+    }
+    Ok(())
+}

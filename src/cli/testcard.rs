@@ -1,0 +1,73 @@
+//! `vesaray testcard`: a test card in any of the eight modes, drawn
+//! through BIOS calls and ports, and what the screen shows.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::args::{CardArgs, Failure};
+use vesaray::output::PendingFile;
+use vesaray::render::write_png;
+use vesaray::screen::frame;
+use vesaray::testcard::draw;
+use vesaray::vesa::{Machine, VesaMode};
+
+#[derive(Args, Debug)]
+pub struct TestcardArgs {
+    /// VESA mode 0x100 to 0x107 (hex or decimal), 16-colour ones included.
+    #[arg(long, value_parser = parse_any_mode)]
+    mode: u16,
+    /// Write what the screen shows as PNG.
+    #[arg(long, value_name = "FILE")]
+    screen_png: Option<PathBuf>,
+    #[command(flatten)]
+    card: CardArgs,
+}
+
+/// Parses a mode number, hex (`0x102`) or decimal: any of 0x100-0x107.
+fn parse_any_mode(s: &str) -> Result<u16, String> {
+    let t = s.trim();
+    let value = match t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
+        Some(hex) => u16::from_str_radix(hex, 16),
+        None => t.parse::<u16>(),
+    }
+    .map_err(|_| format!("`{s}` is not a mode number (e.g. 0x102)"))?;
+    match VesaMode::find(value) {
+        Some(m) if m.number == value => Ok(value),
+        _ => Err(format!("{value:#x} is not a VESA mode 0x100-0x107")),
+    }
+}
+
+fn io_failure(e: impl ToString) -> Failure {
+    Failure {
+        message: e.to_string(),
+        code: 1,
+    }
+}
+
+/// Runs `vesaray testcard`.
+pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
+    let config = args.card.config()?;
+    let png = args
+        .screen_png
+        .as_deref()
+        .map(PendingFile::create)
+        .transpose()
+        .map_err(io_failure)?;
+    let mut machine = Machine::new(config);
+    let drawn = draw(&mut machine, args.mode).map_err(Failure::input)?;
+    let m = drawn.mode;
+    println!(
+        "Test card in mode {:#x} ({}x{}, {} colours): {} window moves",
+        m.number,
+        m.width,
+        m.height,
+        m.colors(),
+        drawn.window_moves
+    );
+    if let Some(file) = png {
+        let f = frame(&machine.card);
+        write_png(file, &f.to_rgb(), f.width as u32, f.height as u32).map_err(io_failure)?;
+    }
+    Ok(())
+}

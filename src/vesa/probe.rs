@@ -1,0 +1,108 @@
+//! What a DOS program learns from the VESA BIOS about the card: 4F00h
+//! (the VbeInfoBlock, its OEM string and mode list) and 4F01h for each
+//! listed mode, decoded from the bytes the BIOS wrote into the program's
+//! buffers. `vesaray modes` prints it.
+
+use super::bios::{Machine, Regs, VBE_OK};
+use super::info::{ModeInfo, VbeInfo, BLOCK_BYTES};
+
+/// Where the probe puts its buffers in conventional memory.
+const BUFFER_SEGMENT: u16 = 0x8000;
+/// The longest mode list or OEM string the probe follows.
+const MAX_LIST: usize = 256;
+
+/// Why probing failed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ProbeError {
+    /// 4F00h did not answer 004Fh or wrote no "VESA" signature.
+    #[error("no VESA BIOS (4F00h returned AX={0:04X}h)")]
+    NoVesa(u16),
+    /// 4F01h failed for a mode the BIOS listed.
+    #[error("4F01h failed for listed mode {mode:#x} (AX={ax:04X}h)")]
+    ModeInfo {
+        /// The mode.
+        mode: u16,
+        /// The status.
+        ax: u16,
+    },
+}
+
+/// The BIOS's answers.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Probe {
+    /// The VbeInfoBlock.
+    pub info: VbeInfo,
+    /// The OEM string it points to.
+    pub oem: String,
+    /// Each listed mode with its ModeInfoBlock, in list order.
+    pub modes: Vec<(u16, ModeInfo)>,
+}
+
+fn block(machine: &mut Machine) -> [u8; BLOCK_BYTES] {
+    let mut b = [0u8; BLOCK_BYTES];
+    b.copy_from_slice(&machine.read_block(BUFFER_SEGMENT, 0, BLOCK_BYTES));
+    b
+}
+
+/// Asks the BIOS of `machine` for its information and mode table.
+pub fn probe(machine: &mut Machine) -> Result<Probe, ProbeError> {
+    machine.write_block(BUFFER_SEGMENT, 0, &[0u8; BLOCK_BYTES]);
+    let mut r = Regs {
+        ax: 0x4F00,
+        es: BUFFER_SEGMENT,
+        di: 0,
+        ..Regs::default()
+    };
+    machine.int10(&mut r);
+    let info = VbeInfo::from_bytes(&block(machine));
+    if r.ax != VBE_OK || &info.signature != b"VESA" {
+        return Err(ProbeError::NoVesa(r.ax));
+    }
+    let oem_ptr = info.oem_string;
+    let oem: String = machine
+        .read_block(oem_ptr.segment, oem_ptr.offset, MAX_LIST)
+        .into_iter()
+        .take_while(|&c| c != 0)
+        .map(char::from)
+        .collect();
+    let list_ptr = info.video_modes;
+    let list = machine.read_block(list_ptr.segment, list_ptr.offset, MAX_LIST * 2);
+    let numbers: Vec<u16> = list
+        .chunks_exact(2)
+        .map(|w| u16::from_le_bytes([w[0], w[1]]))
+        .take_while(|&m| m != 0xFFFF)
+        .collect();
+    let mut modes = Vec::with_capacity(numbers.len());
+    for mode in numbers {
+        machine.write_block(BUFFER_SEGMENT, 0, &[0u8; BLOCK_BYTES]);
+        let mut r = Regs {
+            ax: 0x4F01,
+            cx: mode,
+            es: BUFFER_SEGMENT,
+            di: 0,
+            ..Regs::default()
+        };
+        machine.int10(&mut r);
+        if r.ax != VBE_OK {
+            return Err(ProbeError::ModeInfo { mode, ax: r.ax });
+        }
+        modes.push((mode, ModeInfo::from_bytes(&block(machine))));
+    }
+    Ok(Probe { info, oem, modes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vesa::CardConfig;
+
+    #[test]
+    fn lists_the_eight_modes() {
+        let mut m = Machine::new(CardConfig::default());
+        let p = probe(&mut m).unwrap();
+        assert_eq!(p.oem, super::super::bios::OEM_STRING);
+        let numbers: Vec<u16> = p.modes.iter().map(|(n, _)| *n).collect();
+        assert_eq!(numbers, (0x100..=0x107).collect::<Vec<u16>>());
+        assert_eq!(p.info.total_memory, 32);
+    }
+}

@@ -232,8 +232,8 @@ mod tests {
     fn layout() {
         assert_eq!(index_at(800, 600, 16, 0, 300), FRAME_COLOR);
         assert_eq!(index_at(800, 600, 16, 50, 300), GRID_COLOR);
-        assert_eq!(index_at(800, 600, 16, 49, 300), 0);
-        assert_eq!(index_at(800, 600, 16, 51, 300), 1);
+        assert_eq!(index_at(800, 600, 16, 49, 310), 0);
+        assert_eq!(index_at(800, 600, 16, 51, 310), 1);
         assert_eq!(index_at(800, 600, 16, 775, 20), 15);
         assert_eq!(index_at(640, 480, 256, 660 / 2, 460), 248);
         assert_eq!(index_at(640, 480, 256, 1, 30), GRID_COLOR);

@@ -62,7 +62,9 @@ fn figure1_is_byte_identical_on_every_card_that_holds_0x101() {
 #[test]
 fn figure1_is_refused_on_a_256_kib_card() {
     for gran in [4u32, 16, 32, 64] {
-        let err = run(256, gran).err().expect("0x101 does not fit in 256 KiB");
+        let err = run(256, gran)
+            .map(|_| ())
+            .expect_err("0x101 does not fit in 256 KiB");
         let text = err.to_string();
         assert!(
             text.starts_with("Cannot set VESA mode 0x101 (640x480): "),

@@ -188,8 +188,10 @@ mod tests {
 
     #[test]
     fn write_mode_0_with_set_reset_and_bit_mask() {
-        let mut g = Graphics::default();
-        g.latches = [0xAA; 4];
+        let mut g = Graphics {
+            latches: [0xAA; 4],
+            ..Graphics::default()
+        };
         set(&mut g, reg::SET_RESET, 0b0101);
         set(&mut g, reg::ENABLE_SET_RESET, 0b0011);
         set(&mut g, reg::BIT_MASK, 0xF0);

@@ -11,6 +11,16 @@
 //! mode; unmapped parts of A0000h-BFFFFh read FFh and drop writes;
 //! C0000h-FFFFFh is ROM (the BIOS's OEM string, mode list and window
 //! function), read-only for the CPU.
+//!
+//! Choices where implementations differ (notes sections 2-4): every mode
+//! 100h-107h is listed by 4F00h, and one the memory cannot hold has
+//! ModeAttributes bit 0 clear and fails 4F02h; 4F05h takes the whole of
+//! DX (a 4 KiB granularity on 4 MiB needs positions up to 1023) and fails
+//! with 014Fh for a position whose start is past the mode's address space
+//! (a quarter of memory in planar modes), a missing window or a bad BH;
+//! 4F08h reports a fixed 6-bit DAC; 4F04h (save/restore state) is not
+//! supported. WinFuncPtr points at a RETF in ROM: there is no CPU here to
+//! far-call it, programs use 4F05h.
 
 use super::attribute::port as attr_port;
 use super::card::{Card, CardConfig, VideoMode};

@@ -347,8 +347,11 @@ impl Scene {
                 message,
             }
         };
-        let parsed: FileScene =
-            toml::from_str(src).map_err(|e| err(e.span(), e.message().trim().to_string()))?;
+        let parsed: FileScene = toml::from_str(src).map_err(|e| {
+            // One line: toml's messages may carry a second line of detail.
+            let message = e.message().trim().lines().collect::<Vec<_>>().join(": ");
+            err(e.span(), message)
+        })?;
 
         let mut render = RenderSettings::default();
         if let Some(r) = &parsed.render {

@@ -16,7 +16,9 @@ use vesaray::vesa::raysvga::CallLog;
 use vesaray::vesa::{CardConfig, RaySvga};
 
 fn fixture(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(path)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(path)
 }
 
 fn read(path: &str) -> Vec<u8> {
@@ -110,7 +112,11 @@ fn reference_scene_file_is_figure1() {
 fn window_granularity_changes_no_byte() {
     for kib in [4, 16, 32] {
         let r = run(&Scene::figure1(), CardConfig::new(2048, kib).unwrap());
-        assert_bytes(&format!("vram at {kib} KiB"), &r.vram, &read("ray1/ray1.vram"));
+        assert_bytes(
+            &format!("vram at {kib} KiB"),
+            &r.vram,
+            &read("ray1/ray1.vram"),
+        );
         assert_bytes(&format!("tga at {kib} KiB"), &r.tga, &read("ray1/ray1.tga"));
         assert_bytes(&format!("dac at {kib} KiB"), &r.dac, &read("ray1/ray1.dac"));
     }

@@ -1,0 +1,330 @@
+//! The `vesaray` command line: the default run, `render`, and how bad
+//! input is reported (one clear message, exit status 2, or 1 for I/O
+//! failures; no panic; no output file created or overwritten).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_vesaray"))
+}
+
+fn fixture(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(path)
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vesaray-cli-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn plain_vesaray_writes_ray1_tga_and_says_so() {
+    let dir = scratch("default");
+    let o = bin()
+        .current_dir(&dir)
+        .env_remove("DISPLAY")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout), "Colors used : 255\n");
+    assert!(stderr(&o).contains("ray1.tga"), "{}", stderr(&o));
+    assert_eq!(
+        fs::read(dir.join("ray1.tga")).unwrap(),
+        fs::read(fixture("ray1/ray1.tga")).unwrap()
+    );
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn render_writes_the_reference_files() {
+    let dir = scratch("render");
+    let o = bin()
+        .current_dir(&dir)
+        .args([
+            "render", "--tga", "a.tga", "--vram", "a.vram", "--dac", "a.dac",
+        ])
+        .args(["--png", "a.png", "--screen-png", "s.png"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout), "Colors used : 255\n");
+    for ext in ["tga", "vram", "dac"] {
+        assert_eq!(
+            fs::read(dir.join(format!("a.{ext}"))).unwrap(),
+            fs::read(fixture(&format!("ray1/ray1.{ext}"))).unwrap(),
+            "{ext}"
+        );
+    }
+    // --png is the true-colour picture, --screen-png VRAM through the DAC.
+    let png = image::open(dir.join("a.png")).unwrap().to_rgb8();
+    let tga = fs::read(fixture("ray1/ray1.tga")).unwrap();
+    for (i, px) in png.pixels().enumerate() {
+        let bgr = &tga[18 + 3 * i..18 + 3 * i + 3];
+        assert_eq!(px.0, [bgr[2], bgr[1], bgr[0]]);
+    }
+    let screen = image::open(dir.join("s.png")).unwrap().to_rgb8();
+    let vram = fs::read(fixture("ray1/ray1.vram")).unwrap();
+    let dac = fs::read(fixture("ray1/ray1.dac")).unwrap();
+    let show = |c: u8| (c << 2) | (c >> 4);
+    for (px, &i) in screen.pixels().zip(&vram) {
+        let e = &dac[3 * i as usize..3 * i as usize + 3];
+        assert_eq!(px.0, [show(e[0]), show(e[1]), show(e[2])]);
+    }
+    // A newcomer's scratch directory holds only the files asked for.
+    let mut names: Vec<_> = fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["a.dac", "a.png", "a.tga", "a.vram", "s.png"]);
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn render_grey_with_reference_scene() {
+    let dir = scratch("grey");
+    let o = bin()
+        .current_dir(&dir)
+        .arg("render")
+        .arg(fixture("ray1/ray1.toml"))
+        .args(["--bw", "--tga", "b.tga", "--vram", "b.vram"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout), "Colors used : 1\n");
+    assert_eq!(
+        fs::read(dir.join("b.tga")).unwrap(),
+        fs::read(fixture("ray1/ray1-bw.tga")).unwrap()
+    );
+    assert_eq!(
+        fs::read(dir.join("b.vram")).unwrap(),
+        fs::read(fixture("ray1/ray1-bw.vram")).unwrap()
+    );
+    fs::remove_dir_all(dir).unwrap();
+}
+
+/// Runs `render` on a scene text; checks the exit status, that stderr
+/// holds each of `needles`, that nothing panicked, and that neither the
+/// existing good output file nor a new one was touched.
+fn bad_scene(name: &str, text: &str, code: i32, needles: &[&str]) {
+    let dir = scratch(name);
+    let scene = dir.join(format!("{name}.toml"));
+    fs::write(&scene, text).unwrap();
+    fs::write(dir.join("good.tga"), b"a good file").unwrap();
+    let o = bin()
+        .current_dir(&dir)
+        .arg("render")
+        .arg(&scene)
+        .args(["--tga", "good.tga", "--vram", "new.vram"])
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(code), "{name}: {err}");
+    assert!(!err.contains("panicked"), "{name}: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "{name}: one message: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{name}: `{n}` not in: {err}");
+    }
+    assert!(o.stdout.is_empty(), "{name}: printed {:?}", o.stdout);
+    assert_eq!(fs::read(dir.join("good.tga")).unwrap(), b"a good file");
+    let names: Vec<_> = fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{name}: files left: {names:?}");
+    fs::remove_dir_all(dir).unwrap();
+}
+
+const HEAD: &str = "camera = [320, -150, 240]\nambient = [40, 40, 40]\n";
+
+#[test]
+fn malformed_toml() {
+    bad_scene(
+        "malformed",
+        "camera = [320, -150, 240\nambient = [1,2,3]\n",
+        2,
+        &["malformed.toml:"],
+    );
+}
+
+#[test]
+fn wrong_type() {
+    let text = format!("{HEAD}[[light]]\nposition = [1, 2, 3]\ncolor = \"white\"\n");
+    bad_scene(
+        "wrongtype",
+        &text,
+        2,
+        &["wrongtype.toml:5:9:", "invalid type"],
+    );
+}
+
+#[test]
+fn unknown_key() {
+    let text = format!("{HEAD}[render]\nmode = 0x101\nzoom = 2\n");
+    bad_scene(
+        "unknown",
+        &text,
+        2,
+        &["unknown.toml:5:1:", "unknown field `zoom`"],
+    );
+}
+
+#[test]
+fn mode_outside_range() {
+    let text = format!("{HEAD}[render]\nmode = 0x108\n");
+    bad_scene("mode108", &text, 2, &["mode108.toml:4:8:", "0x108"]);
+}
+
+#[test]
+fn sixteen_colour_mode() {
+    let text = format!("{HEAD}[render]\nmode = 0x104\n");
+    bad_scene("mode104", &text, 2, &["mode104.toml:4:8:", "16-colour"]);
+}
+
+#[test]
+fn more_than_ten_lights() {
+    let mut text = HEAD.to_string();
+    for _ in 0..11 {
+        text.push_str("[[light]]\nposition = [1, 2, 3]\ncolor = [1, 1, 1]\n");
+    }
+    bad_scene("lights", &text, 2, &["lights.toml:33:1:", "at most 10"]);
+}
+
+#[test]
+fn non_finite_number() {
+    let text = "camera = [320, -150, inf]\nambient = [40, 40, 40]\n";
+    bad_scene("inf", text, 2, &["inf.toml:1:", "finite"]);
+    let text = "camera = [320, -150, 240]\nambient = [40, nan, 40]\n";
+    bad_scene("nan", text, 2, &["nan.toml:2:", "finite"]);
+}
+
+#[test]
+fn object_without_its_geometry() {
+    let text =
+        format!("{HEAD}[[object]]\nkind = \"sphere\"\ncenter = [0, 1, 2]\ncolor = [1, 1, 1]\n");
+    bad_scene("noradius", &text, 2, &["noradius.toml:3:1:", "radius"]);
+    let text = format!("{HEAD}[[object]]\nkind = \"cone\"\ncolor = [1, 1, 1]\n");
+    bad_scene(
+        "cone",
+        &text,
+        2,
+        &["cone.toml:4:8:", "unknown object kind `cone`"],
+    );
+}
+
+#[test]
+fn missing_scene_file() {
+    let dir = scratch("missing");
+    let o = bin()
+        .current_dir(&dir)
+        .args(["render", "nope.toml", "--tga", "x.tga"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("nope.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+    assert_eq!(fs::read_dir(&dir).unwrap().count(), 0);
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn unwritable_output_path() {
+    let dir = scratch("unwritable");
+    fs::write(dir.join("a.tga"), b"keep").unwrap();
+    let o = bin()
+        .current_dir(&dir)
+        .args(["render", "--tga", "a.tga", "--vram", "no/such/dir/a.vram"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("no/such/dir/a.vram"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(o.stdout.is_empty());
+    assert_eq!(fs::read(dir.join("a.tga")).unwrap(), b"keep");
+    assert_eq!(fs::read_dir(&dir).unwrap().count(), 1);
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn bad_options() {
+    for args in [
+        &["render", "--mode", "0x102"][..],
+        &["render", "--mode", "0x99"],
+        &["render", "--mode", "banana"],
+        &["render", "--features", "diffuse,glossy"],
+        &["render", "--spread", "-1"],
+        &["render", "--vram-kib", "100"],
+        &["render", "--granularity", "8"],
+        &["render", "--palette-size", "31", "--visibility", "32"],
+    ] {
+        let o = bin().args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{args:?}");
+        assert!(!stderr(&o).contains("panicked"), "{args:?}");
+    }
+}
+
+#[test]
+fn mode_the_card_cannot_hold() {
+    let dir = scratch("nomem");
+    let o = bin()
+        .current_dir(&dir)
+        .args([
+            "render",
+            "--mode",
+            "0x107",
+            "--vram-kib",
+            "1024",
+            "--tga",
+            "a.tga",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("Cannot set VESA mode 0x107 (1280x1024)"),
+        "{err}"
+    );
+    assert!(err.contains("1024 KiB"), "{err}");
+    assert_eq!(fs::read_dir(&dir).unwrap().count(), 0);
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn help_explains_the_options() {
+    let o = bin().args(["render", "--help"]).output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for opt in [
+        "--tga",
+        "--png",
+        "--screen-png",
+        "--vram",
+        "--dac",
+        "--mode",
+        "--bw",
+        "--spread",
+        "--search",
+        "--features",
+        "--vram-kib",
+        "--granularity",
+    ] {
+        assert!(text.contains(opt), "{opt} missing from --help");
+    }
+}

@@ -10,6 +10,8 @@
 //! palette is full, a colour whose cell is empty takes the first non-zero
 //! cell found in a `Search` neighbourhood, or black.
 
+use std::ops::Range;
+
 use crate::real::{c_max, c_min, Real};
 use crate::trace::Color;
 
@@ -83,6 +85,15 @@ pub struct AssociativePalette {
     allocated: u32,
 }
 
+/// The C loop `for(i=lo;i<=hi;i++)` as a range (empty when `hi < lo`).
+fn inclusive(lo: i64, hi: i64) -> Range<usize> {
+    if hi < lo {
+        0..0
+    } else {
+        lo as usize..hi as usize + 1
+    }
+}
+
 /// The palette is full when the counter reaches this value.
 const FULL: u32 = 255;
 
@@ -133,6 +144,25 @@ impl AssociativePalette {
     /// The index stored in cell `(r, g, b)` (0: empty).
     pub fn cell(&self, r: usize, g: usize, b: usize) -> u8 {
         self.table[(r * self.side + g) * self.side + b]
+    }
+
+    /// The first non-zero cell in nested R, G, B order over the ranges.
+    fn first_set(
+        &self,
+        rs: Range<usize>,
+        gs: Range<usize>,
+        bs: Range<usize>,
+    ) -> Option<([usize; 3], u8)> {
+        for r1 in rs {
+            for g1 in gs.clone() {
+                let row = (r1 * self.side + g1) * self.side;
+                let run = &self.table[row + bs.start..row + bs.end];
+                if let Some(k) = run.iter().position(|&c| c != 0) {
+                    return Some(([r1, g1, bs.start + k], run[k]));
+                }
+            }
+        }
+        None
     }
 
     /// The cell of one channel: `R0=(int)R*(A+1)/256; R0=min(A,R0);
@@ -186,28 +216,18 @@ impl AssociativePalette {
         let a = self.a as i64;
         if self.allocated == FULL {
             let search = search as i64;
-            let (r0, g0, b0) = (r0 as i64, g0 as i64, b0 as i64);
-            let upper = |c0: i64| c0..=c_min(a, c0 + search);
-            let lower = |c0: i64| c_max(0, c0 - search)..=c0;
+            let upper = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + search));
+            let lower = |c0: usize| inclusive(c_max(0, c0 as i64 - search), c0 as i64);
             for (rs, gs, bs) in [
                 (upper(r0), upper(g0), upper(b0)),
                 (lower(r0), lower(g0), lower(b0)),
             ] {
-                for r1 in rs {
-                    for g1 in gs.clone() {
-                        for b1 in bs.clone() {
-                            let c = self.cell(r1 as usize, g1 as usize, b1 as usize);
-                            if c != 0 {
-                                return Association {
-                                    index: c,
-                                    cell,
-                                    decision: Decision::Approximate {
-                                        cell: [r1 as usize, g1 as usize, b1 as usize],
-                                    },
-                                };
-                            }
-                        }
-                    }
+                if let Some((found, index)) = self.first_set(rs, gs, bs) {
+                    return Association {
+                        index,
+                        cell,
+                        decision: Decision::Approximate { cell: found },
+                    };
                 }
             }
             return Association {
@@ -231,13 +251,14 @@ impl AssociativePalette {
             sink.activate_palette();
         }
         let spread = spread as i64;
-        let (r0, g0, b0) = (r0 as i64, g0 as i64, b0 as i64);
-        for r1 in r0..=c_min(a, r0 + spread) {
-            for g1 in g0..=c_min(a, g0 + spread) {
-                for b1 in b0..=c_min(a, b0 + spread) {
-                    let i = ((r1 as usize * self.side) + g1 as usize) * self.side + b1 as usize;
-                    if self.table[i] == 0 {
-                        self.table[i] = n;
+        let reach = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + spread));
+        let (rs, gs, bs) = (reach(r0), reach(g0), reach(b0));
+        for r1 in rs {
+            for g1 in gs.clone() {
+                let row = (r1 * self.side + g1) * self.side;
+                for c in &mut self.table[row + bs.start..row + bs.end] {
+                    if *c == 0 {
+                        *c = n;
                     }
                 }
             }

@@ -90,6 +90,14 @@ impl Real for f32 {
         f32::sqrt(self)
     }
     #[inline(always)]
+    fn to_c_int(self) -> i32 {
+        if self.is_nan() || !(-2_147_483_648.0..2_147_483_648.0).contains(&self) {
+            i32::MIN
+        } else {
+            self as i32
+        }
+    }
+    #[inline(always)]
     fn is_nan(self) -> bool {
         f32::is_nan(self)
     }

@@ -141,6 +141,12 @@ impl Machine {
 
     /// A CPU block read at `segment:offset`.
     pub fn read_block(&self, segment: u16, offset: u16, len: usize) -> Vec<u8> {
+        let a = Self::linear(segment, offset);
+        if let Some((w, o)) = self.window_at(a) {
+            if usize::from(o) + len <= 0x10000 {
+                return self.card.window_read_block(w, o, len);
+            }
+        }
         (0..len)
             .map(|i| self.read_u8(segment, offset.wrapping_add(i as u16)))
             .collect()

@@ -221,6 +221,24 @@ impl Card {
         }
     }
 
+    /// A CPU read of `len` bytes starting at `offset` in window `w`.
+    pub fn window_read_block(&self, w: usize, offset: u16, len: usize) -> Vec<u8> {
+        if let (Some(MemoryModel::Packed), Some(start)) = (
+            self.vesa_mode().map(|m| m.model),
+            self.window_address(w, offset),
+        ) {
+            let n = len.min((self.address_space() - start) as usize);
+            let mut out = self.vram[start as usize..start as usize + n].to_vec();
+            out.resize(len, 0xFF);
+            return out;
+        }
+        (0..len)
+            .map(|i| {
+                u16::try_from(usize::from(offset) + i).map_or(0xFF, |o| self.window_read(w, o))
+            })
+            .collect()
+    }
+
     /// A CPU write of a block starting at `offset` in window `w`: what a
     /// `rep movsb` into the window does.
     pub fn window_write_block(&mut self, w: usize, offset: u16, data: &[u8]) {

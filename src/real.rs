@@ -190,6 +190,24 @@ mod tests {
     }
 
     #[test]
+    fn pow_goes_through_double() {
+        // pow(max(0,Spec),20) promotes to double; f32 powf rounds
+        // differently for some arguments.
+        let mut differs = 0;
+        for k in 1..2000 {
+            let x = 0.5f32 + k as f32 * 0.00025;
+            assert_eq!(x.pow20(), ((x as f64).powf(20.0)) as f32);
+            if x.pow20() != x.powf(20.0) {
+                differs += 1;
+            }
+        }
+        assert!(
+            differs > 0,
+            "f32 powf never differed from pow through double"
+        );
+    }
+
+    #[test]
     fn literal_passes_through_float_parameter() {
         // `^0.01` takes a Coord: the double literal is rounded once.
         assert_eq!(f32::from_f64(0.01), 0.01f32);

@@ -128,6 +128,11 @@ pub struct Scene {
     pub render: RenderSettings,
 }
 
+/// The largest `max_ref` a scene may ask for: every level is one
+/// recursive call of `Scene::Ray`, and far deeper recursion would exhaust
+/// the stack (the original's too) long before a pixel changed.
+pub const MAX_REF_LIMIT: i32 = 1000;
+
 /// An error in a scene file: where and what.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SceneError {
@@ -172,13 +177,19 @@ pub fn check_mode(mode: i64) -> Result<u16, String> {
     }
 }
 
-/// Parses a feature list (`diffuse`, `specular`, `shadow`, `reflections`).
+/// Parses a feature list (`diffuse`, `specular`, `shadow`, `reflections`;
+/// `all` and `none` as shorthands).
 pub fn parse_features<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<Features, String> {
     let mut f = Features::empty();
     for name in names {
         let name = name.trim();
-        if name.is_empty() {
-            continue;
+        match name {
+            "" | "none" => continue,
+            "all" => {
+                f = Features::all();
+                continue;
+            }
+            _ => {}
         }
         f |= Features::from_feature_name(name).ok_or_else(|| {
             format!("unknown feature `{name}`, expected diffuse, specular, shadow or reflections")
@@ -463,12 +474,16 @@ impl Scene {
                     }
                 };
             let max_ref = match &o.max_ref {
-                Some(m) => i32::try_from(*m.get_ref()).map_err(|_| {
-                    err(
-                        Some(m.span()),
-                        format!("max_ref {} is out of range", m.get_ref()),
-                    )
-                })?,
+                Some(m) => {
+                    let v = *m.get_ref();
+                    if v > MAX_REF_LIMIT as i64 || v < i32::MIN as i64 {
+                        return Err(err(
+                            Some(m.span()),
+                            format!("max_ref must be at most {MAX_REF_LIMIT}, not {v} (each level is one recursive call of Scene::Ray)"),
+                        ));
+                    }
+                    v as i32
+                }
                 None => 0,
             };
             objects.push(ObjectDesc {

@@ -36,7 +36,7 @@ pub struct SceneArgs {
     #[arg(long, value_parser = clap::value_parser!(i32).range(0..=255))]
     pub search: Option<i32>,
     /// RAY.H's switches, comma-separated: diffuse,specular,shadow,reflections
-    /// (an empty list turns all off).
+    /// (`all`, or `none`/an empty list to turn all off).
     #[arg(long, value_name = "LIST")]
     pub features: Option<String>,
     /// Size A of the associative palette table (1 to 255; default 63).

@@ -6,6 +6,7 @@
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// An output file being written.
 #[derive(Debug)]
@@ -48,7 +49,9 @@ impl PendingFile {
         })?;
         let mut temp_name = std::ffi::OsString::from(".");
         temp_name.push(name);
-        temp_name.push(format!(".vesaray-{}.tmp", std::process::id()));
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        let serial = NEXT.fetch_add(1, Ordering::Relaxed);
+        temp_name.push(format!(".vesaray-{}-{serial}.tmp", std::process::id()));
         let temp = path.with_file_name(temp_name);
         let file = File::create(&temp).map_err(fail)?;
         Ok(PendingFile {

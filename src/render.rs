@@ -35,6 +35,35 @@ pub struct Outputs {
     pub dac: Option<PathBuf>,
 }
 
+impl Outputs {
+    /// The files asked for, with the option that names each.
+    pub fn named(&self) -> Vec<(&'static str, &PathBuf)> {
+        [
+            ("--tga", &self.tga),
+            ("--png", &self.png),
+            ("--screen-png", &self.screen_png),
+            ("--vram", &self.vram),
+            ("--dac", &self.dac),
+        ]
+        .into_iter()
+        .filter_map(|(name, p)| p.as_ref().map(|p| (name, p)))
+        .collect()
+    }
+
+    /// An error message if two outputs name the same file.
+    pub fn check_distinct(&self) -> Result<(), String> {
+        let named = self.named();
+        for (i, (a, pa)) in named.iter().enumerate() {
+            for (b, pb) in &named[i + 1..] {
+                if pa == pb {
+                    return Err(format!("{a} and {b} both name {}", pa.display()));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Why a run failed. [`exit_code`](RenderError::exit_code) says how the
 /// command line reports it.
 #[derive(Debug, thiserror::Error)]

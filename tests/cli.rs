@@ -271,8 +271,15 @@ fn bad_options() {
         &["render", "--vram-kib", "100"],
         &["render", "--granularity", "8"],
         &["render", "--palette-size", "31", "--visibility", "32"],
+        &["render", "--tga", "same.out", "--vram", "same.out"],
     ] {
-        let o = bin().args(args).output().unwrap();
+        let dir = scratch("options");
+        let o = bin().current_dir(&dir).args(args).output().unwrap();
+        assert_eq!(
+            fs::read_dir(&dir).unwrap().count(),
+            0,
+            "{args:?} wrote files"
+        );
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         assert!(o.stdout.is_empty(), "{args:?}");
         assert!(!stderr(&o).contains("panicked"), "{args:?}");

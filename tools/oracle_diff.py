@@ -109,7 +109,7 @@ def compare(scene_path, feats, args, cache, work):
     env = dict(os.environ, ORACLE_VRAM=o['vram'], ORACLE_DAC=o['dac'])
     out_o = subprocess.run([exe, txt, o['tga']], env=env, capture_output=True, text=True).stdout
     p = {k: os.path.join(work, 'p.' + k) for k in ['tga', 'vram', 'dac']}
-    cmd = [args.bin, 'render', scene_path, '--tga', p['tga'], '--vram', p['vram'], '--dac', p['dac']] + args.extra
+    cmd = [args.bin, 'render', scene_path, '--tga', p['tga'], '--vram', p['vram'], '--dac', p['dac']] + args.extra.split()
     if args.f64:
         cmd += ['--precision', 'f64']
     r = subprocess.run(cmd, capture_output=True, text=True)
@@ -131,7 +131,7 @@ def main():
     ap.add_argument('--bin', default=os.path.join(ROOT, 'target', 'release', 'vesaray'))
     ap.add_argument('--f64', action='store_true', help='compare --precision f64 with the f64 build')
     ap.add_argument('--keep', help='directory to keep failing scenes in')
-    ap.add_argument('--extra', nargs='*', default=[], help='extra arguments for vesaray render')
+    ap.add_argument('--extra', default='', help='extra arguments for vesaray render, one string (e.g. "--granularity 4")')
     ap.add_argument('scenes', nargs='*')
     args = ap.parse_args()
     cache = {}

@@ -44,6 +44,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         vram: args.vram.clone(),
         dac: args.dac.clone(),
     };
+    outputs.check_distinct().map_err(Failure::input)?;
     let rendered = render(&scene, card, &outputs).map_err(|e| Failure {
         code: e.exit_code() as u8,
         message: e.to_string(),

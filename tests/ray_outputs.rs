@@ -60,6 +60,30 @@ fn figure1_is_byte_identical_on_every_card_that_holds_0x101() {
 }
 
 #[test]
+fn grey_figure1_is_byte_identical_at_every_granularity() {
+    let (tga_ref, vram_ref, dac_ref) = (
+        fixture("ray1-bw.tga"),
+        fixture("ray1-bw.vram"),
+        fixture("ray1-bw.dac"),
+    );
+    let mut scene = Scene::figure1();
+    scene.render.bw = true;
+    let (w, h) = scene.render.resolution();
+    for gran in [4u32, 16, 32, 64] {
+        for kib in [320u32, 512, 2048, 4096] {
+            let mut svga = RaySvga::new(CardConfig::new(kib, gran).unwrap());
+            let mut writer = tga::Writer::new(Vec::new(), tga::Kind::Gray, w, h).unwrap();
+            trace_on::<f32, _>(&scene, &mut svga, &mut writer, false, Ending::File).unwrap();
+            let capture = svga.capture().unwrap();
+            assert!(writer.finish().unwrap() == tga_ref, "{kib} KiB, {gran} KiB");
+            assert!(capture.vram == vram_ref, "{kib} KiB, {gran} KiB");
+            let dac: Vec<u8> = capture.dac.iter().flatten().copied().collect();
+            assert!(dac == dac_ref, "{kib} KiB, {gran} KiB");
+        }
+    }
+}
+
+#[test]
 fn figure1_is_refused_on_a_256_kib_card() {
     for gran in [4u32, 16, 32, 64] {
         let err = run(256, gran)

@@ -12,6 +12,29 @@
 //! - [`probe`]: what a program learns from 4F00h and 4F01h.
 //! - [`bios`]: INT 10h and the VBE functions, on a [`Machine`] with
 //!   real-mode memory for ES:DI buffers.
+//!
+//! A program drives it as a DOS program would:
+//!
+//! ```
+//! use vesaray::screen::frame;
+//! use vesaray::vesa::{CardConfig, Machine, Regs, VBE_OK};
+//!
+//! let mut pc = Machine::new(CardConfig::new(1024, 16).unwrap());
+//! // 4F02h: 800x600 in 16 colours.
+//! let mut r = Regs { ax: 0x4F02, bx: 0x102, ..Regs::default() };
+//! pc.int10(&mut r);
+//! assert_eq!(r.ax, VBE_OK);
+//! // Write mode 2, bit mask 80h: the first pixel of line 0 in colour 4.
+//! pc.out_u8(0x3CE, 5);
+//! pc.out_u8(0x3CF, 2);
+//! pc.out_u8(0x3CE, 8);
+//! pc.out_u8(0x3CF, 0x80);
+//! pc.read_u8(0xA000, 0); // load the latches
+//! pc.write_u8(0xA000, 0, 4);
+//! let screen = frame(&pc.card);
+//! assert_eq!(screen.pixels[0], 0xAA0000); // red through the default palette
+//! assert_eq!(screen.pixels[1], 0x000000);
+//! ```
 
 pub mod attribute;
 pub mod bios;

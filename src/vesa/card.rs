@@ -398,7 +398,7 @@ impl Card {
 
     /// The logical line in pixels.
     pub fn line_pixels(&self) -> u32 {
-        self.line_bytes * self.pixels_per_byte()
+        self.line_bytes.saturating_mul(self.pixels_per_byte())
     }
 
     /// How many whole logical lines video memory holds.
@@ -433,7 +433,9 @@ impl Card {
     /// The address of the first displayed byte for a display start of
     /// pixel `x`, line `y`.
     fn start_address(&self, x: u16, y: u16) -> u32 {
-        u32::from(y) * self.line_bytes + u32::from(x) / self.pixels_per_byte()
+        let a = u64::from(y) * u64::from(self.line_bytes)
+            + u64::from(x / self.pixels_per_byte() as u16);
+        u32::try_from(a).unwrap_or(u32::MAX)
     }
 
     /// 4F07h set: the screen starts at pixel `x` of logical line `y`.

@@ -26,6 +26,7 @@
 //! - [`vesa`]: the card, its BIOS, and RAY's own VESA layer (RAYSVGA).
 //! - [`tga`]: the TARGA writer (and a small reader).
 //! - [`screen`]: video memory through the DAC, as the monitor shows it.
+//! - [`testcard`]: a test card drawn through BIOS calls and ports.
 //! - [`render`]: a whole run with its output files (`vesaray render`).
 //! - [`cost`]: the 486 cost model (operations counted per row, weighted
 //!   with the 486's cycle counts); [`pace`]: `--speed`.
@@ -45,6 +46,7 @@ pub mod record;
 pub mod render;
 pub mod scene;
 pub mod screen;
+pub mod testcard;
 pub mod tga;
 pub mod trace;
 pub mod vesa;

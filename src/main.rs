@@ -39,6 +39,11 @@ enum Command {
     /// Play back a recording made with `vesaray play --record FILE`, in the
     /// window or (with --screen-png) headless.
     Replay(cli::replay::ReplayArgs),
+    /// The emulated VESA BIOS's mode table, as 4F00h and 4F01h report it.
+    Modes(cli::modes::ModesArgs),
+    /// Draw a test card (a bar per colour, a grid, a frame) in any of the
+    /// eight modes through BIOS calls and ports, and write the screen.
+    Testcard(cli::testcard::TestcardArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +53,8 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render::run(args),
         Some(Command::Play(args)) => cli::play::run(args),
         Some(Command::Replay(args)) => cli::replay::run(args),
+        Some(Command::Modes(args)) => cli::modes::run(args),
+        Some(Command::Testcard(args)) => cli::testcard::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

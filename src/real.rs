@@ -90,6 +90,14 @@ impl Real for f32 {
         f32::sqrt(self)
     }
     #[inline(always)]
+    fn to_c_int(self) -> i32 {
+        if self.is_nan() || !(-2_147_483_648.0..2_147_483_648.0).contains(&self) {
+            i32::MIN
+        } else {
+            self as i32
+        }
+    }
+    #[inline(always)]
     fn is_nan(self) -> bool {
         f32::is_nan(self)
     }
@@ -179,6 +187,24 @@ mod tests {
         assert_eq!(f32::NAN.to_c_int(), i32::MIN);
         assert_eq!(f32::INFINITY.to_c_int(), i32::MIN);
         assert_eq!(3e9f32.to_c_int(), i32::MIN);
+    }
+
+    #[test]
+    fn pow_goes_through_double() {
+        // pow(max(0,Spec),20) promotes to double; f32 powf rounds
+        // differently for some arguments.
+        let mut differs = 0;
+        for k in 1..2000 {
+            let x = 0.5f32 + k as f32 * 0.00025;
+            assert_eq!(x.pow20(), ((x as f64).powf(20.0)) as f32);
+            if x.pow20() != x.powf(20.0) {
+                differs += 1;
+            }
+        }
+        assert!(
+            differs > 0,
+            "f32 powf never differed from pow through double"
+        );
     }
 
     #[test]

@@ -40,7 +40,7 @@ impl Frame {
     }
 }
 
-/// Size of the blank text screen shown in mode/// Size of the text screen of mode 03h (80x25 cells of 8x16).
+/// Size of the text screen of mode 03h (80x25 cells of 8x16).
 pub const TEXT_SIZE: (usize, usize) = (640, 400);
 
 /// A packed 256-colour page (`BytesPerScanLine * height` indices from

@@ -27,7 +27,9 @@
 //! - [`tga`]: the TARGA writer (and a small reader).
 //! - [`screen`]: video memory through the DAC, as the monitor shows it.
 //! - [`render`]: a whole run with its output files (`vesaray render`).
+//! - [`inspect`]: the story of one pixel (`vesaray inspect`).
 
+pub mod inspect;
 pub mod output;
 pub mod palette;
 pub mod raytrace;

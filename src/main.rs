@@ -27,6 +27,14 @@ enum Command {
     /// Prints `Colors used : N` like the original. Without SCENE the
     /// built-in Figure 1 scene (Listing Two) is traced.
     Render(cli::render::RenderArgs),
+    /// The story of one pixel: its ray tree step by step (intersection
+    /// tests, shadow rays, Diff, Spec, reflections), then the associative
+    /// palette's decision, the screen byte and the TGA bytes.
+    ///
+    /// X and Y are screen coordinates (origin top-left, as in video
+    /// memory). The whole scene is traced first, as `render` does, because
+    /// the palette's state depends on every pixel before this one.
+    Inspect(cli::inspect::InspectArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +42,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),
+        Some(Command::Inspect(args)) => cli::inspect::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -376,6 +376,60 @@ pub struct Light<R> {
 /// `MAX_LIGHT` of RAYOBJ.H.
 pub const MAX_LIGHT: usize = 10;
 
+/// Watches `Scene::Ray` and `Scene::ClosestIntersect` at work, for tools
+/// that explain a pixel (`vesaray inspect`).
+///
+/// Every method has an empty default; [`NoObserver`] keeps them all, so
+/// [`World::ray`] compiles to the plain port. Observers receive values the
+/// port has already computed and cannot change them.
+pub trait TraceObserver<R: Real> {
+    /// `Scene::Ray(N, V, f, I)` was entered with depth `n`, ray `v` and
+    /// factor `f`.
+    #[inline(always)]
+    fn ray(&mut self, _n: i32, _v: &Vector<R>, _f: R) {}
+    /// One `Intersect` call of `ClosestIntersect`: object `object` (index
+    /// in declaration order) answered `t` (`NO_INTERSECTION` for a miss).
+    /// `shadow` is the `ClosestIntersect` flag: objects without
+    /// `MakeShadow` are not tested then.
+    #[inline(always)]
+    fn intersect(&mut self, _shadow: bool, _object: usize, _t: R) {}
+    /// `ClosestIntersect` returned `tmin` and `ObjectMin`.
+    #[inline(always)]
+    fn closest(&mut self, _shadow: bool, _tmin: R, _object: Option<usize>) {}
+    /// The hit point `P = V^t` and the unit normal `Un = !GetNormal(P)`.
+    #[inline(always)]
+    fn surface(&mut self, _object: usize, _p: &Vector<R>, _un: &Vector<R>) {}
+    /// Light `light` begins: `Us`, from `P` to the light, unnormalised.
+    #[inline(always)]
+    fn light(&mut self, _light: usize, _us: &Vector<R>) {}
+    /// The shadow test of the current light: the shadow ray `(!Us)^0.01`
+    /// (its `ClosestIntersect` was reported just before), `Dist = |Us|`,
+    /// and whether the light reaches `P`.
+    #[inline(always)]
+    fn shadow(&mut self, _ray: &Vector<R>, _dist: R, _lit: bool) {}
+    /// The diffuse term: `Diff = (!Us)*Un`, the colour added
+    /// (`((C*f)*Rd)*max(0,Diff)`) and `I` after the addition.
+    #[inline(always)]
+    fn diffuse(&mut self, _diff: R, _added: &Color<R>, _i: &Color<R>) {}
+    /// The specular term: `Ur`, `Spec = (!Ur)*(-V)`, the colour added
+    /// (`((LightColor*f)*Rs)*pow(max(0,Spec),20)`) and `I` after it.
+    #[inline(always)]
+    fn specular(&mut self, _ur: &Vector<R>, _spec: R, _added: &Color<R>, _i: &Color<R>) {}
+    /// A reflection ray `Uw` (already moved by `^0.01`) is about to be
+    /// traced with factor `f*Rr`.
+    #[inline(always)]
+    fn reflection(&mut self, _uw: &Vector<R>, _f: R) {}
+    /// `Scene::Ray` of depth `n` returned; `i` is `I` now.
+    #[inline(always)]
+    fn ray_done(&mut self, _n: i32, _i: &Color<R>) {}
+}
+
+/// The observer that watches nothing: plain rendering.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl<R: Real> TraceObserver<R> for NoObserver {}
+
 /// The geometry and light model of `class Scene`, ready to trace:
 /// camera, ambient, lights and objects in declaration order (the order of
 /// RAYOBJ.CPP's linked list, which decides ties).
@@ -400,24 +454,74 @@ impl<R: Real> World<R> {
     /// `(tmin, index of ObjectMin)`.
     #[inline]
     pub fn closest_intersect(&self, v: &Vector<R>, shadow: bool) -> (R, Option<usize>) {
+        self.closest_intersect_observed(v, shadow, &mut NoObserver)
+    }
+
+    /// [`closest_intersect`](Self::closest_intersect), reporting each
+    /// `Intersect` call and the result to `obs`. The same operations in
+    /// the same order: with [`NoObserver`] it compiles to the same code.
+    #[inline(always)]
+    pub fn closest_intersect_observed<O: TraceObserver<R>>(
+        &self,
+        v: &Vector<R>,
+        shadow: bool,
+        obs: &mut O,
+    ) -> (R, Option<usize>) {
         let mut tmin = R::NO_INTERSECTION;
         let mut hit = None;
         for (i, object) in self.objects.iter().enumerate() {
             if !shadow || object.make_shadow {
                 let t = object.shape.intersect(v);
+                obs.intersect(shadow, i, t);
                 if t < tmin && t > R::ZERO {
                     tmin = t;
                     hit = Some(i);
                 }
             }
         }
+        obs.closest(shadow, tmin, hit);
         (tmin, hit)
     }
 
     /// Port of `Scene::Ray(N, V, f, I)`: adds to `i` the light that ray `v`
     /// carries at recursion depth `n` with attenuation `f`.
+    #[inline]
     pub fn ray(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>) {
-        let (t, hit) = self.closest_intersect(&v, false);
+        self.ray_observed(n, v, f, i, &mut NoObserver);
+    }
+
+    /// [`ray`](Self::ray), telling `obs` every step: the intersection
+    /// tests, the hit point and normal, each light's shadow ray, `Diff`,
+    /// `Spec` and the colour added, and each reflection ray (recursively).
+    ///
+    /// The observer only looks: every floating-point operation of the
+    /// port is performed exactly as in [`ray`](Self::ray) (which is this
+    /// function with [`NoObserver`]), in the same order.
+    pub fn ray_observed<O: TraceObserver<R>>(
+        &self,
+        n: i32,
+        v: Vector<R>,
+        f: R,
+        i: &mut Color<R>,
+        obs: &mut O,
+    ) {
+        obs.ray(n, &v, f);
+        self.ray_body(n, v, f, i, obs);
+        obs.ray_done(n, i);
+    }
+
+    /// The body of `Scene::Ray`, between the observer's `ray` and
+    /// `ray_done` events.
+    #[inline(always)]
+    fn ray_body<O: TraceObserver<R>>(
+        &self,
+        n: i32,
+        v: Vector<R>,
+        f: R,
+        i: &mut Color<R>,
+        obs: &mut O,
+    ) {
+        let (t, hit) = self.closest_intersect_observed(&v, false, obs);
         let Some(index) = hit else { return };
         if !self.features.contains(Features::DIFFUSE) {
             return;
@@ -425,8 +529,9 @@ impl<R: Real> World<R> {
         let object = &self.objects[index];
         let p = v.advance(t);
         let un = object.shape.normal(&p).unit();
+        obs.surface(index, &p, &un);
         let offset = R::from_f64(0.01);
-        for light in &self.lights {
+        for (l, light) in self.lights.iter().enumerate() {
             let us = Vector::new(
                 p.x,
                 p.y,
@@ -435,31 +540,35 @@ impl<R: Real> World<R> {
                 light.position[1] - p.y,
                 light.position[2] - p.z,
             );
+            obs.light(l, &us);
             if self.features.contains(Features::SHADOW) {
-                let (tshadow, blocker) = self.closest_intersect(&us.unit().advance(offset), true);
+                let shadow_ray = us.unit().advance(offset);
+                let (tshadow, blocker) = self.closest_intersect_observed(&shadow_ray, true, obs);
                 let dist = us.length();
-                if !(blocker.is_none() || tshadow > dist) {
+                let lit = blocker.is_none() || tshadow > dist;
+                obs.shadow(&shadow_ray, dist, lit);
+                if !lit {
                     continue;
                 }
             }
             let diff = us.unit().dot(un);
-            *i = i.plus(
-                object
-                    .color
-                    .scale(f)
-                    .scale(object.rd)
-                    .scale(c_max(R::ZERO, diff)),
-            );
+            let added = object
+                .color
+                .scale(f)
+                .scale(object.rd)
+                .scale(c_max(R::ZERO, diff));
+            *i = i.plus(added);
+            obs.diffuse(diff, &added, i);
             if self.features.contains(Features::SPECULAR) && n == 0 && object.rs > R::ZERO {
                 let ur = un.scale(R::from_f64(2.0)).scale(us.dot(un)).minus(us);
                 let spec = ur.unit().dot(v.negated());
-                *i = i.plus(
-                    light
-                        .color
-                        .scale(f)
-                        .scale(object.rs)
-                        .scale(c_max(R::ZERO, spec).pow20()),
-                );
+                let added = light
+                    .color
+                    .scale(f)
+                    .scale(object.rs)
+                    .scale(c_max(R::ZERO, spec).pow20());
+                *i = i.plus(added);
+                obs.specular(&ur, spec, &added, i);
             }
         }
         if self.features.contains(Features::REFLECTIONS)
@@ -472,7 +581,9 @@ impl<R: Real> World<R> {
                 .scale(v.dot(un))
                 .plus(v)
                 .advance(offset);
-            self.ray(n + 1, uw, f * object.rr, i);
+            let fr = f * object.rr;
+            obs.reflection(&uw, fr);
+            self.ray_observed(n + 1, uw, fr, i, obs);
         }
     }
 

@@ -1,0 +1,80 @@
+//! `vesaray inspect`: the story of one pixel.
+
+use clap::Args;
+
+use super::args::{CardArgs, Failure, SceneArgs};
+use vesaray::inspect::Run;
+
+#[derive(Args, Debug)]
+#[command(override_usage = "vesaray inspect [OPTIONS] [SCENE] <X> <Y>")]
+pub struct InspectArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// X and Y: screen column and row (origin top-left, as in video memory;
+    /// row Y is world height Z = GetMaxY - Y).
+    #[arg(value_name = "X Y", num_args = 0..=2)]
+    coords: Vec<String>,
+    /// Print one JSON document instead of text.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    card: CardArgs,
+}
+
+/// Runs `vesaray inspect`.
+pub fn run(args: &InspectArgs) -> Result<(), Failure> {
+    // `[SCENE] X Y`: clap fills the optional SCENE first, so with two
+    // words SCENE holds X.
+    let mut words: Vec<String> = args
+        .scene
+        .scene
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    words.extend(args.coords.iter().cloned());
+    let mut scene_args = args.scene.clone();
+    let (x, y) = match words.as_slice() {
+        [x, y] => {
+            scene_args.scene = None;
+            (x, y)
+        }
+        [_, x, y] => (x, y),
+        _ => {
+            return Err(Failure::input(
+                "inspect needs the pixel: vesaray inspect [SCENE] X Y",
+            ))
+        }
+    };
+    let coord = |name: &str, s: &str| {
+        s.trim()
+            .parse::<i64>()
+            .map_err(|_| Failure::input(format!("{name} must be an integer, not `{s}`")))
+    };
+    let (x, y) = (coord("X", x)?, coord("Y", y)?);
+    let scene = scene_args.load()?;
+    let card = args.card.config()?;
+    let (width, height) = scene.render.resolution();
+    if !((0..width as i64).contains(&x) && (0..height as i64).contains(&y)) {
+        return Err(Failure::input(format!(
+            "pixel ({x}, {y}) is outside the {width}x{height} screen (X 0 to {}, Y 0 to {})",
+            width - 1,
+            height - 1
+        )));
+    }
+    let fail = |e: vesaray::inspect::InspectError| Failure {
+        code: e.exit_code() as u8,
+        message: e.to_string(),
+    };
+    let run = Run::new(&scene, card).map_err(fail)?;
+    let inspection = run.inspect(x, y).map_err(fail)?;
+    if args.json {
+        let text = serde_json::to_string_pretty(&inspection).map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+        println!("{text}");
+    } else {
+        print!("{}", inspection.to_text(&run.world));
+    }
+    Ok(())
+}

@@ -1,0 +1,133 @@
+//! `inspect` agrees with `render` byte for byte: many pixels of Figure 1
+//! (colour and grey) against the reference video memory and TGA files.
+
+use std::process::Command;
+
+use vesaray::inspect::{PaletteStep, Run};
+use vesaray::scene::Scene;
+use vesaray::vesa::CardConfig;
+
+const VRAM: &[u8] = include_bytes!("../fixtures/ray1/ray1.vram");
+const TGA: &[u8] = include_bytes!("../fixtures/ray1/ray1.tga");
+const BW_VRAM: &[u8] = include_bytes!("../fixtures/ray1/ray1-bw.vram");
+const BW_TGA: &[u8] = include_bytes!("../fixtures/ray1/ray1-bw.tga");
+
+/// (320, 240), ten more, and a spread over the screen (the black patch at
+/// the bottom included).
+fn pixels() -> Vec<(i64, i64)> {
+    let mut p = vec![
+        (320, 240),
+        (0, 0),
+        (639, 0),
+        (0, 479),
+        (639, 479),
+        (100, 200),
+        (500, 100),
+        (250, 400),
+        (420, 470),
+        (60, 330),
+        (600, 300),
+        (200, 450), // the black patch: the palette is full
+        (240, 470), // full palette, Search finds a neighbour
+        (203, 229), // grey mode: W > 255 folds to 127
+    ];
+    for k in 0..40 {
+        p.push(((k * 151 + 7) % 640, (k * 97 + 13) % 480));
+    }
+    p
+}
+
+#[test]
+fn inspect_agrees_with_the_reference_screen_and_tga() {
+    let run = Run::new(&Scene::figure1(), CardConfig::default()).unwrap();
+    assert_eq!(run.colors_used, 255);
+    let mut decisions = std::collections::BTreeSet::new();
+    for (x, y) in pixels() {
+        let i = run.inspect(x, y).unwrap();
+        let pos = (y * 640 + x) as usize;
+        assert_eq!(i.screen_index, VRAM[pos], "screen byte at ({x}, {y})");
+        assert_eq!(
+            i.tga,
+            TGA[18 + 3 * pos..18 + 3 * pos + 3],
+            "TGA at ({x}, {y})"
+        );
+        if let PaletteStep::Associative { decision, .. } = i.palette {
+            decisions.insert(decision);
+        }
+    }
+    // The sample sees hits and the full palette's black patch.
+    for d in ["hit", "allocated", "approximate", "black"] {
+        assert!(decisions.contains(d), "no {d} in {decisions:?}");
+    }
+    // The very first pixel allocates entry 1 and activates the palette.
+    let first = run.inspect(0, 0).unwrap();
+    assert!(matches!(
+        first.palette,
+        PaletteStep::Associative {
+            decision: "allocated",
+            index: 1,
+            activated: Some(true),
+            ..
+        }
+    ));
+}
+
+#[test]
+fn inspect_agrees_in_grey_mode() {
+    let mut scene = Scene::figure1();
+    scene.render.bw = true;
+    let run = Run::new(&scene, CardConfig::default()).unwrap();
+    let mut folded = 0;
+    for (x, y) in pixels() {
+        let i = run.inspect(x, y).unwrap();
+        let pos = (y * 640 + x) as usize;
+        assert_eq!(i.screen_index, BW_VRAM[pos], "screen byte at ({x}, {y})");
+        // Type-1 TGA: 18-byte header, 768-byte colour map, then indices.
+        assert_eq!(i.tga, [BW_TGA[18 + 768 + pos]], "TGA at ({x}, {y})");
+        if let PaletteStep::Gray { folded_to_127, .. } = i.palette {
+            folded += folded_to_127 as usize;
+        }
+    }
+    assert!(folded > 0, "no pixel of the sample has W > 255");
+}
+
+#[test]
+fn cli_json_has_the_documented_top_level() {
+    let out = Command::new(env!("CARGO_BIN_EXE_vesaray"))
+        .args(["inspect", "320", "240", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["x"], 320);
+    assert_eq!(v["y"], 240);
+    assert_eq!(v["screen_index"], VRAM[240 * 640 + 320]);
+    let pos = 240 * 640 + 320;
+    let tga: Vec<u64> = TGA[18 + 3 * pos..18 + 3 * pos + 3]
+        .iter()
+        .map(|&b| b as u64)
+        .collect();
+    assert_eq!(v["tga"], serde_json::json!(tga));
+    assert_eq!(v["color"].as_array().unwrap().len(), 3);
+    assert!(v["color"][1].as_f64().unwrap() > 255.0);
+}
+
+#[test]
+fn cli_rejects_a_pixel_outside_the_screen() {
+    for args in [
+        &["inspect", "640", "0"][..],
+        &["inspect", "0", "480"],
+        &["inspect", "x", "1"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_vesaray"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(!out.stderr.is_empty());
+    }
+}

@@ -28,10 +28,13 @@
 //! - [`screen`]: video memory through the DAC, as the monitor shows it.
 //! - [`render`]: a whole run with its output files (`vesaray render`).
 //! - [`inspect`]: the story of one pixel (`vesaray inspect`).
+//! - [`quantize`]: the associative palette against modern quantisers
+//!   (`vesaray palette`).
 
 pub mod inspect;
 pub mod output;
 pub mod palette;
+pub mod quantize;
 pub mod raytrace;
 pub mod real;
 pub mod render;

@@ -35,6 +35,11 @@ enum Command {
     /// memory). The whole scene is traced first, as `render` does, because
     /// the palette's state depends on every pixel before this one.
     Inspect(cli::inspect::InspectArgs),
+    /// The associative palette against modern quantisers on the same
+    /// true-colour picture: a sweep of Spread, Search, A and A0, NeuQuant,
+    /// Wu and a fixed 6x6x6 cube; PSNR, mean CIEDE2000, colours, black
+    /// pixels, run time, and a contact sheet.
+    Palette(cli::palette::PaletteArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +48,7 @@ fn main() -> ExitCode {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),
         Some(Command::Inspect(args)) => cli::inspect::run(args),
+        Some(Command::Palette(args)) => cli::palette::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,4 +2,5 @@
 
 pub mod args;
 pub mod inspect;
+pub mod palette;
 pub mod render;

@@ -1,0 +1,91 @@
+//! `vesaray palette`: the associative palette against modern quantisers.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use super::args::{Failure, SceneArgs};
+use vesaray::output::PendingFile;
+use vesaray::quantize::sheet::sheet;
+use vesaray::quantize::study::{self, Sweep};
+use vesaray::render::write_png;
+
+#[derive(Args, Debug)]
+pub struct PaletteArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Print one JSON document instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write the contact sheet (PNG): the true-colour picture, RAY's own
+    /// run, the best associative row, NeuQuant, Wu and the 6x6x6 cube.
+    #[arg(long, value_name = "FILE")]
+    sheet: Option<PathBuf>,
+    /// Spread values of the sweep, comma-separated.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [0, 3, 7, 15])]
+    spreads: Vec<u8>,
+    /// Search values of the sweep, comma-separated.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [1, 3, 7])]
+    searches: Vec<u8>,
+    /// Table sizes A of the sweep, comma-separated (1 to 255).
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [31, 63])]
+    sizes: Vec<u8>,
+    /// Visibility thresholds A0 of the sweep, comma-separated.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [0, 10])]
+    visibilities: Vec<u8>,
+}
+
+/// Runs `vesaray palette`.
+pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
+    let scene = args.scene.load()?;
+    if let Some(&a) = args.sizes.iter().find(|&&a| a == 0) {
+        return Err(Failure::input(format!(
+            "--sizes: A must be 1 to 255, not {a}"
+        )));
+    }
+    let sweep = Sweep {
+        spreads: args.spreads.iter().map(|&v| v as i32).collect(),
+        searches: args.searches.iter().map(|&v| v as i32).collect(),
+        sizes: args.sizes.iter().map(|&v| v as usize).collect(),
+        visibilities: args.visibilities.iter().map(|&v| v as usize).collect(),
+    };
+    // Open the sheet first: an unwritable path fails before the work.
+    let sheet_file = args
+        .sheet
+        .as_deref()
+        .map(PendingFile::create)
+        .transpose()
+        .map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+    let (result, pictures) = study::run(&scene, &sweep).map_err(Failure::input)?;
+    if let Some(file) = sheet_file {
+        let (rgb, w, h) = sheet(&pictures);
+        write_png(file, &rgb, w as u32, h as u32).map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+    }
+    if args.json {
+        let text = serde_json::to_string_pretty(&result).map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+        println!("{text}");
+    } else {
+        print!("{}", result.to_text());
+        if let Some(path) = &args.sheet {
+            let names: Vec<String> = vesaray::quantize::sheet::tiles(&pictures)
+                .into_iter()
+                .map(|(n, _)| n)
+                .collect();
+            println!(
+                "\ncontact sheet {} (left to right, top to bottom): {}",
+                Path::new(path).display(),
+                names.join("; ")
+            );
+        }
+    }
+    Ok(())
+}

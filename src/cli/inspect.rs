@@ -72,9 +72,22 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
             code: 1,
             message: e.to_string(),
         })?;
-        println!("{text}");
+        emit(&format!("{text}\n"))
     } else {
-        print!("{}", inspection.to_text(&run.world));
+        emit(&inspection.to_text(&run.world))
     }
-    Ok(())
+}
+
+/// Writes `text` to standard output; a closed pipe (`| head`) is not an
+/// error, any other failure is exit status 1.
+pub fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure {
+            code: 1,
+            message: format!("writing to standard output: {e}"),
+        }),
+        _ => Ok(()),
+    }
 }

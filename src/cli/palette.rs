@@ -67,25 +67,27 @@ pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
             message: e.to_string(),
         })?;
     }
-    if args.json {
-        let text = serde_json::to_string_pretty(&result).map_err(|e| Failure {
+    let mut text = if args.json {
+        let mut t = serde_json::to_string_pretty(&result).map_err(|e| Failure {
             code: 1,
             message: e.to_string(),
         })?;
-        println!("{text}");
+        t.push('\n');
+        t
     } else {
-        print!("{}", result.to_text());
-        if let Some(path) = &args.sheet {
-            let names: Vec<String> = vesaray::quantize::sheet::tiles(&pictures)
-                .into_iter()
-                .map(|(n, _)| n)
-                .collect();
-            println!(
-                "\ncontact sheet {} (left to right, top to bottom): {}",
-                Path::new(path).display(),
-                names.join("; ")
-            );
-        }
+        result.to_text()
+    };
+    if let (Some(path), false) = (&args.sheet, args.json) {
+        let names: Vec<String> = vesaray::quantize::sheet::tiles(&pictures)
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect();
+        text.push_str(&format!(
+            "\ncontact sheet {} (left to right, top to bottom): {}\n",
+            Path::new(path).display(),
+            names.join("; ")
+        ));
     }
+    super::inspect::emit(&text)?;
     Ok(())
 }

@@ -44,7 +44,7 @@ impl CardConfig {
 
     /// A checked configuration.
     pub fn new(vram_kib: u32, granularity_kib: u32) -> Result<Self, ConfigError> {
-        if !(256..=4096).contains(&vram_kib) || vram_kib % 64 != 0 {
+        if !(256..=4096).contains(&vram_kib) || !vram_kib.is_multiple_of(64) {
             return Err(ConfigError::VramSize(vram_kib));
         }
         if ![4, 16, 32, 64].contains(&granularity_kib) {

@@ -131,3 +131,44 @@ fn cli_rejects_a_pixel_outside_the_screen() {
         assert!(!out.stderr.is_empty());
     }
 }
+
+/// The observer only looks: the traced tree's colour is the plain
+/// tracer's, bit for bit, over the screen, with every feature subset that
+/// changes the tree's shape.
+#[test]
+fn observed_trace_is_the_plain_trace() {
+    use vesaray::inspect::trace_pixel;
+    use vesaray::trace::{Features, World};
+    let subsets = [
+        Features::all(),
+        Features::all() - Features::SHADOW,
+        Features::all() - Features::DIFFUSE,
+        Features::DIFFUSE | Features::REFLECTIONS,
+    ];
+    let backlit = Scene::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenes/backlit.toml"),
+    )
+    .unwrap();
+    for scene in [Scene::figure1(), backlit] {
+        for features in subsets {
+            let mut world: World<f32> = scene.world();
+            world.features = features;
+            for y in (0..480).step_by(5) {
+                for x in (0..640).step_by(5) {
+                    let z = 480 - y;
+                    let (tree, c) = trace_pixel(&world, x, z);
+                    let plain = world.pixel(x, z);
+                    assert_eq!(
+                        [c.r, c.g, c.b].map(f32::to_bits),
+                        [plain.r, plain.g, plain.b].map(f32::to_bits),
+                        "({x}, {y}) with {features:?}"
+                    );
+                    assert_eq!(tree.color_after, [c.r, c.g, c.b]);
+                    if !features.contains(Features::DIFFUSE) {
+                        assert!(tree.hit.is_none());
+                    }
+                }
+            }
+        }
+    }
+}

@@ -170,6 +170,39 @@ fn check(id: &str, run: &Run, scene: &Scene, i: &Inspection) -> Result<(), Strin
                 .map(|_| ())
                 .ok_or("no allocation within Spread above".into())
         }
+        "search-two-boxes" => {
+            let PaletteStep::Associative {
+                cell,
+                decision: "black",
+                ..
+            } = i.palette
+            else {
+                return Err(format!("{:?}", i.palette));
+            };
+            // The table as the pixel found it: a non-zero cell lies within
+            // Search on every axis, but up on one and down on another.
+            let mut p = AssociativePalette::new(run.settings.palette_size, run.settings.visibility)
+                .unwrap();
+            let pos = i.y as usize * run.width as usize + i.x as usize;
+            for c in &run.colors[..pos] {
+                p.associate(c, run.settings.spread, run.settings.search, &mut Ignore);
+            }
+            let (s, a) = (run.settings.search as usize, run.settings.palette_size);
+            let range = |c: usize| c.saturating_sub(s)..=(c + s).min(a);
+            let mut mixed = None;
+            for r in range(cell[0]) {
+                for g in range(cell[1]) {
+                    for b in range(cell[2]) {
+                        if p.cell(r, g, b) != 0 {
+                            mixed = Some([r, g, b]);
+                        }
+                    }
+                }
+            }
+            mixed
+                .map(|_| ())
+                .ok_or("no non-zero cell within Search".into())
+        }
         "screen-plane" => {
             let v = &i.primary.ray;
             let k = (0.0 - v.origin[1]) / v.direction[1];
@@ -222,6 +255,7 @@ fn every_catalogue_pixel_shows_its_quirk() {
         "screen-plane",
         "x87",
         "grey-127",
+        "search-two-boxes",
     ];
     for id in required {
         assert!(

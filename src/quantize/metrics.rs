@@ -80,3 +80,37 @@ impl<'a> Reference<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_and_black_pixels_are_counted() {
+        let p = Picture {
+            width: 2,
+            height: 1,
+            rgb: vec![0, 0, 0, 252, 128, 4],
+        };
+        let mut dac = [[0; 3]; 256];
+        dac[1] = [63, 32, 1];
+        let exact = Indexed {
+            width: 2,
+            height: 1,
+            indices: vec![0, 1],
+            dac,
+        };
+        // 252 -> 63 -> 255 and 128 -> 32 -> 130: not quite exact.
+        let m = Reference::new(&p).measure(&exact);
+        assert_eq!(m.colors_on_screen, 2);
+        assert_eq!(m.black_pixels, 0);
+        assert!(m.psnr > 40.0 && m.mean_de2000 < 1.0, "{m:?}");
+        let black = Indexed {
+            indices: vec![0, 0],
+            ..exact
+        };
+        let m = Reference::new(&p).measure(&black);
+        assert_eq!((m.colors_on_screen, m.black_pixels), (1, 1));
+        assert!(m.psnr < 10.0);
+    }
+}

@@ -113,3 +113,53 @@ pub fn cube(picture: &Picture) -> Indexed {
         dac,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn picture(pixels: &[[u8; 3]]) -> Picture {
+        Picture {
+            width: pixels.len(),
+            height: 1,
+            rgb: pixels.iter().flatten().copied().collect(),
+        }
+    }
+
+    #[test]
+    fn cube_maps_corners_to_corners() {
+        let q = cube(&picture(&[
+            [0, 0, 0],
+            [255, 255, 255],
+            [255, 0, 0],
+            [30, 26, 25],
+        ]));
+        assert_eq!(q.indices, [0, 215, 180, 36 + 6 + 0]);
+        assert_eq!(q.shown(215), [255, 255, 255]);
+        assert_eq!(q.shown(180), [255, 0, 0]);
+        assert_eq!(q.shown(0), [0, 0, 0]);
+    }
+
+    #[test]
+    fn nearest_takes_the_first_of_equals() {
+        let palette = [[10, 0, 0], [0, 10, 0], [0, 0, 0]];
+        assert_eq!(nearest(&palette, [5, 5, 0]), 0);
+        assert_eq!(nearest(&palette, [1, 1, 1]), 2);
+        let q = map_nearest(&picture(&[[9, 1, 0], [0, 0, 2]]), &palette);
+        assert_eq!(q.indices, [0, 2]);
+        assert_eq!(q.dac[0], [2, 0, 0]);
+    }
+
+    #[test]
+    fn offline_quantisers_keep_few_colours_exact() {
+        let few = picture(&[[200, 0, 0], [0, 200, 0], [0, 0, 200], [40, 40, 40]].repeat(64));
+        for q in [wu(&few), neuquant(&few, 1)] {
+            let shown: Vec<[u8; 3]> = q.indices.iter().map(|&i| q.shown(i)).collect();
+            // Through the 6-bit DAC: 200 -> 50 -> 203, 40 -> 10 -> 40.
+            assert_eq!(
+                shown[..4],
+                [[203, 0, 0], [0, 203, 0], [0, 0, 203], [40, 40, 40]]
+            );
+        }
+    }
+}

@@ -61,3 +61,16 @@ impl Indexed {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dac_values_widen_as_the_monitor_shows_them() {
+        assert_eq!(dac_to_8bit(0), 0);
+        assert_eq!(dac_to_8bit(63), 255);
+        assert_eq!(dac_to_8bit(12), 48);
+        assert_eq!(to_dac([255, 51, 3]), [63, 12, 0]);
+    }
+}

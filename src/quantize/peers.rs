@@ -134,7 +134,8 @@ mod tests {
             [255, 0, 0],
             [30, 26, 25],
         ]));
-        assert_eq!(q.indices, [0, 215, 180, 36 + 6 + 0]);
+        // (30, 26, 25) rounds to the levels (1, 1, 0): index 36 + 6.
+        assert_eq!(q.indices, [0, 215, 180, 42]);
         assert_eq!(q.shown(215), [255, 255, 255]);
         assert_eq!(q.shown(180), [255, 0, 0]);
         assert_eq!(q.shown(0), [0, 0, 0]);

@@ -2,5 +2,7 @@
 
 pub mod args;
 pub mod inspect;
+pub mod modes;
 pub mod palette;
 pub mod render;
+pub mod testcard;

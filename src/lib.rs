@@ -34,12 +34,17 @@
 //!   (cargo feature `window`): the minifb window it draws in.
 //! - [`record`]: recordings of RAY's screen calls (`--record`, `vesaray
 //!   replay`).
+//! - [`inspect`]: the story of one pixel (`vesaray inspect`).
+//! - [`quantize`]: the associative palette against modern quantisers
+//!   (`vesaray palette`).
 
 pub mod cost;
+pub mod inspect;
 pub mod output;
 pub mod pace;
 pub mod palette;
 pub mod play;
+pub mod quantize;
 pub mod raytrace;
 pub mod real;
 pub mod record;

@@ -44,6 +44,19 @@ enum Command {
     /// Draw a test card (a bar per colour, a grid, a frame) in any of the
     /// eight modes through BIOS calls and ports, and write the screen.
     Testcard(cli::testcard::TestcardArgs),
+    /// The story of one pixel: its ray tree step by step (intersection
+    /// tests, shadow rays, Diff, Spec, reflections), then the associative
+    /// palette's decision, the screen byte and the TGA bytes.
+    ///
+    /// X and Y are screen coordinates (origin top-left, as in video
+    /// memory). The whole scene is traced first, as `render` does, because
+    /// the palette's state depends on every pixel before this one.
+    Inspect(cli::inspect::InspectArgs),
+    /// The associative palette against modern quantisers on the same
+    /// true-colour picture: a sweep of Spread, Search, A and A0, NeuQuant,
+    /// Wu and a fixed 6x6x6 cube; PSNR, mean CIEDE2000, colours, black
+    /// pixels, run time, and a contact sheet.
+    Palette(cli::palette::PaletteArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +68,8 @@ fn main() -> ExitCode {
         Some(Command::Replay(args)) => cli::replay::run(args),
         Some(Command::Modes(args)) => cli::modes::run(args),
         Some(Command::Testcard(args)) => cli::testcard::run(args),
+        Some(Command::Inspect(args)) => cli::inspect::run(args),
+        Some(Command::Palette(args)) => cli::palette::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,7 +1,9 @@
 //! The commands of the `vesaray` binary, one module each.
 
 pub mod args;
+pub mod inspect;
 pub mod modes;
+pub mod palette;
 pub mod play;
 pub mod render;
 pub mod replay;

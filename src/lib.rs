@@ -27,12 +27,18 @@
 //! - [`tga`]: the TARGA writer (and a small reader).
 //! - [`screen`]: video memory through the DAC, as the monitor shows it.
 //! - [`render`]: a whole run with its output files (`vesaray render`).
+//! - [`fast`], [`engine`], [`robust`]: the byte-identical fast path, the
+//!   `f64` reference and the robust path; [`bench`]: run time against error.
 
+pub mod bench;
+pub mod engine;
+pub mod fast;
 pub mod output;
 pub mod palette;
 pub mod raytrace;
 pub mod real;
 pub mod render;
+pub mod robust;
 pub mod scene;
 pub mod screen;
 pub mod tga;

@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 
+use crate::engine::Engine;
 use crate::output::{OutputError, PendingFile};
 use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
 use crate::real::Real;
@@ -118,8 +119,20 @@ pub fn trace_on<R: Real, S: RayScreen>(
     }
 }
 
-/// Renders `scene` on a card built as `card`, writing `outputs`.
+/// Renders `scene` on a card built as `card`, writing `outputs`, with the
+/// default engine (the fast path, byte-identical to the faithful port).
 pub fn render(scene: &Scene, card: CardConfig, outputs: &Outputs) -> Result<Rendered, RenderError> {
+    render_with(scene, card, outputs, &Engine::default())
+}
+
+/// [`render`] with the tracer chosen by `engine` (`--faithful`,
+/// `--precision`, `--threads`).
+pub fn render_with(
+    scene: &Scene,
+    card: CardConfig,
+    outputs: &Outputs,
+    engine: &Engine,
+) -> Result<Rendered, RenderError> {
     let open = |p: &Option<PathBuf>| p.as_deref().map(PendingFile::create).transpose();
     // Every output is opened before the run starts: an unwritable path
     // fails at once, and nothing is renamed into place unless all succeed.
@@ -144,13 +157,14 @@ pub fn render(scene: &Scene, card: CardConfig, outputs: &Outputs) -> Result<Rend
                     path: path.clone(),
                     source: e,
                 })?;
-            let (summary, rgb) = trace_on::<f32, _>(
-                scene,
-                &mut svga,
-                &mut writer,
-                outputs.png.is_some(),
-                Ending::File,
-            )
+            let (summary, rgb) = engine
+                .trace(
+                    scene,
+                    &mut svga,
+                    &mut writer,
+                    outputs.png.is_some(),
+                    Ending::File,
+                )
             .map_err(|e| match e {
                 RayTraceError::Tga(source) => RenderError::Output(OutputError {
                     path: path.clone(),
@@ -164,7 +178,7 @@ pub fn render(scene: &Scene, card: CardConfig, outputs: &Outputs) -> Result<Rend
             (summary, rgb, Some(file))
         }
         None => {
-            let (summary, rgb) = trace_on::<f32, _>(
+            let (summary, rgb) = engine.trace(
                 scene,
                 &mut svga,
                 &mut (),

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
-use vesaray::render::{render, Outputs};
+use vesaray::engine::{Engine, Precision};
+use vesaray::render::{render, render_with, Outputs};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
@@ -31,6 +32,40 @@ pub struct RenderArgs {
     dac: Option<PathBuf>,
     #[command(flatten)]
     card: CardArgs,
+    #[command(flatten)]
+    engine: EngineArgs,
+}
+
+/// How the picture is traced.
+#[derive(Args, Debug, Clone)]
+pub struct EngineArgs {
+    /// Arithmetic: faithful (f32, the original's bytes), f64 (the
+    /// listing in double precision) or robust (f32, improved sphere test
+    /// and normal-offset shadow and reflection origins).
+    #[arg(long, value_name = "P", default_value = "faithful", value_parser = parse_precision)]
+    pub precision: Precision,
+    /// The plain port, pixel by pixel on one thread, instead of the
+    /// (byte-identical) fast path.
+    #[arg(long)]
+    pub faithful: bool,
+    /// Threads for the fast path (default: all cores).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+}
+
+impl EngineArgs {
+    /// The engine.
+    pub fn engine(&self) -> Engine {
+        Engine {
+            precision: self.precision,
+            plain: self.faithful,
+            threads: self.threads.map(usize::from),
+        }
+    }
+}
+
+fn parse_precision(s: &str) -> Result<Precision, String> {
+    s.parse().map_err(|e: vesaray::engine::PrecisionError| e.to_string())
 }
 
 /// Runs `vesaray render`.
@@ -44,7 +79,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         vram: args.vram.clone(),
         dac: args.dac.clone(),
     };
-    let rendered = render(&scene, card, &outputs).map_err(|e| Failure {
+    let rendered = render_with(&scene, card, &outputs, &args.engine.engine()).map_err(|e| Failure {
         code: e.exit_code() as u8,
         message: e.to_string(),
     })?;

@@ -1,0 +1,1 @@
+//! Run time against error (`vesaray bench`): placeholder.

@@ -1,0 +1,188 @@
+//! Which tracer a run uses: the plain port, the fast path, the `f64`
+//! reference or the robust path (`--faithful`, `--precision`,
+//! `--threads`).
+
+use std::fmt;
+use std::str::FromStr;
+
+use crate::fast::{FastTracer, Faithful, ParallelRows};
+use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
+use crate::real::Real;
+use crate::robust::Robust;
+use crate::scene::{RenderSettings, Scene};
+use crate::trace::{Color, World};
+use crate::vesa::RayScreen;
+
+/// The arithmetic of a run (`--precision`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// `f32`, the listing's operations: the bytes of the original.
+    #[default]
+    Faithful,
+    /// `f64`: the listing with `Coord` and `Col` as `double`, the
+    /// reference image of the 1994 light model.
+    F64,
+    /// `f32` with the improved sphere test and normal-offset origins
+    /// ([`crate::robust`]).
+    Robust,
+}
+
+impl Precision {
+    /// All precisions, in report order.
+    pub const ALL: [Precision; 3] = [Precision::Faithful, Precision::F64, Precision::Robust];
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::Faithful => "faithful",
+            Precision::F64 => "f64",
+            Precision::Robust => "robust",
+        }
+    }
+}
+
+impl fmt::Display for Precision {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown `--precision` value.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown precision `{0}`, expected faithful, f64 or robust")]
+pub struct PrecisionError(pub String);
+
+impl FromStr for Precision {
+    type Err = PrecisionError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "faithful" | "f32" => Ok(Precision::Faithful),
+            "f64" | "double" => Ok(Precision::F64),
+            "robust" => Ok(Precision::Robust),
+            _ => Err(PrecisionError(s.to_string())),
+        }
+    }
+}
+
+/// How a run traces: precision, plain port or fast path, threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Engine {
+    /// The arithmetic.
+    pub precision: Precision,
+    /// `--faithful`: the plain port, pixel by pixel on one thread (for
+    /// `robust`, which has no plain form, this changes nothing).
+    pub plain: bool,
+    /// `--threads N` for the fast path; `None`: all cores.
+    pub threads: Option<usize>,
+}
+
+impl Engine {
+    /// The plain faithful port.
+    pub const PLAIN: Engine = Engine {
+        precision: Precision::Faithful,
+        plain: true,
+        threads: None,
+    };
+
+    /// The engine for `precision` on the fast path.
+    pub fn fast(precision: Precision) -> Engine {
+        Engine {
+            precision,
+            ..Engine::default()
+        }
+    }
+
+    /// The name used in reports: `faithful`, `fast`, `f64`, `f64-plain`,
+    /// `robust`.
+    pub fn name(&self) -> &'static str {
+        match (self.precision, self.plain) {
+            (Precision::Faithful, true) => "faithful",
+            (Precision::Faithful, false) => "fast",
+            (Precision::F64, false) => "f64",
+            (Precision::F64, true) => "f64-plain",
+            (Precision::Robust, _) => "robust",
+        }
+    }
+
+    /// Runs `RayTrace` for `scene` on `screen` with this engine, the TGA
+    /// rows going to `tga`; with `keep_true_color`, also returns the
+    /// true-colour image (R,G,B, `min(255,(int)I)` per channel).
+    pub fn trace<S: RayScreen>(
+        &self,
+        scene: &Scene,
+        screen: &mut S,
+        tga: &mut impl TgaRows,
+        keep_true_color: bool,
+        ending: Ending,
+    ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
+        let width = scene.render.resolution().0 as usize;
+        let pool = self.threads.and_then(|n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .ok()
+        });
+        let pool = pool.as_ref();
+        let settings = &scene.render;
+        match (self.precision, self.plain) {
+            (Precision::Faithful, true) => {
+                let world: World<f32> = scene.world();
+                run(settings, &mut &world, screen, tga, keep_true_color, ending)
+            }
+            (Precision::Faithful, false) => {
+                let tracer = FastTracer::<f32, Faithful>::new(&scene.world());
+                let mut rows = ParallelRows::new(&tracer, width, pool);
+                run(settings, &mut rows, screen, tga, keep_true_color, ending)
+            }
+            (Precision::F64, true) => {
+                let world: World<f64> = scene.world();
+                run(settings, &mut &world, screen, tga, keep_true_color, ending)
+            }
+            (Precision::F64, false) => {
+                let tracer = FastTracer::<f64, Faithful>::new(&scene.world());
+                let mut rows = ParallelRows::new(&tracer, width, pool);
+                run(settings, &mut rows, screen, tga, keep_true_color, ending)
+            }
+            (Precision::Robust, _) => {
+                let tracer = FastTracer::<f32, Robust>::new(&scene.world());
+                let mut rows = ParallelRows::new(&tracer, width, pool);
+                run(settings, &mut rows, screen, tga, keep_true_color, ending)
+            }
+        }
+    }
+}
+
+/// `RayTrace` over `rows`, keeping the true-colour bytes if asked.
+fn run<R: Real>(
+    settings: &RenderSettings,
+    rows: &mut impl RowSource<R>,
+    screen: &mut impl RayScreen,
+    tga: &mut impl TgaRows,
+    keep_true_color: bool,
+    ending: Ending,
+) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
+    let mut keep = Keep {
+        inner: rows,
+        rgb: keep_true_color.then(Vec::new),
+    };
+    let summary = ray_trace(settings, &mut keep, screen, tga, ending)?;
+    Ok((summary, keep.rgb))
+}
+
+/// Forwards rows and keeps their true-colour bytes.
+struct Keep<'a, S> {
+    inner: &'a mut S,
+    rgb: Option<Vec<u8>>,
+}
+
+impl<R: Real, S: RowSource<R>> RowSource<R> for Keep<'_, S> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        self.inner.row(z, out);
+        if let Some(rgb) = &mut self.rgb {
+            for c in out.iter() {
+                let [b, g, r] = c.tga_bgr();
+                rgb.extend_from_slice(&[r, g, b]);
+            }
+        }
+    }
+}

@@ -1,0 +1,403 @@
+//! A bounding volume hierarchy over spheres that never culls a sphere the
+//! listing's `Sphere::Intersect` would hit.
+//!
+//! The listing's test `tdc2 = R*R-(OC*OC-tpp*tpp) > 0` is evaluated in the
+//! tracer's float type, and its rounding error grows with the distance
+//! `|OC|` between ray origin and centre: a ray that misses the exact
+//! sphere by a little can still hit it. So boxes are tested in `f64`,
+//! inflated per ray by a bound on that error:
+//!
+//! - with `u` the unit roundoff, `D` a bound on `|OC|` for every sphere
+//!   of the tree and `|v|² = 1 + η`, the computed `tdc2` exceeds the exact
+//!   `R² - l²` (`l` the distance from the centre to the ray's line) by at
+//!   most `err = 64u(R_max² + 3D²) + 4|η|(D² + R_max²)` (the standard
+//!   bound is about `13uD²`; the factor leaves a wide margin);
+//! - so a hit needs `l² < R² + err`: the ray meets the ball of radius
+//!   `R' = sqrt(R² + err)`, which lies in the sphere's box grown by
+//!   `R' - R <= err / (sqrt(R_min² + err) + R_min)`;
+//! - the hit's `t` is at least the box's entry parameter, less a relative
+//!   `1e-3` and an absolute `32u(D + R_max)`, and at most its exit
+//!   parameter plus the same.
+//!
+//! A node is skipped only when one of these bounds proves that no sphere
+//! in it can give a valid `t` (`0 < t`, `t <= limit`); a ray with a
+//! non-finite component or a direction far from unit length gets no
+//! bounds at all ([`Bvh::bounds`] returns `None`) and the caller tests
+//! every sphere.
+
+/// A sphere as the tree sees it (`f64` copies of the tracer's values).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ball {
+    /// Centre.
+    pub center: [f64; 3],
+    /// Radius (its absolute value is used).
+    pub radius: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    /// Leaf: first item in `items`; inner: index of the right child (the
+    /// left child follows the node).
+    start: u32,
+    /// Leaf: number of items (> 0); inner: 0.
+    count: u16,
+    /// Split axis of an inner node (children ordered along it).
+    axis: u8,
+}
+
+/// What a traversal callback tells the tree.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Visit {
+    /// Go on with the same limit.
+    Continue,
+    /// Go on; no `t` above this value is of interest any more.
+    Limit(f64),
+    /// Stop the traversal.
+    Stop,
+}
+
+/// The per-ray values of a traversal.
+#[derive(Debug, Clone, Copy)]
+pub struct RayBounds {
+    o: [f64; 3],
+    d: [f64; 3],
+    inv: [f64; 3],
+    pad: f64,
+    t_abs: f64,
+}
+
+/// Relative margin on `t` (covers `|v|` off unit length and the relative
+/// rounding of `tpp - sqrt(tdc2)`).
+const T_REL: f64 = 1e-3;
+/// Largest `||v|² - 1|` for which bounds are given.
+const MAX_ETA: f64 = 1e-4;
+/// Items per leaf.
+const LEAF: usize = 4;
+
+/// The hierarchy: nodes in depth-first order and a permutation of the
+/// caller's items.
+#[derive(Debug, Clone)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    items: Vec<u32>,
+    center: [f64; 3],
+    spread: f64,
+    r_min: f64,
+    r_max: f64,
+    unit_roundoff: f64,
+}
+
+impl Bvh {
+    /// Builds the tree over `balls` (item `k` is `balls[k]`) for a tracer
+    /// whose float type has unit roundoff `unit_roundoff`.
+    pub fn new(balls: &[Ball], unit_roundoff: f64) -> Bvh {
+        let mut items: Vec<u32> = (0..balls.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * balls.len() / LEAF + 1);
+        let (mut clo, mut chi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (mut r_min, mut r_max) = (f64::INFINITY, 0.0f64);
+        for b in balls {
+            for a in 0..3 {
+                clo[a] = clo[a].min(b.center[a]);
+                chi[a] = chi[a].max(b.center[a]);
+            }
+            r_min = r_min.min(b.radius.abs());
+            r_max = r_max.max(b.radius.abs());
+        }
+        let center = [0, 1, 2].map(|a| 0.5 * (clo[a] + chi[a]));
+        let spread = balls
+            .iter()
+            .map(|b| dist(b.center, center))
+            .fold(0.0, f64::max)
+            * (1.0 + 1e-9);
+        if !balls.is_empty() {
+            build(balls, &mut items, 0, &mut nodes);
+        }
+        Bvh {
+            nodes,
+            items,
+            center,
+            spread,
+            r_min: if balls.is_empty() { 0.0 } else { r_min },
+            r_max,
+            unit_roundoff,
+        }
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// `true` for a tree without items.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The traversal values for the ray with origin `o` and direction `d`,
+    /// or `None` when no safe bound exists (non-finite values, a direction
+    /// far from unit length): then every sphere must be tested.
+    #[inline]
+    pub fn bounds(&self, o: [f64; 3], d: [f64; 3]) -> Option<RayBounds> {
+        let nv2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
+        let eta = (nv2 - 1.0).abs();
+        if !(eta <= MAX_ETA) {
+            return None;
+        }
+        let u = self.unit_roundoff;
+        let dmax = dist(o, self.center) + self.spread;
+        let r2 = self.r_max * self.r_max;
+        let err = 64.0 * u * (r2 + 3.0 * dmax * dmax) + 4.0 * eta * (dmax * dmax + r2);
+        let pad = err / ((self.r_min * self.r_min + err).sqrt() + self.r_min)
+            + 8.0 * u * (dmax + self.r_max);
+        let t_abs = 32.0 * u * (dmax + self.r_max);
+        let mut inv = [0.0; 3];
+        for a in 0..3 {
+            if !o[a].is_finite() {
+                return None;
+            }
+            inv[a] = if d[a] != 0.0 { 1.0 / d[a] } else { 0.0 };
+        }
+        if !(pad.is_finite() && t_abs.is_finite()) {
+            return None;
+        }
+        Some(RayBounds {
+            o,
+            d,
+            inv,
+            pad,
+            t_abs,
+        })
+    }
+
+    /// Visits the items of every leaf whose box may hold a sphere with a
+    /// valid `t` in `(0, limit]` (in `f64`; NaN means no limit), in
+    /// roughly front-to-back order. The callback gets the item index and
+    /// may lower the limit or stop.
+    #[inline]
+    pub fn traverse(&self, rb: &RayBounds, mut limit: f64, mut visit: impl FnMut(u32) -> Visit) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        if limit.is_nan() {
+            limit = f64::INFINITY;
+        }
+        let mut stack = [0u32; 64];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let index = stack[top] as usize;
+            let node = &self.nodes[index];
+            if !self.may_hit(node, rb, limit) {
+                continue;
+            }
+            if node.count > 0 {
+                let first = node.start as usize;
+                for &item in &self.items[first..first + node.count as usize] {
+                    match visit(item) {
+                        Visit::Continue => {}
+                        Visit::Limit(l) => {
+                            if l < limit {
+                                limit = l;
+                            }
+                        }
+                        Visit::Stop => return,
+                    }
+                }
+            } else {
+                let (left, right) = (index as u32 + 1, node.start);
+                // Near child last on the stack, so it is visited first.
+                let (near, far) = if rb.d[node.axis as usize] >= 0.0 {
+                    (left, right)
+                } else {
+                    (right, left)
+                };
+                if top + 2 > stack.len() {
+                    // Deeper than any tree built here; never happens for
+                    // a balanced median split, but stay safe.
+                    self.visit_all(index, &mut visit);
+                    continue;
+                }
+                stack[top] = far;
+                stack[top + 1] = near;
+                top += 2;
+            }
+        }
+    }
+
+    fn visit_all(&self, index: usize, visit: &mut impl FnMut(u32) -> Visit) {
+        let node = &self.nodes[index];
+        if node.count > 0 {
+            let first = node.start as usize;
+            for &item in &self.items[first..first + node.count as usize] {
+                visit(item);
+            }
+        } else {
+            self.visit_all(index + 1, visit);
+            self.visit_all(node.start as usize, visit);
+        }
+    }
+
+    /// `false` only when no sphere under `node` can have a valid `t`
+    /// (`t > 0`, `t <= limit`).
+    #[inline(always)]
+    fn may_hit(&self, node: &Node, rb: &RayBounds, limit: f64) -> bool {
+        let mut t_near = f64::NEG_INFINITY;
+        let mut t_far = f64::INFINITY;
+        for a in 0..3 {
+            let lo = node.lo[a] - rb.pad;
+            let hi = node.hi[a] + rb.pad;
+            if rb.d[a] == 0.0 {
+                if rb.o[a] < lo || rb.o[a] > hi {
+                    return false;
+                }
+            } else {
+                let t1 = (lo - rb.o[a]) * rb.inv[a];
+                let t2 = (hi - rb.o[a]) * rb.inv[a];
+                let (a1, a2) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+                if a1 > t_near {
+                    t_near = a1;
+                }
+                if a2 < t_far {
+                    t_far = a2;
+                }
+            }
+        }
+        if t_near > t_far {
+            return false;
+        }
+        let upper = if t_far >= 0.0 {
+            t_far * (1.0 + T_REL)
+        } else {
+            t_far * (1.0 - T_REL)
+        } + rb.t_abs;
+        if upper <= 0.0 {
+            return false;
+        }
+        let lower = if t_near >= 0.0 {
+            t_near * (1.0 - T_REL)
+        } else {
+            t_near * (1.0 + T_REL)
+        } - rb.t_abs;
+        !(lower > limit)
+    }
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]).sqrt()
+}
+
+/// Builds the subtree over `items[..]` (offset `base` in the whole item
+/// list) by median splits along the widest axis of the centres.
+fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let (mut clo, mut chi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for &i in items.iter() {
+        let b = balls[i as usize];
+        let r = b.radius.abs();
+        for a in 0..3 {
+            lo[a] = lo[a].min(b.center[a] - r);
+            hi[a] = hi[a].max(b.center[a] + r);
+            clo[a] = clo[a].min(b.center[a]);
+            chi[a] = chi[a].max(b.center[a]);
+        }
+    }
+    // Round outwards, so that the box holds the exact ball.
+    for a in 0..3 {
+        lo[a] -= lo[a].abs() * 1e-12;
+        hi[a] += hi[a].abs() * 1e-12;
+    }
+    let me = nodes.len();
+    if items.len() <= LEAF {
+        nodes.push(Node {
+            lo,
+            hi,
+            start: base as u32,
+            count: items.len() as u16,
+            axis: 0,
+        });
+        return;
+    }
+    let ext = [0, 1, 2].map(|a| chi[a] - clo[a]);
+    let axis = if ext[0] >= ext[1] && ext[0] >= ext[2] {
+        0
+    } else if ext[1] >= ext[2] {
+        1
+    } else {
+        2
+    };
+    items.sort_by(|&x, &y| {
+        balls[x as usize].center[axis]
+            .total_cmp(&balls[y as usize].center[axis])
+            .then(x.cmp(&y))
+    });
+    nodes.push(Node {
+        lo,
+        hi,
+        start: 0,
+        count: 0,
+        axis: axis as u8,
+    });
+    let mid = items.len() / 2;
+    let (left, right) = items.split_at_mut(mid);
+    build(balls, left, base, nodes);
+    nodes[me].start = nodes.len() as u32;
+    build(balls, right, base + mid, nodes);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_item_is_in_exactly_one_leaf() {
+        let balls: Vec<Ball> = (0..100)
+            .map(|k| Ball {
+                center: [(k * 37 % 101) as f64, (k * 11 % 13) as f64, k as f64],
+                radius: 1.0 + (k % 5) as f64,
+            })
+            .collect();
+        let bvh = Bvh::new(&balls, 2f64.powi(-24));
+        let mut seen = vec![0; balls.len()];
+        bvh.visit_all(0, &mut |i| {
+            seen[i as usize] += 1;
+            Visit::Continue
+        });
+        assert!(seen.iter().all(|&n| n == 1));
+    }
+
+    #[test]
+    fn a_ray_through_a_centre_reaches_its_leaf() {
+        let balls: Vec<Ball> = (0..64)
+            .map(|k| Ball {
+                center: [(k % 8) as f64 * 10.0, 100.0, (k / 8) as f64 * 10.0],
+                radius: 2.0,
+            })
+            .collect();
+        let bvh = Bvh::new(&balls, 2f64.powi(-24));
+        let rb = bvh.bounds([30.0, 0.0, 40.0], [0.0, 1.0, 0.0]).unwrap();
+        let mut seen = Vec::new();
+        bvh.traverse(&rb, f64::INFINITY, |i| {
+            seen.push(i);
+            Visit::Continue
+        });
+        assert!(seen.contains(&(4 * 8 + 3)));
+        assert!(seen.len() < 16, "{seen:?}");
+    }
+
+    #[test]
+    fn no_bounds_for_non_finite_or_long_directions() {
+        let bvh = Bvh::new(
+            &[Ball {
+                center: [0.0; 3],
+                radius: 1.0,
+            }],
+            2f64.powi(-24),
+        );
+        assert!(bvh.bounds([f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0]).is_none());
+        assert!(bvh.bounds([0.0; 3], [2.0, 0.0, 0.0]).is_none());
+        assert!(bvh.bounds([0.0; 3], [f64::NAN, 0.0, 0.0]).is_none());
+    }
+}

@@ -1,0 +1,113 @@
+//! The fast path: the same floating-point operations as the faithful port
+//! ([`crate::trace`]), organised for speed, and byte-identical to it.
+//!
+//! What makes it fast, and why each step keeps every bit:
+//!
+//! - [`rows::ParallelRows`] traces blocks of rows on all cores (rayon) and
+//!   hands them to the `RayTrace` driver in raster order; the palette,
+//!   the screen writes and the TGA rows stay sequential.
+//! - [`analysis::Plan`] removes work a scene cannot use: without
+//!   `#define Diffuse` a pixel is the ambient; shadow rays are traced only
+//!   when the light's contribution (diffuse plus specular, computed before
+//!   the test, as they do not depend on it) would change the pixel; the
+//!   `pow` of the specular term is skipped where its result rounds to 0.
+//! - Shadow rays are any-hit tests against the shadow casters only: the
+//!   listing's test `blocker == None || tshadow > Dist`, with `tshadow`
+//!   the closest caster, is false exactly when some caster has a valid `t`
+//!   with `!(t > Dist)`, so the search stops at the first such caster.
+//! - Primary rays start at the camera: per object, `OC`, `OC*OC`, `R*R`
+//!   and a plane's numerator are the same bits for every pixel and are
+//!   computed once ([`tracer`]).
+//! - [`bvh::Bvh`] culls spheres of many-object scenes with boxes inflated
+//!   by a bound on the rounding error of the listing's sphere test, so it
+//!   never culls a sphere the listing would hit; leaves run the listing's
+//!   test and the result is the smallest valid `t`, ties going to the first
+//!   declared object, as `Scene::ClosestIntersect` gives. Planes are
+//!   unbounded and tested linearly.
+//!
+//! The same machinery, generic over [`Real`] and a [`Kernel`], runs the
+//! `f64` reference ([`Faithful`] kernel on `f64`) and the robust `f32` path
+//! ([`crate::robust::Robust`] kernel).
+
+pub mod analysis;
+pub mod bvh;
+pub mod rows;
+pub mod tracer;
+
+pub use rows::ParallelRows;
+pub use tracer::FastTracer;
+
+use crate::real::Real;
+use crate::trace::{sphere_intersect, Shape, Vector};
+
+/// What the fast path needs to know about a float type beyond [`Real`].
+pub trait FastReal: Real {
+    /// The unit roundoff `u` (half an ulp of 1): `2^-24` or `2^-53`.
+    const UNIT_ROUNDOFF: f64;
+    /// Below this value of `max(0,Spec)`, `(Col)pow((double)x, 20.0)` is
+    /// `+0` in this type (the power underflows), so the call can be
+    /// skipped. Chosen with a wide margin: `0.005^20` is `9.5e-47`, far
+    /// under half the smallest `f32` subnormal (`7e-46`); `1e-17^20` is
+    /// `1e-340`, under half the smallest `f64` subnormal.
+    const POW20_ZERO_BELOW: Self;
+    /// The bit pattern, for "adds nothing" tests.
+    fn bits(self) -> u64;
+}
+
+impl FastReal for f32 {
+    const UNIT_ROUNDOFF: f64 = 1.0 / 16_777_216.0;
+    const POW20_ZERO_BELOW: Self = 0.005;
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        self.to_bits() as u64
+    }
+}
+
+impl FastReal for f64 {
+    const UNIT_ROUNDOFF: f64 = 1.0 / 9_007_199_254_740_992.0;
+    const POW20_ZERO_BELOW: Self = 1e-17;
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        self.to_bits()
+    }
+}
+
+/// The ray/object arithmetic a tracer uses: the listing's ([`Faithful`])
+/// or an improved one ([`crate::robust::Robust`]).
+pub trait Kernel<R: Real>: Send + Sync + 'static {
+    /// The name used in reports (`fast`, `robust`).
+    const NAME: &'static str;
+    /// `true` when [`Kernel::sphere`] is the listing's `Sphere::Intersect`,
+    /// so that the per-sphere values of primary rays may be hoisted.
+    const LISTING_SPHERE: bool;
+    /// The `t` of the hit of ray `v` with a sphere, or `NO_INTERSECTION`.
+    fn sphere(center: [R; 3], radius: R, v: &Vector<R>) -> R;
+    /// The hit point `V^t` on `shape` (the listing: `v.advance(t)`).
+    fn hit_point(shape: &Shape<R>, v: &Vector<R>, t: R) -> Vector<R>;
+    /// A secondary ray (shadow or reflection) whose direction `dir` has its
+    /// origin at the hit point `p` of `shape`, with unit normal `un`
+    /// (the listing: `dir ^ 0.01`).
+    fn spawn(shape: &Shape<R>, un: &Vector<R>, dir: Vector<R>) -> Vector<R>;
+}
+
+/// The listing's arithmetic: `Sphere::Intersect`, `V^t`, and the `^0.01`
+/// offset of shadow and reflection rays.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Faithful;
+
+impl<R: Real> Kernel<R> for Faithful {
+    const NAME: &'static str = "fast";
+    const LISTING_SPHERE: bool = true;
+    #[inline(always)]
+    fn sphere(center: [R; 3], radius: R, v: &Vector<R>) -> R {
+        sphere_intersect(center, radius, v)
+    }
+    #[inline(always)]
+    fn hit_point(_shape: &Shape<R>, v: &Vector<R>, t: R) -> Vector<R> {
+        v.advance(t)
+    }
+    #[inline(always)]
+    fn spawn(_shape: &Shape<R>, _un: &Vector<R>, dir: Vector<R>) -> Vector<R> {
+        dir.advance(R::from_f64(0.01))
+    }
+}

@@ -1,0 +1,426 @@
+//! [`FastTracer`]: `Scene::Ray` with the scene's unused work removed,
+//! hoisted primary-ray values, any-hit shadow rays and a BVH.
+
+use std::marker::PhantomData;
+
+use super::analysis::Plan;
+use super::bvh::{Ball, Bvh, RayBounds, Visit};
+use super::{FastReal, Kernel};
+use crate::real::{c_max, c_min, Real};
+use crate::trace::{plane_intersect, Color, Shape, Vector, World};
+
+/// Scenes with at least this many spheres (in a set: all objects, or the
+/// shadow casters) get a BVH.
+pub const DEFAULT_BVH_THRESHOLD: usize = 12;
+
+/// A set of objects to intersect (all objects, or the shadow casters).
+#[derive(Debug, Clone)]
+struct Accel<R> {
+    /// `(index in World::objects, shape)`, in declaration order.
+    linear: Vec<(u32, Shape<R>)>,
+    /// The spheres as `(index, centre, radius)`, in declaration order.
+    spheres: Vec<(u32, [R; 3], R)>,
+    /// The planes as `(index, normal, d)`, in declaration order.
+    planes: Vec<(u32, [R; 3], R)>,
+    /// Over `spheres`, when there are enough of them.
+    bvh: Option<Bvh>,
+}
+
+impl<R: FastReal> Accel<R> {
+    fn new(world: &World<R>, keep: impl Fn(usize) -> bool, bvh_threshold: usize) -> Self {
+        let mut linear = Vec::new();
+        let mut spheres = Vec::new();
+        let mut planes = Vec::new();
+        for (i, o) in world.objects.iter().enumerate() {
+            if !keep(i) {
+                continue;
+            }
+            linear.push((i as u32, o.shape));
+            match o.shape {
+                Shape::Sphere { center, radius } => spheres.push((i as u32, center, radius)),
+                Shape::Plane { normal, d } => planes.push((i as u32, normal, d)),
+            }
+        }
+        let bvh = (spheres.len() >= bvh_threshold).then(|| {
+            let balls: Vec<Ball> = spheres
+                .iter()
+                .map(|&(_, c, r)| Ball {
+                    center: c.map(|x: R| x.to_f64()),
+                    radius: r.to_f64(),
+                })
+                .collect();
+            Bvh::new(&balls, R::UNIT_ROUNDOFF)
+        });
+        Accel {
+            linear,
+            spheres,
+            planes,
+            bvh,
+        }
+    }
+
+    #[inline(always)]
+    fn intersect<K: Kernel<R>>(shape: &Shape<R>, v: &Vector<R>) -> R {
+        match *shape {
+            Shape::Sphere { center, radius } => K::sphere(center, radius, v),
+            Shape::Plane { normal, d } => plane_intersect(normal, d, v),
+        }
+    }
+
+    fn bounds(&self, v: &Vector<R>) -> Option<(&Bvh, RayBounds)> {
+        let bvh = self.bvh.as_ref()?;
+        let rb = bvh.bounds(
+            [v.x.to_f64(), v.y.to_f64(), v.z.to_f64()],
+            [v.dx.to_f64(), v.dy.to_f64(), v.dz.to_f64()],
+        )?;
+        Some((bvh, rb))
+    }
+
+    /// `Scene::ClosestIntersect` over this set: the smallest valid `t`
+    /// (`0 < t < NO_INTERSECTION`), the first declared object on ties.
+    #[inline]
+    fn closest<K: Kernel<R>>(&self, v: &Vector<R>) -> (R, Option<usize>) {
+        let Some((bvh, rb)) = self.bounds(v) else {
+            // The listing's loop.
+            let mut tmin = R::NO_INTERSECTION;
+            let mut hit = None;
+            for (i, shape) in &self.linear {
+                let t = Self::intersect::<K>(shape, v);
+                if t < tmin && t > R::ZERO {
+                    tmin = t;
+                    hit = Some(*i as usize);
+                }
+            }
+            return (tmin, hit);
+        };
+        // Order-independent form of the listing's rule: smallest t, then
+        // smallest index.
+        let mut best = (R::NO_INTERSECTION, u32::MAX);
+        bvh.traverse(&rb, f64::INFINITY, |k| {
+            let (i, c, r) = self.spheres[k as usize];
+            if better(&mut best, K::sphere(c, r, v), i) {
+                Visit::Limit(best.0.to_f64())
+            } else {
+                Visit::Continue
+            }
+        });
+        for &(i, n, d) in &self.planes {
+            better(&mut best, plane_intersect(n, d, v), i);
+        }
+        if best.1 == u32::MAX {
+            (R::NO_INTERSECTION, None)
+        } else {
+            (best.0, Some(best.1 as usize))
+        }
+    }
+
+    /// The listing's shadow test, `!(blocker == None || tshadow > dist)`,
+    /// as an any-hit search: some object has a valid `t` with
+    /// `!(t > dist)` (then the closest one has too).
+    #[inline]
+    fn any_hit<K: Kernel<R>>(&self, v: &Vector<R>, dist: R) -> bool {
+        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
+        let Some((bvh, rb)) = self.bounds(v) else {
+            return self
+                .linear
+                .iter()
+                .any(|(_, shape)| blocks(Self::intersect::<K>(shape, v)));
+        };
+        if self
+            .planes
+            .iter()
+            .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
+        {
+            return true;
+        }
+        let mut found = false;
+        bvh.traverse(&rb, dist.to_f64(), |k| {
+            let (_, c, r) = self.spheres[k as usize];
+            if blocks(K::sphere(c, r, v)) {
+                found = true;
+                Visit::Stop
+            } else {
+                Visit::Continue
+            }
+        });
+        found
+    }
+}
+
+/// An object's values for rays that start at the camera, computed once
+/// with the listing's operations.
+#[derive(Debug, Clone, Copy)]
+enum Primary<R> {
+    /// `OC = centre - Camera`, `OC*OC`, `R*R`.
+    Sphere { oc: [R; 3], oc2: R, r2: R },
+    /// `-(A*X+B*Y+C*Z+D)` at the camera.
+    Plane { normal: [R; 3], num: R },
+}
+
+/// `Scene::Ray` organised for speed: same operations, same bits.
+///
+/// `K` is the ray/object arithmetic: [`super::Faithful`] (the listing) or
+/// [`crate::robust::Robust`].
+#[derive(Debug, Clone)]
+pub struct FastTracer<R, K> {
+    world: World<R>,
+    plan: Plan,
+    all: Accel<R>,
+    casters: Accel<R>,
+    /// Hoisted primary-ray values, in declaration order (empty when the
+    /// BVH is used or the kernel is not the listing's).
+    primary: Vec<Primary<R>>,
+    kernel: PhantomData<K>,
+}
+
+impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
+    /// Prepares `world` (analysis, BVH, hoisting).
+    pub fn new(world: &World<R>) -> Self {
+        Self::with_bvh_threshold(world, DEFAULT_BVH_THRESHOLD)
+    }
+
+    /// As [`FastTracer::new`], with a BVH from `threshold` spheres on
+    /// (tests use 1 to exercise the tree on small scenes).
+    pub fn with_bvh_threshold(world: &World<R>, threshold: usize) -> Self {
+        let plan = Plan::new(world);
+        let all = Accel::new(world, |_| true, threshold);
+        let casters = Accel::new(world, |i| world.objects[i].make_shadow, threshold);
+        let [cx, cy, cz] = world.camera;
+        let primary = if K::LISTING_SPHERE && all.bvh.is_none() {
+            world
+                .objects
+                .iter()
+                .map(|o| match o.shape {
+                    Shape::Sphere { center, radius } => {
+                        let oc = Vector::new(
+                            center[0],
+                            center[1],
+                            center[2],
+                            center[0] - cx,
+                            center[1] - cy,
+                            center[2] - cz,
+                        );
+                        Primary::Sphere {
+                            oc: [oc.dx, oc.dy, oc.dz],
+                            oc2: oc.dot(oc),
+                            r2: radius * radius,
+                        }
+                    }
+                    Shape::Plane { normal, d } => Primary::Plane {
+                        normal,
+                        num: -(((normal[0] * cx + normal[1] * cy) + normal[2] * cz) + d),
+                    },
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        FastTracer {
+            world: world.clone(),
+            plan,
+            all,
+            casters,
+            primary,
+            kernel: PhantomData,
+        }
+    }
+
+    /// The scene analysis.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The world traced.
+    pub fn world(&self) -> &World<R> {
+        &self.world
+    }
+
+    /// `true` when the objects are in a BVH.
+    pub fn uses_bvh(&self) -> bool {
+        self.all.bvh.is_some()
+    }
+
+    /// `Scene::ClosestIntersect(V, shadow)` with this tracer's kernel.
+    pub fn closest_intersect(&self, v: &Vector<R>, shadow: bool) -> (R, Option<usize>) {
+        if shadow {
+            self.casters.closest::<K>(v)
+        } else {
+            self.all.closest::<K>(v)
+        }
+    }
+
+    /// The listing's shadow test for a shadow ray `v` towards a light at
+    /// distance `dist`: `true` when the point is in shadow.
+    pub fn shadowed(&self, v: &Vector<R>, dist: R) -> bool {
+        self.casters.any_hit::<K>(v, dist)
+    }
+
+    /// `ClosestIntersect` for a ray from the camera, from hoisted values.
+    #[inline]
+    fn primary_closest(&self, v: &Vector<R>) -> (R, Option<usize>) {
+        let mut tmin = R::NO_INTERSECTION;
+        let mut hit = None;
+        for (i, p) in self.primary.iter().enumerate() {
+            let t = match *p {
+                Primary::Sphere { oc, oc2, r2 } => {
+                    let tpp = (oc[0] * v.dx + oc[1] * v.dy) + oc[2] * v.dz;
+                    let tdc2 = r2 - (oc2 - tpp * tpp);
+                    if tdc2 > R::ZERO {
+                        let s = tdc2.sqrt();
+                        let t = c_min(tpp - s, tpp + s);
+                        if t > R::ZERO {
+                            t
+                        } else {
+                            R::NO_INTERSECTION
+                        }
+                    } else {
+                        R::NO_INTERSECTION
+                    }
+                }
+                Primary::Plane { normal, num } => {
+                    let denom = (normal[0] * v.dx + normal[1] * v.dy) + normal[2] * v.dz;
+                    if denom == R::ZERO {
+                        R::NO_INTERSECTION
+                    } else {
+                        let t = num / denom;
+                        if t > R::ZERO {
+                            t
+                        } else {
+                            R::NO_INTERSECTION
+                        }
+                    }
+                }
+            };
+            if t < tmin && t > R::ZERO {
+                tmin = t;
+                hit = Some(i);
+            }
+        }
+        (tmin, hit)
+    }
+
+    /// Port of `Scene::Ray(N, V, f, I)`, organised for speed.
+    pub fn ray(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>) {
+        let (t, hit) = if n == 0 && !self.primary.is_empty() {
+            self.primary_closest(&v)
+        } else {
+            self.all.closest::<K>(&v)
+        };
+        let Some(index) = hit else { return };
+        if !self.plan.diffuse {
+            return;
+        }
+        let object = &self.world.objects[index];
+        let p = K::hit_point(&object.shape, &v, t);
+        let un = object.shape.normal(&p).unit();
+        let specular = self.plan.specular && n == 0 && object.rs > R::ZERO;
+        for light in &self.world.lights {
+            let us = Vector::new(
+                p.x,
+                p.y,
+                p.z,
+                light.position[0] - p.x,
+                light.position[1] - p.y,
+                light.position[2] - p.z,
+            );
+            let usu = us.unit();
+            // The light's contribution does not depend on the shadow test:
+            // compute it first, and trace the shadow ray only if adding it
+            // would change a bit of the pixel.
+            let diff = usu.dot(un);
+            let mut j = i.plus(
+                object
+                    .color
+                    .scale(f)
+                    .scale(object.rd)
+                    .scale(c_max(R::ZERO, diff)),
+            );
+            if specular {
+                let ur = un.scale(R::from_f64(2.0)).scale(us.dot(un)).minus(us);
+                let spec = ur.unit().dot(v.negated());
+                let m = c_max(R::ZERO, spec);
+                // (Col)pow(m, 20) is +0 below the threshold (also for
+                // m = -0); NaN fails the test and goes to pow.
+                let pw = if m < R::POW20_ZERO_BELOW {
+                    R::ZERO
+                } else {
+                    m.pow20()
+                };
+                j = j.plus(light.color.scale(f).scale(object.rs).scale(pw));
+            }
+            if same_bits(&j, i) {
+                continue;
+            }
+            if self.plan.shadow {
+                let shadow_ray = K::spawn(&object.shape, &un, usu);
+                if self.casters.any_hit::<K>(&shadow_ray, us.length()) {
+                    continue;
+                }
+            }
+            *i = j;
+        }
+        if self.plan.reflections && n < object.max_ref && object.rr > R::ZERO {
+            let uw = un
+                .negated()
+                .scale(R::from_f64(2.0))
+                .scale(v.dot(un))
+                .plus(v);
+            let uw = K::spawn(&object.shape, &un, uw);
+            self.ray(n + 1, uw, f * object.rr, i);
+        }
+    }
+
+    /// The true colour of one pixel: `Color I=Ambient; Ray(0,!V,1.0,I);`.
+    #[inline]
+    pub fn pixel(&self, x: i32, z: i32) -> Color<R> {
+        let mut i = self.world.ambient;
+        if self.plan.diffuse {
+            self.ray(0, self.world.primary_ray(x, z), R::ONE, &mut i);
+        }
+        i
+    }
+}
+
+/// Takes `(t, i)` as the new closest hit if `t` is valid and smaller, or
+/// equal with a smaller index.
+#[inline(always)]
+fn better<R: Real>(best: &mut (R, u32), t: R, i: u32) -> bool {
+    if t > R::ZERO && t < R::NO_INTERSECTION && (t < best.0 || (t == best.0 && i < best.1)) {
+        *best = (t, i);
+        true
+    } else {
+        false
+    }
+}
+
+#[inline(always)]
+fn same_bits<R: FastReal>(a: &Color<R>, b: &Color<R>) -> bool {
+    a.r.bits() == b.r.bits() && a.g.bits() == b.g.bits() && a.b.bits() == b.b.bits()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fast::Faithful;
+    use crate::scene::Scene;
+
+    fn same(a: Color<f32>, b: Color<f32>) -> bool {
+        a.r.to_bits() == b.r.to_bits()
+            && a.g.to_bits() == b.g.to_bits()
+            && a.b.to_bits() == b.b.to_bits()
+    }
+
+    #[test]
+    fn figure1_rows_match_the_listing() {
+        let world: World<f32> = Scene::figure1().world();
+        for threshold in [DEFAULT_BVH_THRESHOLD, 1] {
+            let fast = FastTracer::<f32, Faithful>::with_bvh_threshold(&world, threshold);
+            for z in (1..=480).step_by(7) {
+                for x in (0..640).step_by(3) {
+                    let (a, b) = (world.pixel(x, z), fast.pixel(x, z));
+                    assert!(same(a, b), "({x},{z}) {a:?} {b:?} bvh {threshold}");
+                }
+            }
+        }
+    }
+}

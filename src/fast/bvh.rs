@@ -10,8 +10,9 @@
 //! - with `u` the unit roundoff, `D` a bound on `|OC|` for every sphere
 //!   of the tree and `|v|² = 1 + η`, the computed `tdc2` exceeds the exact
 //!   `R² - l²` (`l` the distance from the centre to the ray's line) by at
-//!   most `err = 64u(R_max² + 3D²) + 4|η|(D² + R_max²)` (the standard
-//!   bound is about `13uD²`; the factor leaves a wide margin);
+//!   most `err = 32u(R_max² + D²) + 4|η|(D² + R_max²)` (summing the
+//!   standard bounds of each rounding gives `12uD² + 2uR²`; the factor
+//!   leaves a wide margin);
 //! - so a hit needs `l² < R² + err`: the ray meets the ball of radius
 //!   `R' = sqrt(R² + err)`, which lies in the sphere's box grown by
 //!   `R' - R <= err / (sqrt(R_min² + err) + R_min)`;
@@ -43,8 +44,6 @@ struct Node {
     start: u32,
     /// Leaf: number of items (> 0); inner: 0.
     count: u16,
-    /// Split axis of an inner node (children ordered along it).
-    axis: u8,
 }
 
 /// What a traversal callback tells the tree.
@@ -148,7 +147,7 @@ impl Bvh {
         let u = self.unit_roundoff;
         let dmax = dist(o, self.center) + self.spread;
         let r2 = self.r_max * self.r_max;
-        let err = 64.0 * u * (r2 + 3.0 * dmax * dmax) + 4.0 * eta * (dmax * dmax + r2);
+        let err = 32.0 * u * (r2 + dmax * dmax) + 4.0 * eta * (dmax * dmax + r2);
         let pad = err / ((self.r_min * self.r_min + err).sqrt() + self.r_min)
             + 8.0 * u * (dmax + self.r_max);
         let t_abs = 32.0 * u * (dmax + self.r_max);
@@ -183,15 +182,20 @@ impl Bvh {
         if limit.is_nan() {
             limit = f64::INFINITY;
         }
-        let mut stack = [0u32; 64];
-        let mut top = 1usize;
+        let mut stack = [(0u32, 0.0f64); 64];
+        let mut top = 0usize;
+        let Some(root) = self.entry(&self.nodes[0], rb, limit) else {
+            return;
+        };
+        stack[0] = (0, root);
+        top += 1;
         while top > 0 {
             top -= 1;
-            let index = stack[top] as usize;
-            let node = &self.nodes[index];
-            if !self.may_hit(node, rb, limit) {
+            let (index, lower) = stack[top];
+            if lower > limit {
                 continue;
             }
+            let node = &self.nodes[index as usize];
             if node.count > 0 {
                 let first = node.start as usize;
                 for &item in &self.items[first..first + node.count as usize] {
@@ -205,23 +209,37 @@ impl Bvh {
                         Visit::Stop => return,
                     }
                 }
-            } else {
-                let (left, right) = (index as u32 + 1, node.start);
-                // Near child last on the stack, so it is visited first.
-                let (near, far) = if rb.d[node.axis as usize] >= 0.0 {
-                    (left, right)
-                } else {
-                    (right, left)
-                };
-                if top + 2 > stack.len() {
-                    // Deeper than any tree built here; never happens for
-                    // a balanced median split, but stay safe.
-                    self.visit_all(index, &mut visit);
-                    continue;
+                continue;
+            }
+            let (left, right) = (index + 1, node.start);
+            let el = self.entry(&self.nodes[left as usize], rb, limit);
+            let er = self.entry(&self.nodes[right as usize], rb, limit);
+            if top + 2 > stack.len() {
+                // Deeper than any tree built here; stay safe anyway.
+                self.visit_all(index as usize, &mut visit);
+                continue;
+            }
+            match (el, er) {
+                (Some(l), Some(r)) => {
+                    // The nearer child goes on top, to be visited first.
+                    if l <= r {
+                        stack[top] = (right, r);
+                        stack[top + 1] = (left, l);
+                    } else {
+                        stack[top] = (left, l);
+                        stack[top + 1] = (right, r);
+                    }
+                    top += 2;
                 }
-                stack[top] = far;
-                stack[top + 1] = near;
-                top += 2;
+                (Some(l), None) => {
+                    stack[top] = (left, l);
+                    top += 1;
+                }
+                (None, Some(r)) => {
+                    stack[top] = (right, r);
+                    top += 1;
+                }
+                (None, None) => {}
             }
         }
     }
@@ -239,10 +257,11 @@ impl Bvh {
         }
     }
 
-    /// `false` only when no sphere under `node` can have a valid `t`
-    /// (`t > 0`, `t <= limit`).
+    /// `None` only when no sphere under `node` can have a valid `t`
+    /// (`t > 0`, `t <= limit`); otherwise a lower bound of such a `t`
+    /// (NaN counts as no bound: it never exceeds a limit).
     #[inline(always)]
-    fn may_hit(&self, node: &Node, rb: &RayBounds, limit: f64) -> bool {
+    fn entry(&self, node: &Node, rb: &RayBounds, limit: f64) -> Option<f64> {
         let mut t_near = f64::NEG_INFINITY;
         let mut t_far = f64::INFINITY;
         for a in 0..3 {
@@ -250,7 +269,7 @@ impl Bvh {
             let hi = node.hi[a] + rb.pad;
             if rb.d[a] == 0.0 {
                 if rb.o[a] < lo || rb.o[a] > hi {
-                    return false;
+                    return None;
                 }
             } else {
                 let t1 = (lo - rb.o[a]) * rb.inv[a];
@@ -265,7 +284,7 @@ impl Bvh {
             }
         }
         if t_near > t_far {
-            return false;
+            return None;
         }
         let upper = if t_far >= 0.0 {
             t_far * (1.0 + T_REL)
@@ -273,14 +292,18 @@ impl Bvh {
             t_far * (1.0 - T_REL)
         } + rb.t_abs;
         if upper <= 0.0 {
-            return false;
+            return None;
         }
         let lower = if t_near >= 0.0 {
             t_near * (1.0 - T_REL)
         } else {
             t_near * (1.0 + T_REL)
         } - rb.t_abs;
-        !(lower > limit)
+        if lower > limit {
+            None
+        } else {
+            Some(lower)
+        }
     }
 }
 
@@ -290,18 +313,15 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// Builds the subtree over `items[..]` (offset `base` in the whole item
-/// list) by median splits along the widest axis of the centres.
+/// list) by splits chosen by the surface area heuristic.
 fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    let (mut clo, mut chi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for &i in items.iter() {
         let b = balls[i as usize];
         let r = b.radius.abs();
         for a in 0..3 {
             lo[a] = lo[a].min(b.center[a] - r);
             hi[a] = hi[a].max(b.center[a] + r);
-            clo[a] = clo[a].min(b.center[a]);
-            chi[a] = chi[a].max(b.center[a]);
         }
     }
     // Round outwards, so that the box holds the exact ball.
@@ -316,35 +336,76 @@ fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) 
             hi,
             start: base as u32,
             count: items.len() as u16,
-            axis: 0,
         });
         return;
     }
-    let ext = [0, 1, 2].map(|a| chi[a] - clo[a]);
-    let axis = if ext[0] >= ext[1] && ext[0] >= ext[2] {
-        0
-    } else if ext[1] >= ext[2] {
-        1
-    } else {
-        2
-    };
-    items.sort_by(|&x, &y| {
-        balls[x as usize].center[axis]
-            .total_cmp(&balls[y as usize].center[axis])
-            .then(x.cmp(&y))
-    });
+    // Surface area heuristic over the three axes (sorted by centre,
+    // ties by item so the tree does not depend on the sort).
+    let n = items.len();
+    let mut best = (f64::INFINITY, 0usize, n / 2);
+    let mut right_area = vec![0.0; n];
+    for axis in 0..3 {
+        sort_axis(balls, items, axis);
+        let mut bx = Bounds::EMPTY;
+        for k in (1..n).rev() {
+            bx.add(&balls[items[k] as usize]);
+            right_area[k] = bx.area();
+        }
+        let mut bx = Bounds::EMPTY;
+        for k in 1..n {
+            bx.add(&balls[items[k - 1] as usize]);
+            let cost = bx.area() * k as f64 + right_area[k] * (n - k) as f64;
+            if cost < best.0 {
+                best = (cost, axis, k);
+            }
+        }
+    }
+    let (_, axis, mid) = best;
+    sort_axis(balls, items, axis);
     nodes.push(Node {
         lo,
         hi,
         start: 0,
         count: 0,
-        axis: axis as u8,
     });
-    let mid = items.len() / 2;
     let (left, right) = items.split_at_mut(mid);
     build(balls, left, base, nodes);
     nodes[me].start = nodes.len() as u32;
     build(balls, right, base + mid, nodes);
+}
+
+fn sort_axis(balls: &[Ball], items: &mut [u32], axis: usize) {
+    items.sort_by(|&x, &y| {
+        balls[x as usize].center[axis]
+            .total_cmp(&balls[y as usize].center[axis])
+            .then(x.cmp(&y))
+    });
+}
+
+/// A box under construction.
+struct Bounds {
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl Bounds {
+    const EMPTY: Bounds = Bounds {
+        lo: [f64::INFINITY; 3],
+        hi: [f64::NEG_INFINITY; 3],
+    };
+
+    fn add(&mut self, b: &Ball) {
+        let r = b.radius.abs();
+        for a in 0..3 {
+            self.lo[a] = self.lo[a].min(b.center[a] - r);
+            self.hi[a] = self.hi[a].max(b.center[a] + r);
+        }
+    }
+
+    fn area(&self) -> f64 {
+        let e = [0, 1, 2].map(|a| (self.hi[a] - self.lo[a]).max(0.0));
+        e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
+    }
 }
 
 #[cfg(test)]

@@ -27,6 +27,9 @@ enum Command {
     /// Prints `Colors used : N` like the original. Without SCENE the
     /// built-in Figure 1 scene (Listing Two) is traced.
     Render(cli::render::RenderArgs),
+    /// Run time against error: each path (faithful, fast, robust, f64) on
+    /// each scene, timed in-process, its image compared with the f64 image.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +37,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),
+        Some(Command::Bench(args)) => cli::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,173 @@
+//! `vesaray bench`: run time against error, as a table, JSON and a plot.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use clap::Args;
+
+use super::args::Failure;
+use vesaray::bench::{self, BenchPath, BenchScene, Repeats};
+use vesaray::scene::Scene;
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Scene files (TOML); default: Figure 1 and scenes/many-*.toml.
+    scenes: Vec<PathBuf>,
+    /// Print JSON (one object per path and scene) instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write a PNG plot of run time against error.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// The scale sweep instead: Figure 1 (or the first scene) scaled about
+    /// the camera by 0.01, 1, 3.7, 10, 1000 and 1e5; per path the share of
+    /// pixels that differ from the f64 image.
+    #[arg(long)]
+    sweep: bool,
+    /// Paths, comma-separated: faithful, fast, robust, f64.
+    #[arg(long, value_name = "LIST", default_value = "faithful,fast,robust,f64")]
+    paths: String,
+    /// At most this many runs per path and scene (the median is reported).
+    #[arg(long, value_name = "N", default_value_t = 7, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    runs: u32,
+    /// No new run of a path on a scene starts after this many seconds.
+    #[arg(long, value_name = "S", default_value_t = 3.0)]
+    budget: f64,
+    /// Threads for the fast paths (default: all cores).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
+}
+
+/// The default scenes: Figure 1, then `scenes/many-*.toml` (in the
+/// current directory, else in the source tree), by object count.
+fn default_scenes() -> Result<Vec<BenchScene>, Failure> {
+    let mut out = vec![BenchScene {
+        name: "figure1".into(),
+        scene: Scene::figure1(),
+    }];
+    let local = Path::new("scenes");
+    let dir = if local.is_dir() {
+        local.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
+    };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.extension().is_some_and(|x| x == "toml")
+                        && p.file_name()
+                            .and_then(|n| n.to_str())
+                            .is_some_and(|n| n.starts_with("many-"))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort_by_key(|p| {
+        let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+        let n: u64 = stem
+            .trim_start_matches("many-")
+            .split('-')
+            .next()
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(u64::MAX);
+        (n, stem.to_string())
+    });
+    for f in files {
+        out.push(load(&f)?);
+    }
+    Ok(out)
+}
+
+fn load(path: &Path) -> Result<BenchScene, Failure> {
+    let scene = Scene::load(path).map_err(|e| Failure {
+        code: match e {
+            vesaray::scene::SceneError::Io { .. } => 1,
+            _ => 2,
+        },
+        message: e.to_string(),
+    })?;
+    let name = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("scene")
+        .to_string();
+    Ok(BenchScene { name, scene })
+}
+
+fn run_failure(e: impl ToString) -> Failure {
+    Failure::input(e)
+}
+
+/// Runs `vesaray bench`.
+pub fn run(args: &BenchArgs) -> Result<(), Failure> {
+    let paths: Vec<BenchPath> = args
+        .paths
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| {
+            BenchPath::from_name(s).ok_or_else(|| {
+                Failure::input(format!(
+                    "unknown path `{s}`, expected faithful, fast, robust or f64"
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    if !(args.budget.is_finite() && args.budget >= 0.0) {
+        return Err(Failure::input("--budget must be a non-negative number of seconds"));
+    }
+    let scenes = if args.scenes.is_empty() {
+        default_scenes()?
+    } else {
+        args.scenes.iter().map(|p| load(p)).collect::<Result<_, _>>()?
+    };
+    let threads = args.threads.map(usize::from);
+    if args.sweep {
+        let scene = &scenes[0];
+        println!(
+            "scale sweep of {} (share of pixels differing from f64, max channel difference)",
+            scene.name
+        );
+        let names: Vec<&str> = paths.iter().map(|p| p.name()).collect();
+        println!("{:>8}  {}", "scale", names.iter().map(|n| format!("{n:>20}")).collect::<String>());
+        let rows = bench::sweep(&scene.scene, &bench::SWEEP_SCALES, &paths, threads, |row| {
+            if !args.json {
+                let cells: String = row
+                    .paths
+                    .iter()
+                    .map(|(_, share, max)| format!("{:>14.4}% {:>4}", share * 100.0, max))
+                    .collect();
+                println!("{:>8}  {cells}", row.scale);
+            }
+        })
+        .map_err(run_failure)?;
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
+        }
+        return Ok(());
+    }
+    let repeats = Repeats {
+        runs: args.runs as usize,
+        budget: Duration::from_secs_f64(args.budget),
+        threads,
+    };
+    if !args.json {
+        println!("{}", bench::table_header());
+    }
+    let ms = bench::measure(&scenes, &paths, &repeats, |m| {
+        if !args.json {
+            println!("{}", bench::table_row(m));
+        }
+    })
+    .map_err(run_failure)?;
+    if args.json {
+        println!("{}", bench::to_json(&ms));
+    }
+    if let Some(plot) = &args.plot {
+        bench::plot(&ms, plot).map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+    }
+    Ok(())
+}

@@ -86,12 +86,25 @@ pub struct Bvh {
     r_min: f64,
     r_max: f64,
     unit_roundoff: f64,
+    /// A box (the spheres' boxes and the caller's points) for whose
+    /// points the bounds are precomputed.
+    region: ([f64; 3], [f64; 3]),
+    /// For origins in `region`: `err` with `eta = 0`, its `eta`
+    /// coefficient, `1 / (sqrt(R_min² + err0) + R_min)`, the centre
+    /// perturbation term of `pad`, and `t_abs`.
+    region_err0: f64,
+    region_err_eta: f64,
+    region_inv_den: f64,
+    region_pad_extra: f64,
+    region_t_abs: f64,
 }
 
 impl Bvh {
     /// Builds the tree over `balls` (item `k` is `balls[k]`) for a tracer
-    /// whose float type has unit roundoff `unit_roundoff`.
-    pub fn new(balls: &[Ball], unit_roundoff: f64) -> Bvh {
+    /// whose float type has unit roundoff `unit_roundoff`; `points` (the
+    /// camera, the lights) widen the region of ray origins whose bounds
+    /// are precomputed (any origin is allowed).
+    pub fn new(balls: &[Ball], unit_roundoff: f64, points: &[[f64; 3]]) -> Bvh {
         let mut items: Vec<u32> = (0..balls.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * balls.len() / LEAF + 1);
         let (mut clo, mut chi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
@@ -113,15 +126,53 @@ impl Bvh {
         if !balls.is_empty() {
             build(balls, &mut items, 0, &mut nodes);
         }
-        Bvh {
+        let mut region = Bounds::EMPTY;
+        for b in balls {
+            region.add(b);
+        }
+        for p in points.iter().filter(|p| p.iter().all(|x| x.is_finite())) {
+            region.add(&Ball {
+                center: *p,
+                radius: 0.0,
+            });
+        }
+        let r_min = if balls.is_empty() { 0.0 } else { r_min };
+        let mut bvh = Bvh {
             nodes,
             items,
             center,
             spread,
-            r_min: if balls.is_empty() { 0.0 } else { r_min },
+            r_min,
             r_max,
             unit_roundoff,
+            region: (region.lo, region.hi),
+            region_err0: f64::NAN,
+            region_err_eta: f64::NAN,
+            region_inv_den: f64::NAN,
+            region_pad_extra: f64::NAN,
+            region_t_abs: f64::NAN,
+        };
+        // The farthest point of the region from `center` is a corner.
+        let mut dmax = 0.0f64;
+        for k in 0..8 {
+            let corner = [0, 1, 2].map(|a| {
+                if k & (1 << a) == 0 {
+                    region.lo[a]
+                } else {
+                    region.hi[a]
+                }
+            });
+            dmax = dmax.max(dist(corner, center));
         }
+        let dmax = dmax * (1.0 + 1e-9) + bvh.spread;
+        let u = unit_roundoff;
+        let r2 = r_max * r_max;
+        bvh.region_err0 = 32.0 * u * (r2 + dmax * dmax);
+        bvh.region_err_eta = 4.0 * (dmax * dmax + r2);
+        bvh.region_inv_den = 1.0 / ((r_min * r_min + bvh.region_err0).sqrt() + r_min);
+        bvh.region_pad_extra = 8.0 * u * (dmax + r_max);
+        bvh.region_t_abs = 32.0 * u * (dmax + r_max);
+        bvh
     }
 
     /// Number of nodes.
@@ -143,6 +194,27 @@ impl Bvh {
         let eta = (nv2 - 1.0).abs();
         if !(eta <= MAX_ETA) {
             return None;
+        }
+        let (lo, hi) = self.region;
+        let inside = (0..3).all(|a| o[a] >= lo[a] && o[a] <= hi[a]);
+        if inside && self.region_inv_den.is_finite() {
+            // `pad` is monotonic in `err`; the denominator at `eta = 0` is
+            // the smaller one, so this bounds the exact expression.
+            let pad = (self.region_err0 + self.region_err_eta * eta) * self.region_inv_den
+                + self.region_pad_extra;
+            let mut inv = [0.0; 3];
+            for a in 0..3 {
+                inv[a] = if d[a] != 0.0 { 1.0 / d[a] } else { 0.0 };
+            }
+            if pad.is_finite() && self.region_t_abs.is_finite() {
+                return Some(RayBounds {
+                    o,
+                    d,
+                    inv,
+                    pad,
+                    t_abs: self.region_t_abs,
+                });
+            }
         }
         let u = self.unit_roundoff;
         let dmax = dist(o, self.center) + self.spread;
@@ -420,7 +492,7 @@ mod tests {
                 radius: 1.0 + (k % 5) as f64,
             })
             .collect();
-        let bvh = Bvh::new(&balls, 2f64.powi(-24));
+        let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
         let mut seen = vec![0; balls.len()];
         bvh.visit_all(0, &mut |i| {
             seen[i as usize] += 1;
@@ -437,7 +509,7 @@ mod tests {
                 radius: 2.0,
             })
             .collect();
-        let bvh = Bvh::new(&balls, 2f64.powi(-24));
+        let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
         let rb = bvh.bounds([30.0, 0.0, 40.0], [0.0, 1.0, 0.0]).unwrap();
         let mut seen = Vec::new();
         bvh.traverse(&rb, f64::INFINITY, |i| {
@@ -456,6 +528,7 @@ mod tests {
                 radius: 1.0,
             }],
             2f64.powi(-24),
+            &[],
         );
         assert!(bvh.bounds([f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0]).is_none());
         assert!(bvh.bounds([0.0; 3], [2.0, 0.0, 0.0]).is_none());

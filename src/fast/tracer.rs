@@ -49,7 +49,9 @@ impl<R: FastReal> Accel<R> {
                     radius: r.to_f64(),
                 })
                 .collect();
-            Bvh::new(&balls, R::UNIT_ROUNDOFF)
+            let mut points = vec![world.camera.map(|x: R| x.to_f64())];
+            points.extend(world.lights.iter().map(|l| l.position.map(|x: R| x.to_f64())));
+            Bvh::new(&balls, R::UNIT_ROUNDOFF, &points)
         });
         Accel {
             linear,

@@ -1,0 +1,102 @@
+//! The fast path, the `f64` path and the robust path on whole renders:
+//! Figure 1 against the fixtures of the original listing, byte for byte.
+
+use std::path::PathBuf;
+
+use vesaray::engine::{Engine, Precision};
+use vesaray::raytrace::Ending;
+use vesaray::scene::Scene;
+use vesaray::tga;
+use vesaray::vesa::{CardConfig, RaySvga};
+
+fn fixture(name: &str) -> Vec<u8> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/ray1").join(name);
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// TGA bytes, VRAM, DAC and the printed line of a run.
+fn run(scene: &Scene, engine: &Engine) -> (Vec<u8>, Vec<u8>, Vec<u8>, String, Vec<u8>) {
+    let mut svga = RaySvga::new(CardConfig::default());
+    let (w, h) = scene.render.resolution();
+    let kind = if scene.render.bw {
+        tga::Kind::Gray
+    } else {
+        tga::Kind::TrueColor
+    };
+    let mut writer = tga::Writer::new(Vec::new(), kind, w, h).unwrap();
+    let (summary, rgb) = engine
+        .trace(scene, &mut svga, &mut writer, true, Ending::File)
+        .unwrap();
+    let tga = writer.finish().unwrap();
+    let cap = svga.capture().unwrap().clone();
+    let dac: Vec<u8> = cap.dac.iter().flatten().copied().collect();
+    (tga, cap.vram, dac, summary.colors_line(), rgb.unwrap())
+}
+
+#[test]
+fn figure1_fast_and_plain_paths_are_the_original_bytes() {
+    let scene = Scene::figure1();
+    let want_line = String::from_utf8(fixture("ray1.out")).unwrap();
+    for engine in [
+        Engine::default(),
+        Engine::PLAIN,
+        Engine {
+            threads: Some(1),
+            ..Engine::default()
+        },
+        Engine {
+            threads: Some(3),
+            ..Engine::default()
+        },
+    ] {
+        let (tga, vram, dac, line, _) = run(&scene, &engine);
+        assert!(tga == fixture("ray1.tga"), "{} tga", engine.name());
+        assert!(vram == fixture("ray1.vram"), "{} vram", engine.name());
+        assert!(dac == fixture("ray1.dac"), "{} dac", engine.name());
+        assert_eq!(line, want_line.trim(), "{}", engine.name());
+    }
+}
+
+#[test]
+fn figure1_grey_fast_path_is_the_original_bytes() {
+    let mut scene = Scene::figure1();
+    scene.render.bw = true;
+    let (tga, vram, dac, line, _) = run(&scene, &Engine::default());
+    assert!(tga == fixture("ray1-bw.tga"));
+    assert!(vram == fixture("ray1-bw.vram"));
+    assert!(dac == fixture("ray1-bw.dac"));
+    assert_eq!(
+        line,
+        String::from_utf8(fixture("ray1-bw.out")).unwrap().trim()
+    );
+}
+
+#[test]
+fn f64_fast_path_equals_f64_plain_port() {
+    let scene = Scene::figure1();
+    let fast = run(&scene, &Engine::fast(Precision::F64));
+    let plain = run(
+        &scene,
+        &Engine {
+            plain: true,
+            ..Engine::fast(Precision::F64)
+        },
+    );
+    assert!(fast == plain);
+}
+
+#[test]
+fn robust_stays_within_one_percent_of_f64_at_every_scale() {
+    use vesaray::bench::{scale_about_camera, ErrorStats};
+    for s in [0.01, 1.0, 1000.0, 1e5] {
+        let scene = scale_about_camera(&Scene::figure1(), s);
+        let reference = run(&scene, &Engine::fast(Precision::F64)).4;
+        let robust = run(&scene, &Engine::fast(Precision::Robust)).4;
+        let e = ErrorStats::compare(&robust, &reference);
+        assert!(e.differing_pixels < 0.01, "scale {s}: {e:?}");
+        // The f64 image does not depend on the scale (up to a few pixels).
+        let base = run(&Scene::figure1(), &Engine::fast(Precision::F64)).4;
+        let e = ErrorStats::compare(&reference, &base);
+        assert!(e.differing_pixels < 0.001, "f64 at scale {s}: {e:?}");
+    }
+}

@@ -182,7 +182,8 @@ pub fn time_runs(
     let start = Instant::now();
     let mut times = Vec::new();
     let mut image = Vec::new();
-    while times.len() < repeats.runs.max(1) && (times.is_empty() || start.elapsed() < repeats.budget)
+    while times.len() < repeats.runs.max(1)
+        && (times.is_empty() || start.elapsed() < repeats.budget)
     {
         let (t, rgb) = run_once(scene, engine)?;
         times.push(t);
@@ -242,7 +243,16 @@ pub fn measure(
 pub fn table_header() -> String {
     format!(
         "{:<14} {:<9} {:>10} {:>10} {:>10} {:>4} {:>8} {:>10} {:>10} {:>9}",
-        "scene", "path", "median_ms", "min_ms", "max_ms", "runs", "max_diff", "mean_abs", "differing", "psnr_db"
+        "scene",
+        "path",
+        "median_ms",
+        "min_ms",
+        "max_ms",
+        "runs",
+        "max_diff",
+        "mean_abs",
+        "differing",
+        "psnr_db"
     )
 }
 
@@ -360,7 +370,8 @@ pub struct PlotError {
 }
 
 /// Colours of the paths in the plot (faithful, fast, robust, f64).
-pub const PLOT_COLORS: [[u8; 3]; 4] = [[220, 40, 40], [40, 110, 230], [30, 160, 60], [130, 60, 200]];
+pub const PLOT_COLORS: [[u8; 3]; 4] =
+    [[220, 40, 40], [40, 110, 230], [30, 160, 60], [130, 60, 200]];
 
 /// Writes a PNG scatter plot of median time (x, log scale) against error
 /// (y: mean absolute channel difference against `f64`, `log10(1e-4 + e)`
@@ -372,7 +383,10 @@ pub fn plot(ms: &[Measurement], path: &Path) -> Result<(), PlotError> {
     let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
     let (x0, x1, y0, y1) = (80i64, 860i64, 40i64, 540i64);
     let times: Vec<f64> = ms.iter().map(|m| m.median_s.max(1e-6).log10()).collect();
-    let errs: Vec<f64> = ms.iter().map(|m| (1e-4 + m.mean_abs_diff).log10()).collect();
+    let errs: Vec<f64> = ms
+        .iter()
+        .map(|m| (1e-4 + m.mean_abs_diff).log10())
+        .collect();
     let (tmin, tmax) = bounds(&times);
     let (emin, emax) = bounds(&errs);
     let px = |t: f64| x0 + ((t - tmin) / (tmax - tmin) * (x1 - x0) as f64) as i64;
@@ -386,7 +400,13 @@ pub fn plot(ms: &[Measurement], path: &Path) -> Result<(), PlotError> {
         if d >= tmin {
             let x = px(d);
             line(&mut img, (x, y1), (x, y1 + 6), [0, 0, 0]);
-            text(&mut img, x - 12, y1 + 10, &format!("1e{}", d as i32), [0, 0, 0]);
+            text(
+                &mut img,
+                x - 12,
+                y1 + 10,
+                &format!("1e{}", d as i32),
+                [0, 0, 0],
+            );
         }
         d += 1.0;
     }
@@ -473,12 +493,7 @@ fn put(img: &mut image::RgbImage, x: i64, y: i64, c: [u8; 3]) {
 fn line(img: &mut image::RgbImage, a: (i64, i64), b: (i64, i64), c: [u8; 3]) {
     let n = (b.0 - a.0).abs().max((b.1 - a.1).abs()).max(1);
     for k in 0..=n {
-        put(
-            img,
-            a.0 + (b.0 - a.0) * k / n,
-            a.1 + (b.1 - a.1) * k / n,
-            c,
-        );
+        put(img, a.0 + (b.0 - a.0) * k / n, a.1 + (b.1 - a.1) * k / n, c);
     }
 }
 

@@ -5,7 +5,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::fast::{FastTracer, Faithful, ParallelRows};
+use crate::fast::{Faithful, FastTracer, ParallelRows};
 use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
 use crate::real::Real;
 use crate::robust::Robust;

@@ -165,13 +165,13 @@ pub fn render_with(
                     outputs.png.is_some(),
                     Ending::File,
                 )
-            .map_err(|e| match e {
-                RayTraceError::Tga(source) => RenderError::Output(OutputError {
-                    path: path.clone(),
-                    source,
-                }),
-                e => RenderError::Run(e),
-            })?;
+                .map_err(|e| match e {
+                    RayTraceError::Tga(source) => RenderError::Output(OutputError {
+                        path: path.clone(),
+                        source,
+                    }),
+                    e => RenderError::Run(e),
+                })?;
             let file = writer
                 .finish()
                 .map_err(|source| OutputError { path, source })?;

@@ -10,6 +10,10 @@
 //! semantics where they shape the picture: a ray that starts inside a
 //! sphere never hits it, the `0.01` offset along the ray stays.
 
+// `!(a > b)` is the listing's NaN semantics (true when either is NaN),
+// not a style choice.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::fast::{FastTracer, Kernel};
 use crate::real::Real;
 use crate::trace::{Shape, Vector};
@@ -149,7 +153,10 @@ mod tests {
         assert_eq!(b, 8.0);
         // From inside: no hit, as in the listing.
         let inside = Vector::new(0.0f32, 10.0, 0.0, 0.0, 1.0, 0.0);
-        assert_eq!(sphere_intersect_robust([0.0, 10.0, 0.0], 2.0, &inside), f32::INFINITY);
+        assert_eq!(
+            sphere_intersect_robust([0.0, 10.0, 0.0], 2.0, &inside),
+            f32::INFINITY
+        );
     }
 
     #[test]

@@ -6,7 +6,7 @@
 use proptest::prelude::*;
 
 use vesaray::engine::{Engine, Precision};
-use vesaray::fast::{FastTracer, Faithful};
+use vesaray::fast::{Faithful, FastTracer};
 use vesaray::raytrace::Ending;
 use vesaray::robust::{sphere_intersect_robust, Robust};
 use vesaray::scene::{LightDesc, ObjectDesc, RenderSettings, Scene, ShapeDesc};
@@ -157,13 +157,23 @@ fn arb_scene() -> impl Strategy<Value = Scene> {
     (
         exp,
         prop::collection::vec(obj, 1..14),
-        prop::collection::vec((prop::array::uniform3(-1.0f64..1.0), prop::array::uniform3(0u8..=255)), 1..4),
+        prop::collection::vec(
+            (
+                prop::array::uniform3(-1.0f64..1.0),
+                prop::array::uniform3(0u8..=255),
+            ),
+            1..4,
+        ),
         0u8..16,
         prop::array::uniform3(-1.0f64..1.0),
     )
         .prop_map(|(e, objs, lights, feat, cam)| {
             let s = 10f64.powi(e);
-            let camera = [320.0 + cam[0] * 100.0, -150.0 - cam[1].abs() * s, 240.0 + cam[2] * 100.0];
+            let camera = [
+                320.0 + cam[0] * 100.0,
+                -150.0 - cam[1].abs() * s,
+                240.0 + cam[2] * 100.0,
+            ];
             let mut prev: Option<ShapeDesc> = None;
             let objects = objs
                 .into_iter()
@@ -175,7 +185,11 @@ fn arb_scene() -> impl Strategy<Value = Scene> {
                             d: p[1] * 3.0 * s,
                         },
                         _ => ShapeDesc::Sphere {
-                            center: [320.0 + p[0] * 2.0 * s, 300.0 + (p[1] + 1.0) * 2.0 * s, 240.0 + p[2] * s],
+                            center: [
+                                320.0 + p[0] * 2.0 * s,
+                                300.0 + (p[1] + 1.0) * 2.0 * s,
+                                240.0 + p[2] * s,
+                            ],
                             radius: r * s,
                         },
                     };
@@ -194,7 +208,11 @@ fn arb_scene() -> impl Strategy<Value = Scene> {
             let lights = lights
                 .into_iter()
                 .map(|(p, c)| LightDesc {
-                    position: [320.0 + p[0] * 3.0 * s, p[1] * 3.0 * s, 240.0 + p[2] * 3.0 * s],
+                    position: [
+                        320.0 + p[0] * 3.0 * s,
+                        p[1] * 3.0 * s,
+                        240.0 + p[2] * 3.0 * s,
+                    ],
                     color: c.map(f64::from),
                 })
                 .collect();
@@ -205,7 +223,11 @@ fn arb_scene() -> impl Strategy<Value = Scene> {
                 objects,
                 render: RenderSettings {
                     mode: 0x100,
-                    features: if feat >= 6 { Features::all() } else { Features::from_bits_truncate(feat * 3 + 1) },
+                    features: if feat >= 6 {
+                        Features::all()
+                    } else {
+                        Features::from_bits_truncate(feat * 3 + 1)
+                    },
                     spread: 7,
                     search: 3,
                     ..RenderSettings::default()
@@ -215,7 +237,9 @@ fn arb_scene() -> impl Strategy<Value = Scene> {
 }
 
 fn same(a: Color<f32>, b: Color<f32>) -> bool {
-    a.r.to_bits() == b.r.to_bits() && a.g.to_bits() == b.g.to_bits() && a.b.to_bits() == b.b.to_bits()
+    a.r.to_bits() == b.r.to_bits()
+        && a.g.to_bits() == b.g.to_bits()
+        && a.b.to_bits() == b.b.to_bits()
 }
 
 fn has_nan<R: vesaray::real::Real>(c: Color<R>) -> bool {
@@ -300,15 +324,23 @@ fn whole_random_renders_fast_equals_plain() {
         scene.render.bw = k == 3;
         let run = |engine: Engine| {
             let mut svga = RaySvga::new(CardConfig::default());
-            let (summary, rgb) = engine.trace(&scene, &mut svga, &mut (), true, Ending::File).unwrap();
+            let (summary, rgb) = engine
+                .trace(&scene, &mut svga, &mut (), true, Ending::File)
+                .unwrap();
             (summary, rgb, svga.capture().unwrap().clone())
         };
         let (s1, rgb1, c1) = run(Engine::default());
         let (s2, rgb2, c2) = run(Engine::PLAIN);
         assert_eq!(s1, s2);
-        assert!(rgb1 == rgb2 && c1.vram == c2.vram && c1.dac == c2.dac, "render {k}");
+        assert!(
+            rgb1 == rgb2 && c1.vram == c2.vram && c1.dac == c2.dac,
+            "render {k}"
+        );
         let (s3, rgb3, _) = run(Engine::fast(Precision::F64));
-        let (s4, rgb4, _) = run(Engine { plain: true, ..Engine::fast(Precision::F64) });
+        let (s4, rgb4, _) = run(Engine {
+            plain: true,
+            ..Engine::fast(Precision::F64)
+        });
         assert_eq!(s3, s4);
         assert!(rgb3 == rgb4, "f64 render {k}");
     }
@@ -328,7 +360,10 @@ fn random_scenes_show_objects() {
         for z in (1..=400).step_by(40) {
             for x in (0..640).step_by(64) {
                 total += 1;
-                hits += world.closest_intersect(&world.primary_ray(x, z), false).1.is_some() as u32;
+                hits += world
+                    .closest_intersect(&world.primary_ray(x, z), false)
+                    .1
+                    .is_some() as u32;
             }
         }
     }

@@ -114,12 +114,17 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         })
         .collect::<Result<_, _>>()?;
     if !(args.budget.is_finite() && args.budget >= 0.0) {
-        return Err(Failure::input("--budget must be a non-negative number of seconds"));
+        return Err(Failure::input(
+            "--budget must be a non-negative number of seconds",
+        ));
     }
     let scenes = if args.scenes.is_empty() {
         default_scenes()?
     } else {
-        args.scenes.iter().map(|p| load(p)).collect::<Result<_, _>>()?
+        args.scenes
+            .iter()
+            .map(|p| load(p))
+            .collect::<Result<_, _>>()?
     };
     let threads = args.threads.map(usize::from);
     if args.sweep {
@@ -129,7 +134,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             scene.name
         );
         let names: Vec<&str> = paths.iter().map(|p| p.name()).collect();
-        println!("{:>8}  {}", "scale", names.iter().map(|n| format!("{n:>20}")).collect::<String>());
+        println!(
+            "{:>8}  {}",
+            "scale",
+            names.iter().map(|n| format!("{n:>20}")).collect::<String>()
+        );
         let rows = bench::sweep(&scene.scene, &bench::SWEEP_SCALES, &paths, threads, |row| {
             if !args.json {
                 let cells: String = row
@@ -142,7 +151,10 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         })
         .map_err(run_failure)?;
         if args.json {
-            println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&rows).unwrap_or_default()
+            );
         }
         return Ok(());
     }

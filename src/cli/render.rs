@@ -65,7 +65,8 @@ impl EngineArgs {
 }
 
 fn parse_precision(s: &str) -> Result<Precision, String> {
-    s.parse().map_err(|e: vesaray::engine::PrecisionError| e.to_string())
+    s.parse()
+        .map_err(|e: vesaray::engine::PrecisionError| e.to_string())
 }
 
 /// Runs `vesaray render`.
@@ -79,10 +80,11 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         vram: args.vram.clone(),
         dac: args.dac.clone(),
     };
-    let rendered = render_with(&scene, card, &outputs, &args.engine.engine()).map_err(|e| Failure {
-        code: e.exit_code() as u8,
-        message: e.to_string(),
-    })?;
+    let rendered =
+        render_with(&scene, card, &outputs, &args.engine.engine()).map_err(|e| Failure {
+            code: e.exit_code() as u8,
+            message: e.to_string(),
+        })?;
     println!("{}", rendered.summary.colors_line());
     Ok(())
 }

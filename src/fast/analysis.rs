@@ -37,7 +37,8 @@ impl Plan {
             .count();
         Plan {
             diffuse: f.contains(Features::DIFFUSE),
-            specular: f.contains(Features::SPECULAR) && world.objects.iter().any(|o| o.rs > R::ZERO),
+            specular: f.contains(Features::SPECULAR)
+                && world.objects.iter().any(|o| o.rs > R::ZERO),
             shadow: f.contains(Features::SHADOW) && casters > 0,
             reflections: f.contains(Features::REFLECTIONS) && reflective > 0,
             casters,

@@ -26,6 +26,10 @@
 //! bounds at all ([`Bvh::bounds`] returns `None`) and the caller tests
 //! every sphere.
 
+// `!(a > b)` is the listing's NaN semantics (true when either is NaN),
+// not a style choice.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 /// A sphere as the tree sees it (`f64` copies of the tracer's values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ball {

@@ -88,7 +88,12 @@ impl<R: Real, P: PixelSource<R>> RowSource<R> for ParallelRows<'_, R, P> {
 
 /// Traces the rows `z, z-1, ...` into `buffer` (`width` pixels each) in
 /// parallel.
-fn fill_rows<R: Real, P: PixelSource<R>>(source: &P, buffer: &mut [Color<R>], width: usize, z: i32) {
+fn fill_rows<R: Real, P: PixelSource<R>>(
+    source: &P,
+    buffer: &mut [Color<R>],
+    width: usize,
+    z: i32,
+) {
     buffer
         .par_chunks_mut(width.max(1))
         .enumerate()

@@ -1,6 +1,10 @@
 //! [`FastTracer`]: `Scene::Ray` with the scene's unused work removed,
 //! hoisted primary-ray values, any-hit shadow rays and a BVH.
 
+// `!(a > b)` is the listing's NaN semantics (true when either is NaN),
+// not a style choice.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::marker::PhantomData;
 
 use super::analysis::Plan;
@@ -50,7 +54,12 @@ impl<R: FastReal> Accel<R> {
                 })
                 .collect();
             let mut points = vec![world.camera.map(|x: R| x.to_f64())];
-            points.extend(world.lights.iter().map(|l| l.position.map(|x: R| x.to_f64())));
+            points.extend(
+                world
+                    .lights
+                    .iter()
+                    .map(|l| l.position.map(|x: R| x.to_f64())),
+            );
             Bvh::new(&balls, R::UNIT_ROUNDOFF, &points)
         });
         Accel {

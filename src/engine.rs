@@ -5,7 +5,8 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::fast::{Faithful, FastTracer, ParallelRows};
+use crate::fast::rows::pipelined;
+use crate::fast::{Faithful, FastTracer};
 use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
 use crate::real::Real;
 use crate::robust::Robust;
@@ -115,7 +116,8 @@ impl Engine {
         keep_true_color: bool,
         ending: Ending,
     ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
-        let width = scene.render.resolution().0 as usize;
+        let (width, height) = scene.render.resolution();
+        let (width, height) = (width as usize, height as usize);
         let pool = self.threads.and_then(|n| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n.max(1))
@@ -131,8 +133,9 @@ impl Engine {
             }
             (Precision::Faithful, false) => {
                 let tracer = FastTracer::<f32, Faithful>::new(&scene.world());
-                let mut rows = ParallelRows::new(&tracer, width, pool);
-                run(settings, &mut rows, screen, tga, keep_true_color, ending)
+                pipelined(&tracer, width, height, pool, |rows| {
+                    run(settings, rows, screen, tga, keep_true_color, ending)
+                })
             }
             (Precision::F64, true) => {
                 let world: World<f64> = scene.world();
@@ -140,13 +143,15 @@ impl Engine {
             }
             (Precision::F64, false) => {
                 let tracer = FastTracer::<f64, Faithful>::new(&scene.world());
-                let mut rows = ParallelRows::new(&tracer, width, pool);
-                run(settings, &mut rows, screen, tga, keep_true_color, ending)
+                pipelined(&tracer, width, height, pool, |rows| {
+                    run(settings, rows, screen, tga, keep_true_color, ending)
+                })
             }
             (Precision::Robust, _) => {
                 let tracer = FastTracer::<f32, Robust>::new(&scene.world());
-                let mut rows = ParallelRows::new(&tracer, width, pool);
-                run(settings, &mut rows, screen, tga, keep_true_color, ending)
+                pipelined(&tracer, width, height, pool, |rows| {
+                    run(settings, rows, screen, tga, keep_true_color, ending)
+                })
             }
         }
     }
@@ -155,7 +160,7 @@ impl Engine {
 /// `RayTrace` over `rows`, keeping the true-colour bytes if asked.
 fn run<R: Real>(
     settings: &RenderSettings,
-    rows: &mut impl RowSource<R>,
+    rows: &mut (impl RowSource<R> + ?Sized),
     screen: &mut impl RayScreen,
     tga: &mut impl TgaRows,
     keep_true_color: bool,
@@ -170,12 +175,12 @@ fn run<R: Real>(
 }
 
 /// Forwards rows and keeps their true-colour bytes.
-struct Keep<'a, S> {
+struct Keep<'a, S: ?Sized> {
     inner: &'a mut S,
     rgb: Option<Vec<u8>>,
 }
 
-impl<R: Real, S: RowSource<R>> RowSource<R> for Keep<'_, S> {
+impl<R: Real, S: RowSource<R> + ?Sized> RowSource<R> for Keep<'_, S> {
     fn row(&mut self, z: i32, out: &mut [Color<R>]) {
         self.inner.row(z, out);
         if let Some(rgb) = &mut self.rgb {

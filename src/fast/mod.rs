@@ -31,6 +31,7 @@
 
 pub mod analysis;
 pub mod bvh;
+pub mod packet;
 pub mod rows;
 pub mod tracer;
 
@@ -38,7 +39,7 @@ pub use rows::ParallelRows;
 pub use tracer::FastTracer;
 
 use crate::real::Real;
-use crate::trace::{sphere_intersect, Shape, Vector};
+use crate::trace::{sphere_intersect, Color, Shape, Vector};
 
 /// What the fast path needs to know about a float type beyond [`Real`].
 pub trait FastReal: Real {
@@ -52,6 +53,13 @@ pub trait FastReal: Real {
     const POW20_ZERO_BELOW: Self;
     /// The bit pattern, for "adds nothing" tests.
     fn bits(self) -> u64;
+    /// A row of the listing's fast tracer: pixel by pixel, or (`f32`)
+    /// eight at a time ([`packet`]).
+    fn trace_row_faithful(tracer: &FastTracer<Self, Faithful>, z: i32, row: &mut [Color<Self>]) {
+        for (x, c) in row.iter_mut().enumerate() {
+            *c = tracer.pixel(x as i32, z);
+        }
+    }
 }
 
 impl FastReal for f32 {
@@ -60,6 +68,12 @@ impl FastReal for f32 {
     #[inline(always)]
     fn bits(self) -> u64 {
         self.to_bits() as u64
+    }
+    fn trace_row_faithful(tracer: &FastTracer<f32, Faithful>, z: i32, row: &mut [Color<f32>]) {
+        for (k, chunk) in row.chunks_mut(packet::LANES).enumerate() {
+            let colors = tracer.pixels8((k * packet::LANES) as i32, z);
+            chunk.copy_from_slice(&colors[..chunk.len()]);
+        }
     }
 }
 
@@ -74,7 +88,7 @@ impl FastReal for f64 {
 
 /// The ray/object arithmetic a tracer uses: the listing's ([`Faithful`])
 /// or an improved one ([`crate::robust::Robust`]).
-pub trait Kernel<R: Real>: Send + Sync + 'static {
+pub trait Kernel<R: FastReal>: Send + Sync + Sized + 'static {
     /// The name used in reports (`fast`, `robust`).
     const NAME: &'static str;
     /// `true` when [`Kernel::sphere`] is the listing's `Sphere::Intersect`,
@@ -88,6 +102,13 @@ pub trait Kernel<R: Real>: Send + Sync + 'static {
     /// origin at the hit point `p` of `shape`, with unit normal `un`
     /// (the listing: `dir ^ 0.01`).
     fn spawn(shape: &Shape<R>, un: &Vector<R>, dir: Vector<R>) -> Vector<R>;
+    /// Row `z` of `tracer` (one colour per column): pixel by pixel unless
+    /// the kernel has a faster form with the same bits.
+    fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
+        for (x, c) in row.iter_mut().enumerate() {
+            *c = tracer.pixel(x as i32, z);
+        }
+    }
 }
 
 /// The listing's arithmetic: `Sphere::Intersect`, `V^t`, and the `^0.01`
@@ -95,7 +116,7 @@ pub trait Kernel<R: Real>: Send + Sync + 'static {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Faithful;
 
-impl<R: Real> Kernel<R> for Faithful {
+impl<R: FastReal> Kernel<R> for Faithful {
     const NAME: &'static str = "fast";
     const LISTING_SPHERE: bool = true;
     #[inline(always)]
@@ -109,5 +130,8 @@ impl<R: Real> Kernel<R> for Faithful {
     #[inline(always)]
     fn spawn(_shape: &Shape<R>, _un: &Vector<R>, dir: Vector<R>) -> Vector<R> {
         dir.advance(R::from_f64(0.01))
+    }
+    fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
+        R::trace_row_faithful(tracer, z, row)
     }
 }

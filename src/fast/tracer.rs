@@ -19,15 +19,15 @@ pub const DEFAULT_BVH_THRESHOLD: usize = 12;
 
 /// A set of objects to intersect (all objects, or the shadow casters).
 #[derive(Debug, Clone)]
-struct Accel<R> {
+pub(super) struct Accel<R> {
     /// `(index in World::objects, shape)`, in declaration order.
-    linear: Vec<(u32, Shape<R>)>,
+    pub(super) linear: Vec<(u32, Shape<R>)>,
     /// The spheres as `(index, centre, radius)`, in declaration order.
     spheres: Vec<(u32, [R; 3], R)>,
     /// The planes as `(index, normal, d)`, in declaration order.
     planes: Vec<(u32, [R; 3], R)>,
     /// Over `spheres`, when there are enough of them.
-    bvh: Option<Bvh>,
+    pub(super) bvh: Option<Bvh>,
 }
 
 impl<R: FastReal> Accel<R> {
@@ -90,7 +90,7 @@ impl<R: FastReal> Accel<R> {
     /// `Scene::ClosestIntersect` over this set: the smallest valid `t`
     /// (`0 < t < NO_INTERSECTION`), the first declared object on ties.
     #[inline]
-    fn closest<K: Kernel<R>>(&self, v: &Vector<R>) -> (R, Option<usize>) {
+    pub(super) fn closest<K: Kernel<R>>(&self, v: &Vector<R>) -> (R, Option<usize>) {
         let Some((bvh, rb)) = self.bounds(v) else {
             // The listing's loop.
             let mut tmin = R::NO_INTERSECTION;
@@ -161,7 +161,7 @@ impl<R: FastReal> Accel<R> {
 /// An object's values for rays that start at the camera, computed once
 /// with the listing's operations.
 #[derive(Debug, Clone, Copy)]
-enum Primary<R> {
+pub(super) enum Primary<R> {
     /// `OC = centre - Camera`, `OC*OC`, `R*R`.
     Sphere { oc: [R; 3], oc2: R, r2: R },
     /// `-(A*X+B*Y+C*Z+D)` at the camera.
@@ -176,11 +176,11 @@ enum Primary<R> {
 pub struct FastTracer<R, K> {
     world: World<R>,
     plan: Plan,
-    all: Accel<R>,
-    casters: Accel<R>,
+    pub(super) all: Accel<R>,
+    pub(super) casters: Accel<R>,
     /// Hoisted primary-ray values, in declaration order (empty when the
     /// BVH is used or the kernel is not the listing's).
-    primary: Vec<Primary<R>>,
+    pub(super) primary: Vec<Primary<R>>,
     kernel: PhantomData<K>,
 }
 
@@ -379,6 +379,13 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             let uw = K::spawn(&object.shape, &un, uw);
             self.ray(n + 1, uw, f * object.rr, i);
         }
+    }
+
+    /// The true colours of row `z` (one per column), eight pixels at a
+    /// time where the kernel and float type allow it
+    /// ([`super::packet`]).
+    pub fn row_into(&self, z: i32, row: &mut [Color<R>]) {
+        K::trace_row(self, z, row)
     }
 
     /// The true colour of one pixel: `Color I=Ambient; Ray(0,!V,1.0,I);`.

@@ -70,6 +70,14 @@ impl FastReal for f32 {
         self.to_bits() as u64
     }
     fn trace_row_faithful(tracer: &FastTracer<f32, Faithful>, z: i32, row: &mut [Color<f32>]) {
+        // With a BVH the hits are found lane by lane anyway, and scalar
+        // shading measured faster than the packets' masked shading.
+        if tracer.uses_bvh() {
+            for (x, c) in row.iter_mut().enumerate() {
+                *c = tracer.pixel(x as i32, z);
+            }
+            return;
+        }
         for (k, chunk) in row.chunks_mut(packet::LANES).enumerate() {
             let colors = tracer.pixels8((k * packet::LANES) as i32, z);
             chunk.copy_from_slice(&colors[..chunk.len()]);

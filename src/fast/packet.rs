@@ -162,7 +162,29 @@ impl Default for V8 {
 impl FastTracer<f32, Faithful> {
     /// The true colours of pixels `x0 .. x0 + LANES` of row `z` (lanes past
     /// `width` are traced too and ignored by the caller).
+    ///
+    /// On x86-64 with AVX2 the same code is compiled for 256-bit
+    /// registers: the same IEEE operations per lane (AVX2 does not imply
+    /// FMA, and Rust never contracts `a*b+c`), so the same bits.
     pub fn pixels8(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                return unsafe { self.pixels8_avx2(x0, z) };
+            }
+        }
+        self.pixels8_generic(x0, z)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn pixels8_avx2(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        self.pixels8_generic(x0, z)
+    }
+
+    #[inline(always)]
+    fn pixels8_generic(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
         let world = self.world();
         let plan = *self.plan();
         let mut out = [world.ambient; LANES];
@@ -205,7 +227,9 @@ impl FastTracer<f32, Faithful> {
             }
             // Gather the hit objects' values (lane 0's object, or the
             // first active one, for inactive lanes: any valid values).
-            let first = (0..LANES).find(|&k| active[k]).map_or(0, |k| hit[k] as usize);
+            let first = (0..LANES)
+                .find(|&k| active[k])
+                .map_or(0, |k| hit[k] as usize);
             let mut o = ObjLanes::default();
             for k in 0..LANES {
                 let obj = &objects[if active[k] { hit[k] as usize } else { first }];
@@ -248,11 +272,7 @@ impl FastTracer<f32, Faithful> {
             for k in 0..LANES {
                 specular[k] = plan.specular && n == 0 && o.rs[k] > 0.0;
             }
-            let fr = [
-                mul(f, o.color[0]),
-                mul(f, o.color[1]),
-                mul(f, o.color[2]),
-            ];
+            let fr = [mul(f, o.color[0]), mul(f, o.color[1]), mul(f, o.color[2])];
             let fr = fr.map(|c| mul(o.rd, c));
             let neg_v = V8 {
                 dx: map1(v.dx, |x| -x),
@@ -364,7 +384,7 @@ impl FastTracer<f32, Faithful> {
     }
 
     /// `ClosestIntersect` of eight primary rays from hoisted values.
-    #[inline]
+    #[inline(always)]
     fn primary8(&self, v: &V8) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
@@ -397,7 +417,7 @@ impl FastTracer<f32, Faithful> {
     }
 
     /// `ClosestIntersect` of eight rays over all objects.
-    #[inline]
+    #[inline(always)]
     fn closest8(&self, v: &V8, active: &M) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
@@ -426,7 +446,7 @@ impl FastTracer<f32, Faithful> {
     }
 
     /// The shadow test of eight shadow rays (lanes in `need` only).
-    #[inline]
+    #[inline(always)]
     fn any_hit8(&self, v: &V8, dist: &L, need: &M) -> M {
         let mut blocked = [false; LANES];
         if self.casters.bvh.is_some() {

@@ -14,8 +14,9 @@ use crate::real::{c_max, c_min, Real};
 use crate::trace::{plane_intersect, Color, Shape, Vector, World};
 
 /// Scenes with at least this many spheres (in a set: all objects, or the
-/// shadow casters) get a BVH.
-pub const DEFAULT_BVH_THRESHOLD: usize = 12;
+/// shadow casters) get a BVH; below it, the linear loop over packets of
+/// eight rays measured faster (16 spheres: 2x; 64: even).
+pub const DEFAULT_BVH_THRESHOLD: usize = 64;
 
 /// A set of objects to intersect (all objects, or the shadow casters).
 #[derive(Debug, Clone)]

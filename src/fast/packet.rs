@@ -9,8 +9,9 @@
 //! the lanes still active; the order of additions into each pixel is the
 //! scalar order.
 
-// `!(a > b)` is the listing's NaN semantics, not a style choice.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// `!(a > b)` is the listing's NaN semantics, not a style choice; lane
+// loops `for k in 0..LANES` over several arrays are what vectorises.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 use super::tracer::{FastTracer, Primary};
 use super::Faithful;

@@ -77,7 +77,7 @@ const T_REL: f64 = 1e-3;
 /// Largest `||v|² - 1|` for which bounds are given.
 const MAX_ETA: f64 = 1e-4;
 /// Items per leaf.
-const LEAF: usize = 4;
+const LEAF: usize = 16;
 
 /// The hierarchy: nodes in depth-first order and a permutation of the
 /// caller's items.

@@ -521,7 +521,7 @@ mod tests {
             Visit::Continue
         });
         assert!(seen.contains(&(4 * 8 + 3)));
-        assert!(seen.len() < 16, "{seen:?}");
+        assert!(seen.len() <= 2 * LEAF, "{seen:?}");
     }
 
     #[test]

@@ -255,6 +255,7 @@ proptest! {
     fn fast_equals_faithful_on_random_scenes(
         scene in arb_scene(),
         pixels in prop::collection::vec((0i32..640, 1i32..=400), 48),
+        rows in prop::collection::vec(1i32..=400, 2),
     ) {
         let world: World<f32> = scene.world();
         let world64: World<f64> = scene.world();
@@ -262,6 +263,15 @@ proptest! {
         let bvh = FastTracer::<f32, Faithful>::with_bvh_threshold(&world, 1);
         let fast64 = FastTracer::<f64, Faithful>::with_bvh_threshold(&world64, 1);
         let robust = FastTracer::<f32, Robust>::with_bvh_threshold(&world, 1);
+        // Whole rows: the packets of eight rays (f32, no BVH).
+        let mut row = vec![Color::default(); 640];
+        for &z in &rows {
+            fast.row_into(z, &mut row);
+            for (x, got) in row.iter().enumerate() {
+                let want = world.pixel(x as i32, z);
+                prop_assert!(same(*got, want), "packet at ({x},{z}) {got:?} {want:?}");
+            }
+        }
         for &(x, z) in &pixels {
             let want = world.pixel(x, z);
             prop_assert!(same(fast.pixel(x, z), want), "fast at ({x},{z})");

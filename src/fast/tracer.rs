@@ -108,7 +108,17 @@ impl<R: FastReal> Accel<R> {
         // Order-independent form of the listing's rule: smallest t, then
         // smallest index.
         let mut best = (R::NO_INTERSECTION, u32::MAX);
-        bvh.traverse(&rb, f64::INFINITY, |k| {
+        // Planes first: their hit bounds the traversal (the rule above
+        // does not depend on the order).
+        for &(i, n, d) in &self.planes {
+            better(&mut best, plane_intersect(n, d, v), i);
+        }
+        let limit = if best.1 == u32::MAX {
+            f64::INFINITY
+        } else {
+            best.0.to_f64()
+        };
+        bvh.traverse(&rb, limit, |k| {
             let (i, c, r) = self.spheres[k as usize];
             if better(&mut best, K::sphere(c, r, v), i) {
                 Visit::Limit(best.0.to_f64())
@@ -116,9 +126,6 @@ impl<R: FastReal> Accel<R> {
                 Visit::Continue
             }
         });
-        for &(i, n, d) in &self.planes {
-            better(&mut best, plane_intersect(n, d, v), i);
-        }
         if best.1 == u32::MAX {
             (R::NO_INTERSECTION, None)
         } else {

@@ -37,8 +37,13 @@
 //! - [`inspect`]: the story of one pixel (`vesaray inspect`).
 //! - [`quantize`]: the associative palette against modern quantisers
 //!   (`vesaray palette`).
+//! - [`fast`], [`engine`], [`robust`]: the byte-identical fast path, the
+//!   `f64` reference and the robust path; [`bench`]: run time against error.
 
+pub mod bench;
 pub mod cost;
+pub mod engine;
+pub mod fast;
 pub mod inspect;
 pub mod output;
 pub mod pace;
@@ -49,6 +54,7 @@ pub mod raytrace;
 pub mod real;
 pub mod record;
 pub mod render;
+pub mod robust;
 pub mod scene;
 pub mod screen;
 pub mod testcard;

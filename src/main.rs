@@ -57,6 +57,9 @@ enum Command {
     /// Wu and a fixed 6x6x6 cube; PSNR, mean CIEDE2000, colours, black
     /// pixels, run time, and a contact sheet.
     Palette(cli::palette::PaletteArgs),
+    /// Run time against error: each path (faithful, fast, robust, f64) on
+    /// each scene, timed in-process, its image compared with the f64 image.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -70,6 +73,7 @@ fn main() -> ExitCode {
         Some(Command::Testcard(args)) => cli::testcard::run(args),
         Some(Command::Inspect(args)) => cli::inspect::run(args),
         Some(Command::Palette(args)) => cli::palette::run(args),
+        Some(Command::Bench(args)) => cli::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

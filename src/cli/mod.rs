@@ -1,6 +1,7 @@
 //! The commands of the `vesaray` binary, one module each.
 
 pub mod args;
+pub mod bench;
 pub mod inspect;
 pub mod modes;
 pub mod palette;

@@ -112,6 +112,12 @@ pub fn ray_trace<R: Real>(
     let mut colors = vec![Color::<R>::default(); w];
     let mut screen_line = vec![0u8; w];
     let mut tga_line = vec![0u8; if settings.bw { w } else { 3 * w }];
+    // The colour associated last and its index. `Associate` of an equal
+    // colour gives the same byte and calls nothing: the table only ever
+    // fills empty cells, so a cell that held or received an index keeps it,
+    // and a full palette never changes again. (Equal is `==`: NaN never
+    // repeats; +0 and -0 give the same cell and DAC values.)
+    let mut last: Option<(Color<R>, u8)> = None;
     for z in (1..=height as i32).rev() {
         rows.row(z, &mut colors);
         if settings.bw {
@@ -122,7 +128,14 @@ pub fn ray_trace<R: Real>(
             }
         } else {
             for (x, c) in colors.iter().enumerate() {
-                screen_line[x] = palette.associate(c, settings.spread, settings.search, screen);
+                screen_line[x] = match last {
+                    Some((color, index)) if color == *c => index,
+                    _ => {
+                        let index = palette.associate(c, settings.spread, settings.search, screen);
+                        last = Some((*c, index));
+                        index
+                    }
+                };
                 tga_line[3 * x..3 * x + 3].copy_from_slice(&c.tga_bgr());
             }
         }

@@ -15,10 +15,9 @@ use crate::output::{OutputError, PendingFile};
 use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
 use crate::real::Real;
 use crate::scene::Scene;
-use crate::screen::packed_frame;
+use crate::screen::capture_frame;
 use crate::tga;
 use crate::trace::{Color, World};
-use crate::vesa::dac::Dac;
 use crate::vesa::{Capture, CardConfig, RayScreen, RaySvga};
 
 /// The files a run writes (each optional).
@@ -229,11 +228,7 @@ pub fn render_with(
         write_png(file, rgb, width as u32, height as u32)?;
     }
     if let Some(file) = screen_file {
-        let dac = Dac {
-            regs: capture.dac,
-            ..Dac::default()
-        };
-        let frame = packed_frame(capture.mode, &capture.vram, &dac);
+        let frame = capture_frame(&capture);
         write_png(
             file,
             &frame.to_rgb(),

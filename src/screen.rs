@@ -17,7 +17,7 @@
 
 use crate::vesa::card::TEXT_BUFFER_BYTES;
 use crate::vesa::dac::Dac;
-use crate::vesa::{Card, MemoryModel, VesaMode, VideoMode};
+use crate::vesa::{Capture, Card, MemoryModel, VesaMode, VideoMode};
 
 /// A frame: `width * height` pixels, `0x00RRGGBB`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -62,6 +62,16 @@ pub fn packed_frame(mode: VesaMode, page: &[u8], dac: &Dac) -> Frame {
         height: h,
         pixels,
     }
+}
+
+/// What the screen showed when RAY left graphics: the captured page
+/// through the captured DAC.
+pub fn capture_frame(capture: &Capture) -> Frame {
+    let dac = Dac {
+        regs: capture.dac,
+        ..Dac::default()
+    };
+    packed_frame(capture.mode, &capture.vram, &dac)
 }
 
 /// The screen of `card`.

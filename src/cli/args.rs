@@ -67,6 +67,14 @@ pub struct Failure {
 }
 
 impl Failure {
+    /// Any other failure (I/O, output files): exit status 1.
+    pub fn io(message: impl ToString) -> Failure {
+        Failure {
+            message: message.to_string(),
+            code: 1,
+        }
+    }
+
     /// Bad input: exit status 2.
     pub fn input(message: impl ToString) -> Failure {
         Failure {

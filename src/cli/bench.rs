@@ -176,10 +176,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         println!("{}", bench::to_json(&ms));
     }
     if let Some(plot) = &args.plot {
-        bench::plot(&ms, plot).map_err(|e| Failure {
-            code: 1,
-            message: e.to_string(),
-        })?;
+        bench::plot(&ms, plot).map_err(Failure::io)?;
     }
     Ok(())
 }

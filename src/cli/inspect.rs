@@ -68,10 +68,7 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
     let run = Run::new(&scene, card).map_err(fail)?;
     let inspection = run.inspect(x, y).map_err(fail)?;
     if args.json {
-        let text = serde_json::to_string_pretty(&inspection).map_err(|e| Failure {
-            code: 1,
-            message: e.to_string(),
-        })?;
+        let text = serde_json::to_string_pretty(&inspection).map_err(Failure::io)?;
         emit(&format!("{text}\n"))
     } else {
         emit(&inspection.to_text(&run.world))

@@ -38,20 +38,14 @@ fn model_name(code: u8) -> &'static str {
 pub fn run(args: &ModesArgs) -> Result<(), Failure> {
     let config = args.card.config()?;
     let mut machine = Machine::new(config);
-    let p = probe(&mut machine).map_err(|e| Failure {
-        message: e.to_string(),
-        code: 1,
-    })?;
+    let p = probe(&mut machine).map_err(Failure::io)?;
     if args.json {
         let rows: Vec<Row> = p
             .modes
             .iter()
             .map(|&(mode, info)| Row { mode, info })
             .collect();
-        let text = serde_json::to_string_pretty(&rows).map_err(|e| Failure {
-            message: e.to_string(),
-            code: 1,
-        })?;
+        let text = serde_json::to_string_pretty(&rows).map_err(Failure::io)?;
         println!("{text}");
         return Ok(());
     }

@@ -55,23 +55,14 @@ pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
         .as_deref()
         .map(PendingFile::create)
         .transpose()
-        .map_err(|e| Failure {
-            code: 1,
-            message: e.to_string(),
-        })?;
+        .map_err(Failure::io)?;
     let (result, pictures) = study::run(&scene, &sweep).map_err(Failure::input)?;
     if let Some(file) = sheet_file {
         let (rgb, w, h) = sheet(&pictures);
-        write_png(file, &rgb, w as u32, h as u32).map_err(|e| Failure {
-            code: 1,
-            message: e.to_string(),
-        })?;
+        write_png(file, &rgb, w as u32, h as u32).map_err(Failure::io)?;
     }
     let mut text = if args.json {
-        let mut t = serde_json::to_string_pretty(&result).map_err(|e| Failure {
-            code: 1,
-            message: e.to_string(),
-        })?;
+        let mut t = serde_json::to_string_pretty(&result).map_err(Failure::io)?;
         t.push('\n');
         t
     } else {

@@ -128,10 +128,7 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
         .as_deref()
         .map(PendingFile::create)
         .transpose()
-        .map_err(|e| Failure {
-            code: 1,
-            message: e.to_string(),
-        })?;
+        .map_err(Failure::io)?;
     let (w, h) = scene.render.resolution();
     let display = open_display(w, h, &format!("vesaray {label}"))
         .map_err(|reason| no_display("vesaray play", &reason))?;
@@ -191,10 +188,7 @@ pub fn play<D: Display>(
         );
         return Ok(());
     }
-    let live = screen.finish(summary.colors_used).map_err(|e| Failure {
-        code: 1,
-        message: e.to_string(),
-    })?;
+    let live = screen.finish(summary.colors_used).map_err(Failure::io)?;
     println!("{}", summary.colors_line());
     if let Some(path) = record {
         eprintln!("vesaray: recorded the run to {}", path.display());

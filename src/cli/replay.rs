@@ -11,8 +11,8 @@ use vesaray::output::PendingFile;
 use vesaray::play::{Live, TotalWork};
 use vesaray::record::{replay, Event, Recording};
 use vesaray::render::write_png;
-use vesaray::screen::packed_frame;
-use vesaray::vesa::{Dac, RaySvga};
+use vesaray::screen::capture_frame;
+use vesaray::vesa::RaySvga;
 
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
@@ -51,11 +51,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
                 args.file.display()
             )));
         };
-        let dac = Dac {
-            regs: capture.dac,
-            ..Dac::default()
-        };
-        let frame = packed_frame(capture.mode, &capture.vram, &dac);
+        let frame = capture_frame(capture);
         write_png(
             file,
             &frame.to_rgb(),

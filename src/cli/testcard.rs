@@ -38,13 +38,6 @@ fn parse_any_mode(s: &str) -> Result<u16, String> {
     }
 }
 
-fn io_failure(e: impl ToString) -> Failure {
-    Failure {
-        message: e.to_string(),
-        code: 1,
-    }
-}
-
 /// Runs `vesaray testcard`.
 pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     let config = args.card.config()?;
@@ -53,7 +46,7 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
         .as_deref()
         .map(PendingFile::create)
         .transpose()
-        .map_err(io_failure)?;
+        .map_err(Failure::io)?;
     let mut machine = Machine::new(config);
     let drawn = draw(&mut machine, args.mode).map_err(Failure::input)?;
     let m = drawn.mode;
@@ -67,7 +60,7 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     );
     if let Some(file) = png {
         let f = frame(&machine.card);
-        write_png(file, &f.to_rgb(), f.width as u32, f.height as u32).map_err(io_failure)?;
+        write_png(file, &f.to_rgb(), f.width as u32, f.height as u32).map_err(Failure::io)?;
     }
     Ok(())
 }

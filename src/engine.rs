@@ -7,11 +7,13 @@ use std::str::FromStr;
 
 use crate::fast::rows::pipelined;
 use crate::fast::{Faithful, FastTracer};
-use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
+use crate::raytrace::{
+    ray_trace, Ending, KeepTrueColor, RayTraceError, RowSource, RunSummary, TgaRows,
+};
 use crate::real::Real;
 use crate::robust::Robust;
 use crate::scene::{RenderSettings, Scene};
-use crate::trace::{Color, World};
+use crate::trace::World;
 use crate::vesa::RayScreen;
 
 /// The arithmetic of a run (`--precision`).
@@ -166,28 +168,10 @@ fn run<R: Real>(
     keep_true_color: bool,
     ending: Ending,
 ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
-    let mut keep = Keep {
+    let mut keep = KeepTrueColor {
         inner: rows,
         rgb: keep_true_color.then(Vec::new),
     };
     let summary = ray_trace(settings, &mut keep, screen, tga, ending)?;
     Ok((summary, keep.rgb))
-}
-
-/// Forwards rows and keeps their true-colour bytes.
-struct Keep<'a, S: ?Sized> {
-    inner: &'a mut S,
-    rgb: Option<Vec<u8>>,
-}
-
-impl<R: Real, S: RowSource<R> + ?Sized> RowSource<R> for Keep<'_, S> {
-    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
-        self.inner.row(z, out);
-        if let Some(rgb) = &mut self.rgb {
-            for c in out.iter() {
-                let [b, g, r] = c.tga_bgr();
-                rgb.extend_from_slice(&[r, g, b]);
-            }
-        }
-    }
 }

@@ -27,6 +27,27 @@ impl<R: Real> RowSource<R> for &World<R> {
     }
 }
 
+/// A [`RowSource`] that forwards the rows of `inner` and, if `rgb` is
+/// `Some`, keeps their true-colour bytes (R, G, B of [`Color::tga_bgr`]).
+pub struct KeepTrueColor<'a, S: ?Sized> {
+    /// The rows.
+    pub inner: &'a mut S,
+    /// The bytes kept so far, if asked for.
+    pub rgb: Option<Vec<u8>>,
+}
+
+impl<R: Real, S: RowSource<R> + ?Sized> RowSource<R> for KeepTrueColor<'_, S> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        self.inner.row(z, out);
+        if let Some(rgb) = &mut self.rgb {
+            for c in out.iter() {
+                let [b, g, r] = c.tga_bgr();
+                rgb.extend_from_slice(&[r, g, b]);
+            }
+        }
+    }
+}
+
 /// Where the TGA rows go (`TGAFile::WritePixel`).
 pub trait TgaRows {
     /// One row: B,G,R triples in colour mode, grey bytes in grey mode.

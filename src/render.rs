@@ -12,12 +12,12 @@ use image::{ExtendedColorType, ImageEncoder};
 
 use crate::engine::Engine;
 use crate::output::{OutputError, PendingFile};
-use crate::raytrace::{ray_trace, Ending, RayTraceError, RowSource, RunSummary, TgaRows};
+use crate::raytrace::{ray_trace, Ending, KeepTrueColor, RayTraceError, RunSummary, TgaRows};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::screen::capture_frame;
 use crate::tga;
-use crate::trace::{Color, World};
+use crate::trace::World;
 use crate::vesa::{Capture, CardConfig, RayScreen, RaySvga};
 
 /// The files a run writes (each optional).
@@ -107,22 +107,6 @@ pub struct Rendered {
     pub true_color: Option<Vec<u8>>,
 }
 
-/// A [`RowSource`] that also keeps the true-colour bytes of each row.
-struct KeepTrueColor<'a, S> {
-    inner: S,
-    rgb: &'a mut Vec<u8>,
-}
-
-impl<R: Real, S: RowSource<R>> RowSource<R> for KeepTrueColor<'_, S> {
-    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
-        self.inner.row(z, out);
-        for c in out.iter() {
-            let [b, g, r] = c.tga_bgr();
-            self.rgb.extend_from_slice(&[r, g, b]);
-        }
-    }
-}
-
 /// Runs `RayTrace` for `scene` in float type `R` on `screen`, with the
 /// TGA rows going to `tga`.
 pub fn trace_on<R: Real, S: RayScreen>(
@@ -133,18 +117,12 @@ pub fn trace_on<R: Real, S: RayScreen>(
     ending: Ending,
 ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
     let world: World<R> = scene.world();
-    if keep_true_color {
-        let mut rgb = Vec::new();
-        let mut rows = KeepTrueColor {
-            inner: &world,
-            rgb: &mut rgb,
-        };
-        let summary = ray_trace(&scene.render, &mut rows, screen, tga, ending)?;
-        Ok((summary, Some(rgb)))
-    } else {
-        let summary = ray_trace(&scene.render, &mut &world, screen, tga, ending)?;
-        Ok((summary, None))
-    }
+    let mut rows = KeepTrueColor {
+        inner: &mut &world,
+        rgb: keep_true_color.then(Vec::new),
+    };
+    let summary = ray_trace(&scene.render, &mut rows, screen, tga, ending)?;
+    Ok((summary, rows.rgb))
 }
 
 /// Renders `scene` on a card built as `card`, writing `outputs`, with the

@@ -38,7 +38,7 @@
 //! - [`quantize`]: the associative palette against modern quantisers
 //!   (`vesaray palette`).
 //! - [`fast`], [`engine`], [`robust`]: the byte-identical fast path, the
-//!   `f64` reference and the robust path; [`bench`]: run time against error.
+//!   `f64` reference and the robust path; [`mod@bench`]: run time against error.
 
 pub mod bench;
 pub mod cost;

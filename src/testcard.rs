@@ -12,7 +12,8 @@
 
 use crate::vesa::bios::{Machine, Regs, VBE_OK};
 use crate::vesa::graphics::{port as gc_port, reg as gc_reg};
-use crate::vesa::info::{ModeInfo, BLOCK_BYTES};
+use crate::vesa::info::ModeInfo;
+use crate::vesa::probe::mode_info_block;
 use crate::vesa::raysvga::SetModeReason;
 use crate::vesa::sequencer::{port as seq_port, MAP_MASK};
 use crate::vesa::{SetModeError, VesaMode};
@@ -119,19 +120,8 @@ pub fn draw(machine: &mut Machine, mode: u16) -> Result<Drawn, TestcardError> {
         height: vesa.height,
         reason,
     };
-    let mut r = Regs {
-        ax: 0x4F01,
-        cx: mode,
-        es: BUFFER_SEGMENT,
-        di: 0,
-        ..Regs::default()
-    };
-    machine.int10(&mut r);
-    if r.ax != VBE_OK {
-        return Err(fail(SetModeReason::Unknown).into());
-    }
-    let mut bytes = [0u8; BLOCK_BYTES];
-    bytes.copy_from_slice(&machine.read_block(BUFFER_SEGMENT, 0, BLOCK_BYTES));
+    let bytes =
+        mode_info_block(machine, mode, BUFFER_SEGMENT).map_err(|_| fail(SetModeReason::Unknown))?;
     let info = ModeInfo::from_bytes(&bytes);
     if !info.supported() {
         return Err(fail(SetModeReason::NoMemory {

@@ -38,6 +38,31 @@ pub struct Probe {
     pub modes: Vec<(u16, ModeInfo)>,
 }
 
+/// 4F01h for `mode` with ES:DI at `segment:0000`, as a program calls it:
+/// the 256 bytes the BIOS wrote there (the buffer is cleared first), or
+/// the status in AX when the call failed.
+pub fn mode_info_block(
+    machine: &mut Machine,
+    mode: u16,
+    segment: u16,
+) -> Result<[u8; BLOCK_BYTES], u16> {
+    machine.write_block(segment, 0, &[0u8; BLOCK_BYTES]);
+    let mut r = Regs {
+        ax: 0x4F01,
+        cx: mode,
+        es: segment,
+        di: 0,
+        ..Regs::default()
+    };
+    machine.int10(&mut r);
+    if r.ax != VBE_OK {
+        return Err(r.ax);
+    }
+    let mut b = [0u8; BLOCK_BYTES];
+    b.copy_from_slice(&machine.read_block(segment, 0, BLOCK_BYTES));
+    Ok(b)
+}
+
 fn block(machine: &mut Machine) -> [u8; BLOCK_BYTES] {
     let mut b = [0u8; BLOCK_BYTES];
     b.copy_from_slice(&machine.read_block(BUFFER_SEGMENT, 0, BLOCK_BYTES));
@@ -74,19 +99,9 @@ pub fn probe(machine: &mut Machine) -> Result<Probe, ProbeError> {
         .collect();
     let mut modes = Vec::with_capacity(numbers.len());
     for mode in numbers {
-        machine.write_block(BUFFER_SEGMENT, 0, &[0u8; BLOCK_BYTES]);
-        let mut r = Regs {
-            ax: 0x4F01,
-            cx: mode,
-            es: BUFFER_SEGMENT,
-            di: 0,
-            ..Regs::default()
-        };
-        machine.int10(&mut r);
-        if r.ax != VBE_OK {
-            return Err(ProbeError::ModeInfo { mode, ax: r.ax });
-        }
-        modes.push((mode, ModeInfo::from_bytes(&block(machine))));
+        let bytes = mode_info_block(machine, mode, BUFFER_SEGMENT)
+            .map_err(|ax| ProbeError::ModeInfo { mode, ax })?;
+        modes.push((mode, ModeInfo::from_bytes(&bytes)));
     }
     Ok(Probe { info, oem, modes })
 }

@@ -11,6 +11,7 @@ use std::fmt;
 use super::bios::{Machine, Regs, VBE_OK};
 use super::card::CardConfig;
 use super::modes::{MemoryModel, VesaMode};
+use super::probe::mode_info_block;
 use crate::palette::PaletteSink;
 
 /// Why `VESA_SetMode` failed. Displayed as RAY's `Error` line plus the
@@ -249,18 +250,8 @@ impl RayScreen for RaySvga {
             height,
             reason,
         };
-        let mut r = Regs {
-            ax: 0x4F01,
-            cx: mode,
-            es: SCRATCH_SEGMENT,
-            di: 0,
-            ..Regs::default()
-        };
-        self.machine.int10(&mut r);
-        if r.ax != VBE_OK {
-            return Err(fail(SetModeReason::Unknown));
-        }
-        let info = self.machine.read_block(SCRATCH_SEGMENT, 0, 256);
+        let info = mode_info_block(&mut self.machine, mode, SCRATCH_SEGMENT)
+            .map_err(|_| fail(SetModeReason::Unknown))?;
         let word = |at: usize| u16::from_le_bytes([info[at], info[at + 1]]);
         let (x_res, y_res) = (word(0x12), word(0x14));
         if info[0x1B] != MemoryModel::Packed.code() || info[0x19] != 8 {

@@ -50,6 +50,15 @@ struct Node {
     count: u16,
 }
 
+/// The boxes of an inner node's two children side by side (`[a][0]` the
+/// left child's, `[a][1]` the right child's, per axis `a`), so that one
+/// visit tests both with lane-wise `f64` operations.
+#[derive(Debug, Clone, Copy, Default)]
+struct Kids {
+    lo: [[f64; 2]; 3],
+    hi: [[f64; 2]; 3],
+}
+
 /// What a traversal callback tells the tree.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Visit {
@@ -69,6 +78,9 @@ pub struct RayBounds {
     inv: [f64; 3],
     pad: f64,
     t_abs: f64,
+    /// Some component of `d` is zero: [`Bvh::entry_of`] takes its other
+    /// branch, so the two-lane test is not used.
+    any_zero: bool,
 }
 
 /// Relative margin on `t` (covers `|v|` off unit length and the relative
@@ -76,14 +88,17 @@ pub struct RayBounds {
 const T_REL: f64 = 1e-3;
 /// Largest `||v|² - 1|` for which bounds are given.
 const MAX_ETA: f64 = 1e-4;
-/// Items per leaf.
-const LEAF: usize = 16;
+/// Items per leaf (8 measured faster than 4, 12 and 16 on many-1024).
+const LEAF: usize = 8;
 
 /// The hierarchy: nodes in depth-first order and a permutation of the
 /// caller's items.
 #[derive(Debug, Clone)]
 pub struct Bvh {
     nodes: Vec<Node>,
+    /// Per node (inner nodes only; leaves hold zeros): its children's
+    /// boxes.
+    kids: Vec<Kids>,
     items: Vec<u32>,
     center: [f64; 3],
     spread: f64,
@@ -141,8 +156,19 @@ impl Bvh {
             });
         }
         let r_min = if balls.is_empty() { 0.0 } else { r_min };
+        let mut kids = vec![Kids::default(); nodes.len()];
+        for (k, node) in nodes.iter().enumerate() {
+            if node.count == 0 {
+                let (l, r) = (&nodes[k + 1], &nodes[node.start as usize]);
+                for a in 0..3 {
+                    kids[k].lo[a] = [l.lo[a], r.lo[a]];
+                    kids[k].hi[a] = [l.hi[a], r.hi[a]];
+                }
+            }
+        }
         let mut bvh = Bvh {
             nodes,
+            kids,
             items,
             center,
             spread,
@@ -217,6 +243,7 @@ impl Bvh {
                     inv,
                     pad,
                     t_abs: self.region_t_abs,
+                    any_zero: d.contains(&0.0),
                 });
             }
         }
@@ -243,6 +270,7 @@ impl Bvh {
             inv,
             pad,
             t_abs,
+            any_zero: d.contains(&0.0),
         })
     }
 
@@ -260,7 +288,7 @@ impl Bvh {
         }
         let mut stack = [(0u32, 0.0f64); 64];
         let mut top = 0usize;
-        let Some(root) = self.entry(&self.nodes[0], rb, limit) else {
+        let Some(root) = Self::entry_of(&self.nodes[0], rb, limit) else {
             return;
         };
         stack[0] = (0, root);
@@ -288,8 +316,14 @@ impl Bvh {
                 continue;
             }
             let (left, right) = (index + 1, node.start);
-            let el = self.entry(&self.nodes[left as usize], rb, limit);
-            let er = self.entry(&self.nodes[right as usize], rb, limit);
+            let (el, er) = if rb.any_zero {
+                (
+                    Self::entry_of(&self.nodes[left as usize], rb, limit),
+                    Self::entry_of(&self.nodes[right as usize], rb, limit),
+                )
+            } else {
+                entry2(&self.kids[index as usize], rb, limit)
+            };
             if top + 2 > stack.len() {
                 // Deeper than any tree built here; stay safe anyway.
                 self.visit_all(index as usize, &mut visit);
@@ -337,7 +371,7 @@ impl Bvh {
     /// (`t > 0`, `t <= limit`); otherwise a lower bound of such a `t`
     /// (NaN counts as no bound: it never exceeds a limit).
     #[inline(always)]
-    fn entry(&self, node: &Node, rb: &RayBounds, limit: f64) -> Option<f64> {
+    fn entry_of(node: &Node, rb: &RayBounds, limit: f64) -> Option<f64> {
         let mut t_near = f64::NEG_INFINITY;
         let mut t_far = f64::INFINITY;
         for a in 0..3 {
@@ -381,6 +415,78 @@ impl Bvh {
             Some(lower)
         }
     }
+}
+
+/// [`Bvh::entry_of`] of both children at once, for a ray without a zero
+/// component in `d`: the same `f64` operations on the same values in two
+/// lanes, so the same results. The selects map onto `minpd`/`maxpd`,
+/// which are `a < b ? a : b` and `a > b ? a : b` exactly (NaN and signed
+/// zeros included): `t1 < t2 ? t1 : t2` is `min(t1, t2)`,
+/// `t1 < t2 ? t2 : t1` is `max(t2, t1)`, `a1 > t_near ? a1 : t_near` is
+/// `max(a1, t_near)` and `a2 < t_far ? a2 : t_far` is `min(a2, t_far)`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn entry2(k: &Kids, rb: &RayBounds, limit: f64) -> (Option<f64>, Option<f64>) {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of x86_64; the loads read two `f64` of
+    // `[f64; 2]` arrays.
+    unsafe {
+        let pad = _mm_set1_pd(rb.pad);
+        let mut t_near = _mm_set1_pd(f64::NEG_INFINITY);
+        let mut t_far = _mm_set1_pd(f64::INFINITY);
+        for a in 0..3 {
+            let o = _mm_set1_pd(rb.o[a]);
+            let inv = _mm_set1_pd(rb.inv[a]);
+            let lo = _mm_sub_pd(_mm_loadu_pd(k.lo[a].as_ptr()), pad);
+            let hi = _mm_add_pd(_mm_loadu_pd(k.hi[a].as_ptr()), pad);
+            let t1 = _mm_mul_pd(_mm_sub_pd(lo, o), inv);
+            let t2 = _mm_mul_pd(_mm_sub_pd(hi, o), inv);
+            let a1 = _mm_min_pd(t1, t2);
+            let a2 = _mm_max_pd(t2, t1);
+            t_near = _mm_max_pd(a1, t_near);
+            t_far = _mm_min_pd(a2, t_far);
+        }
+        let zero = _mm_setzero_pd();
+        let plus = _mm_set1_pd(1.0 + T_REL);
+        let minus = _mm_set1_pd(1.0 - T_REL);
+        let t_abs = _mm_set1_pd(rb.t_abs);
+        // `x >= 0 ? x * p : x * q` as a select of the factor.
+        let select =
+            |m: __m128d, p: __m128d, q: __m128d| _mm_or_pd(_mm_and_pd(m, p), _mm_andnot_pd(m, q));
+        let far_pos = _mm_cmpge_pd(t_far, zero);
+        let upper = _mm_add_pd(_mm_mul_pd(t_far, select(far_pos, plus, minus)), t_abs);
+        let near_pos = _mm_cmpge_pd(t_near, zero);
+        let lower = _mm_sub_pd(_mm_mul_pd(t_near, select(near_pos, minus, plus)), t_abs);
+        // Rejected: `t_near > t_far`, `upper <= 0`, `lower > limit`.
+        let reject = _mm_or_pd(
+            _mm_or_pd(_mm_cmpgt_pd(t_near, t_far), _mm_cmple_pd(upper, zero)),
+            _mm_cmpgt_pd(lower, _mm_set1_pd(limit)),
+        );
+        let mask = _mm_movemask_pd(reject);
+        let mut out = [0.0f64; 2];
+        _mm_storeu_pd(out.as_mut_ptr(), lower);
+        (
+            (mask & 1 == 0).then_some(out[0]),
+            (mask & 2 == 0).then_some(out[1]),
+        )
+    }
+}
+
+/// [`Bvh::entry_of`] of both children (the portable form of the two-lane
+/// test).
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+fn entry2(k: &Kids, rb: &RayBounds, limit: f64) -> (Option<f64>, Option<f64>) {
+    let node = |c: usize| Node {
+        lo: [k.lo[0][c], k.lo[1][c], k.lo[2][c]],
+        hi: [k.hi[0][c], k.hi[1][c], k.hi[2][c]],
+        start: 0,
+        count: 0,
+    };
+    (
+        Bvh::entry_of(&node(0), rb, limit),
+        Bvh::entry_of(&node(1), rb, limit),
+    )
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {

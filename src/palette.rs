@@ -142,6 +142,7 @@ impl AssociativePalette {
     }
 
     /// The index stored in cell `(r, g, b)` (0: empty).
+    #[inline]
     pub fn cell(&self, r: usize, g: usize, b: usize) -> u8 {
         self.table[(r * self.side + g) * self.side + b]
     }
@@ -175,6 +176,7 @@ impl AssociativePalette {
     }
 
     /// The cell `(R0, G0, B0)` of a colour.
+    #[inline]
     pub fn cell_of<R: Real>(&self, color: &Color<R>) -> [usize; 3] {
         [
             self.channel(color.r),
@@ -185,6 +187,12 @@ impl AssociativePalette {
 
     /// Port of `Color::Associate(Spread, Search)`: the screen byte of
     /// `color`, allocating and loading palette entries through `sink`.
+    ///
+    /// The common case, a cell that already holds an index, is answered
+    /// here inline (the first lines of
+    /// [`associate_explained`](Self::associate_explained), which does
+    /// everything else).
+    #[inline]
     pub fn associate<R: Real>(
         &mut self,
         color: &Color<R>,
@@ -192,6 +200,11 @@ impl AssociativePalette {
         search: i32,
         sink: &mut impl PaletteSink,
     ) -> u8 {
+        let [r0, g0, b0] = self.cell_of(color);
+        let found = self.cell(r0, g0, b0);
+        if found != 0 {
+            return found;
+        }
         self.associate_explained(color, spread, search, sink).index
     }
 

@@ -91,6 +91,15 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn to_c_int(self) -> i32 {
+        // The instruction itself (SSE is part of x86_64): NaN and values
+        // outside the `int` range give `INT_MIN`, as below.
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_cvttss_si32, _mm_set_ss};
+            // SAFETY: SSE is part of x86_64.
+            unsafe { _mm_cvttss_si32(_mm_set_ss(self)) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
         if self.is_nan() || !(-2_147_483_648.0..2_147_483_648.0).contains(&self) {
             i32::MIN
         } else {
@@ -124,6 +133,15 @@ impl Real for f64 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
+    }
+    /// `cvttsd2si` itself on x86_64 (SSE2 is part of it); elsewhere the
+    /// trait's portable form.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn to_c_int(self) -> i32 {
+        use std::arch::x86_64::{_mm_cvttsd_si32, _mm_set_sd};
+        // SAFETY: SSE2 is part of x86_64.
+        unsafe { _mm_cvttsd_si32(_mm_set_sd(self)) }
     }
     #[inline(always)]
     fn is_nan(self) -> bool {
@@ -187,6 +205,61 @@ mod tests {
         assert_eq!(f32::NAN.to_c_int(), i32::MIN);
         assert_eq!(f32::INFINITY.to_c_int(), i32::MIN);
         assert_eq!(3e9f32.to_c_int(), i32::MIN);
+    }
+
+    /// The portable form of `(int) x` (the trait's default), against
+    /// which the instruction-based overrides are checked.
+    fn c_int_reference(v: f64) -> i32 {
+        if v.is_nan() || v >= 2_147_483_648.0 || v <= -2_147_483_649.0 {
+            i32::MIN
+        } else {
+            v as i32
+        }
+    }
+
+    #[test]
+    fn c_int_conversion_matches_the_portable_form() {
+        let mut edges = vec![
+            0.0f64,
+            -0.0,
+            0.5,
+            -0.5,
+            0.999_999_9,
+            255.0,
+            255.999,
+            256.0,
+            -1.0,
+            2_147_483_520.0,
+            2_147_483_647.0,
+            2_147_483_647.5,
+            2_147_483_648.0,
+            -2_147_483_648.0,
+            -2_147_483_648.5,
+            -2_147_483_649.0,
+            -2_147_483_904.0,
+            1e300,
+            -1e300,
+            f64::MIN_POSITIVE,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..100_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            edges.push(f64::from_bits(x));
+            edges.push((x >> 40) as f64 / 256.0 - 32768.0);
+        }
+        for &v in &edges {
+            assert_eq!(v.to_c_int(), c_int_reference(v), "f64 {v:e}");
+            let f = v as f32;
+            assert_eq!(f.to_c_int(), c_int_reference(f as f64), "f32 {f:e}");
+            let g = f32::from_bits(v.to_bits() as u32);
+            assert_eq!(g.to_c_int(), c_int_reference(g as f64), "f32 {g:e}");
+        }
     }
 
     #[test]

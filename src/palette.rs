@@ -83,6 +83,14 @@ pub struct AssociativePalette {
     table: Vec<u8>,
     /// `AssociativeAllocated`.
     allocated: u32,
+    /// Once the palette is full the table never changes, so what
+    /// `Associate` answers for an empty cell depends on the cell (and
+    /// `Search`) only: [`associate`](Self::associate) keeps it here, per
+    /// cell, as `index + 1` (0: not known yet). Allocated (zeroed) when
+    /// the palette becomes full; `memo_search` is the `Search` it holds
+    /// answers for.
+    memo: Vec<u16>,
+    memo_search: i32,
 }
 
 /// The C loop `for(i=lo;i<=hi;i++)` as a range (empty when `hi < lo`).
@@ -122,6 +130,8 @@ impl AssociativePalette {
             side,
             table: vec![0; side * side * side],
             allocated: 1,
+            memo: Vec::new(),
+            memo_search: 0,
         })
     }
 
@@ -201,11 +211,28 @@ impl AssociativePalette {
         sink: &mut impl PaletteSink,
     ) -> u8 {
         let [r0, g0, b0] = self.cell_of(color);
-        let found = self.cell(r0, g0, b0);
+        let at = (r0 * self.side + g0) * self.side + b0;
+        let found = self.table[at];
         if found != 0 {
             return found;
         }
-        self.associate_explained(color, spread, search, sink).index
+        if self.allocated != FULL {
+            return self.associate_explained(color, spread, search, sink).index;
+        }
+        // Full: a `Search` (or black), the same for every colour of the
+        // cell.
+        if self.memo.is_empty() || self.memo_search != search {
+            self.memo = vec![0; self.table.len()];
+            self.memo_search = search;
+        }
+        match self.memo[at] {
+            0 => {
+                let index = self.associate_explained(color, spread, search, sink).index;
+                self.memo[at] = index as u16 + 1;
+                index
+            }
+            known => (known - 1) as u8,
+        }
     }
 
     /// [`associate`](Self::associate), also saying how the index was found.
@@ -302,6 +329,37 @@ mod tests {
 
     fn c(r: f32, g: f32, b: f32) -> Color<f32> {
         Color::new(r, g, b)
+    }
+
+    /// The memo of [`AssociativePalette::associate`] for a full palette
+    /// gives what the port (`associate_explained`) gives, colour after
+    /// colour, for several `Search` values.
+    #[test]
+    fn full_palette_memo_matches_the_port() {
+        let mut fast = AssociativePalette::new(63, 10).unwrap();
+        let mut port = fast.clone();
+        let (mut lf, mut lp) = (Log::default(), Log::default());
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 40) as f32 / 16_777_216.0
+        };
+        let (mut approximate, mut black) = (0, 0);
+        for k in 0..60_000 {
+            let col = c(next() * 300.0 - 20.0, next() * 280.0, next() * 256.0);
+            let search = [3, 3, 0, 7][(k / 15_000) % 4];
+            let spread = 2;
+            let a = fast.associate(&col, spread, search, &mut lf);
+            let b = port
+                .associate_explained(&col, spread, search, &mut lp)
+                .index;
+            assert_eq!(a, b, "colour {k}");
+        }
+        assert_eq!(fast.allocated(), FULL);
+        assert_eq!(lf.0, lp.0);
+        assert_eq!(fast.table, port.table);
     }
 
     #[test]

@@ -543,7 +543,10 @@ fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) 
         }
     }
     let (_, axis, mid) = best;
-    sort_axis(balls, items, axis);
+    if axis != 2 {
+        // (The last sort above was along axis 2.)
+        sort_axis(balls, items, axis);
+    }
     nodes.push(Node {
         lo,
         hi,
@@ -557,7 +560,9 @@ fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) 
 }
 
 fn sort_axis(balls: &[Ball], items: &mut [u32], axis: usize) {
-    items.sort_by(|&x, &y| {
+    // A total order (ties broken by item): the unstable sort gives the
+    // one sorted permutation.
+    items.sort_unstable_by(|&x, &y| {
         balls[x as usize].center[axis]
             .total_cmp(&balls[y as usize].center[axis])
             .then(x.cmp(&y))

@@ -203,7 +203,13 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     pub fn with_bvh_threshold(world: &World<R>, threshold: usize) -> Self {
         let plan = Plan::new(world);
         let all = Accel::new(world, |_| true, threshold);
-        let casters = Accel::new(world, |i| world.objects[i].make_shadow, threshold);
+        // Every object casting shadows (the usual case): the same set, the
+        // same tree.
+        let casters = if world.objects.iter().all(|o| o.make_shadow) {
+            all.clone()
+        } else {
+            Accel::new(world, |i| world.objects[i].make_shadow, threshold)
+        };
         let [cx, cy, cz] = world.camera;
         let primary = if K::LISTING_SPHERE && all.bvh.is_none() {
             world

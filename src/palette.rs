@@ -352,11 +352,15 @@ mod tests {
             let search = [3, 3, 0, 7][(k / 15_000) % 4];
             let spread = 2;
             let a = fast.associate(&col, spread, search, &mut lf);
-            let b = port
-                .associate_explained(&col, spread, search, &mut lp)
-                .index;
-            assert_eq!(a, b, "colour {k}");
+            let b = port.associate_explained(&col, spread, search, &mut lp);
+            match b.decision {
+                Decision::Approximate { .. } => approximate += 1,
+                Decision::Black => black += 1,
+                _ => {}
+            }
+            assert_eq!(a, b.index, "colour {k}");
         }
+        assert!(approximate > 1000 && black > 1000, "{approximate} {black}");
         assert_eq!(fast.allocated(), FULL);
         assert_eq!(lf.0, lp.0);
         assert_eq!(fast.table, port.table);

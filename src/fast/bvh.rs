@@ -635,6 +635,68 @@ mod tests {
         assert!(seen.len() <= 2 * LEAF, "{seen:?}");
     }
 
+    /// The two-lane test gives bit for bit what the scalar one gives, on
+    /// both children, for rays in all directions (tiny components whose
+    /// inverse overflows included), origins inside, on and outside the
+    /// boxes, and limits below, inside and above them.
+    #[test]
+    fn two_lane_test_is_the_scalar_test() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let bits = |o: Option<f64>| o.map(f64::to_bits);
+        for k in 0..200_000 {
+            let mut kids = Kids::default();
+            let mut nodes = [0usize; 2].map(|_| Node {
+                lo: [0.0; 3],
+                hi: [0.0; 3],
+                start: 0,
+                count: 0,
+            });
+            for (c, node) in nodes.iter_mut().enumerate() {
+                for a in 0..3 {
+                    let lo = next() * 200.0 - 100.0;
+                    let hi = if k % 7 == 0 { lo } else { lo + next() * 50.0 };
+                    node.lo[a] = lo;
+                    node.hi[a] = hi;
+                    kids.lo[a][c] = lo;
+                    kids.hi[a][c] = hi;
+                }
+            }
+            let mut d = [0.0; 3].map(|_| next() * 2.0 - 1.0);
+            match k % 11 {
+                0 => d[k % 3] = 1e-310,
+                1 => d[k % 3] = -1e-300,
+                2 => d[(k + 1) % 3] = 1e-12,
+                _ => {}
+            }
+            if d.contains(&0.0) {
+                continue;
+            }
+            let o = if k % 5 == 0 {
+                [nodes[0].lo[0], nodes[0].hi[1], nodes[1].lo[2]]
+            } else {
+                [0.0; 3].map(|_| next() * 300.0 - 150.0)
+            };
+            let rb = RayBounds {
+                o,
+                d,
+                inv: d.map(|v| 1.0 / v),
+                pad: [0.0, 1e-6, 0.5][k % 3],
+                t_abs: [0.0, 1e-5][k % 2],
+                any_zero: false,
+            };
+            let limit = [f64::INFINITY, next() * 100.0, -1.0, 0.0][k % 4];
+            let (l, r) = entry2(&kids, &rb, limit);
+            assert_eq!(bits(l), bits(Bvh::entry_of(&nodes[0], &rb, limit)), "{k}");
+            assert_eq!(bits(r), bits(Bvh::entry_of(&nodes[1], &rb, limit)), "{k}");
+        }
+    }
+
     #[test]
     fn no_bounds_for_non_finite_or_long_directions() {
         let bvh = Bvh::new(

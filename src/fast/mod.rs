@@ -53,6 +53,11 @@ pub trait FastReal: Real {
     const POW20_ZERO_BELOW: Self;
     /// The bit pattern, for "adds nothing" tests.
     fn bits(self) -> u64;
+    /// [`Real::pow20`], the same bits, possibly by a faster route.
+    #[inline(always)]
+    fn pow20_fast(self) -> Self {
+        self.pow20()
+    }
     /// A row of the listing's fast tracer: pixel by pixel, or (`f32`)
     /// eight at a time ([`packet`]).
     fn trace_row_faithful(tracer: &FastTracer<Self, Faithful>, z: i32, row: &mut [Color<Self>]) {
@@ -68,6 +73,34 @@ impl FastReal for f32 {
     #[inline(always)]
     fn bits(self) -> u64 {
         self.to_bits() as u64
+    }
+    /// `(Col)pow((double)x, 20.0)` without the call where that is safe:
+    /// `y = ((x²)²·x)²)²` in `double` is `x^20` within a relative `19.1u`
+    /// (`u = 2^-53`, one rounding per multiplication, 19 in all counted
+    /// with their powers), glibc's `pow` within 0.52 ulp, so the two are
+    /// less than `2^-47` apart relatively. When no rounding boundary of
+    /// `float` (a midpoint between neighbours, exact in `double`) lies
+    /// within `2^-40·y` of `y`, and `y` is a normal `float`, both round to
+    /// the same `float`; otherwise (and for NaN, 0, overflow) `pow` itself
+    /// is called.
+    #[inline(always)]
+    fn pow20_fast(self) -> Self {
+        let x = self as f64;
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        let x5 = x4 * x;
+        let x10 = x5 * x5;
+        let y = x10 * x10;
+        if y >= f32::MIN_POSITIVE as f64 && y < f32::MAX as f64 {
+            let r = y as f32;
+            let below = (r as f64 + f32::from_bits(r.to_bits() - 1) as f64) * 0.5;
+            let above = (r as f64 + f32::from_bits(r.to_bits() + 1) as f64) * 0.5;
+            let margin = y * (1.0 / 1_099_511_627_776.0);
+            if y - margin > below && y + margin < above {
+                return r;
+            }
+        }
+        self.pow20()
     }
     fn trace_row_faithful(tracer: &FastTracer<f32, Faithful>, z: i32, row: &mut [Color<f32>]) {
         // With a BVH the hits are found lane by lane anyway, and scalar
@@ -141,5 +174,47 @@ impl<R: FastReal> Kernel<R> for Faithful {
     }
     fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
         R::trace_row_faithful(tracer, z, row)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The call-free `pow(x, 20)` of `f32` gives `pow`'s bits: on a dense
+    /// grid of the arguments that occur (`max(0,Spec)` from the threshold
+    /// up to past 1), every `float` near 1, and random bit patterns.
+    #[test]
+    fn pow20_fast_is_pow20() {
+        let check = |x: f32| {
+            assert_eq!(x.pow20_fast().to_bits(), x.pow20().to_bits(), "{x:e}");
+        };
+        let mut x = 0.004f32;
+        while x < 1.5 {
+            check(x);
+            x = f32::from_bits(x.to_bits() + 7);
+        }
+        for b in 0x3f70_0000u32..0x3f80_0100 {
+            check(f32::from_bits(b));
+        }
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..2_000_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            check(f32::from_bits(s as u32));
+        }
+        for v in [
+            0.0f32,
+            -0.0,
+            1.0,
+            f32::NAN,
+            f32::INFINITY,
+            1e10,
+            88.0,
+            0.005,
+        ] {
+            check(v);
+        }
     }
 }

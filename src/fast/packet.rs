@@ -15,7 +15,6 @@
 
 use super::tracer::{FastTracer, Primary};
 use super::Faithful;
-use crate::real::Real;
 use crate::trace::{Color, Shape, Vector};
 
 /// Lanes per packet.
@@ -311,7 +310,7 @@ impl FastTracer<f32, Faithful> {
                     let mut pw = [0.0f32; LANES];
                     for k in 0..LANES {
                         if specular[k] && !(ms[k] < <f32 as super::FastReal>::POW20_ZERO_BELOW) {
-                            pw[k] = ms[k].pow20();
+                            pw[k] = super::FastReal::pow20_fast(ms[k]);
                         }
                     }
                     let lc = [light.color.r, light.color.g, light.color.b];

@@ -369,7 +369,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
                 let pw = if m < R::POW20_ZERO_BELOW {
                     R::ZERO
                 } else {
-                    m.pow20()
+                    m.pow20_fast()
                 };
                 j = j.plus(light.color.scale(f).scale(object.rs).scale(pw));
             }

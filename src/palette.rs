@@ -83,6 +83,14 @@ pub struct AssociativePalette {
     table: Vec<u8>,
     /// `AssociativeAllocated`.
     allocated: u32,
+    /// Once the palette is full the table never changes, so what
+    /// `Associate` answers for an empty cell depends on the cell (and
+    /// `Search`) only: [`associate`](Self::associate) keeps it here, per
+    /// cell, as `index + 1` (0: not known yet). Allocated (zeroed) when
+    /// the palette becomes full; `memo_search` is the `Search` it holds
+    /// answers for.
+    memo: Vec<u16>,
+    memo_search: i32,
 }
 
 /// The C loop `for(i=lo;i<=hi;i++)` as a range (empty when `hi < lo`).
@@ -122,6 +130,8 @@ impl AssociativePalette {
             side,
             table: vec![0; side * side * side],
             allocated: 1,
+            memo: Vec::new(),
+            memo_search: 0,
         })
     }
 
@@ -142,6 +152,7 @@ impl AssociativePalette {
     }
 
     /// The index stored in cell `(r, g, b)` (0: empty).
+    #[inline]
     pub fn cell(&self, r: usize, g: usize, b: usize) -> u8 {
         self.table[(r * self.side + g) * self.side + b]
     }
@@ -175,6 +186,7 @@ impl AssociativePalette {
     }
 
     /// The cell `(R0, G0, B0)` of a colour.
+    #[inline]
     pub fn cell_of<R: Real>(&self, color: &Color<R>) -> [usize; 3] {
         [
             self.channel(color.r),
@@ -185,6 +197,12 @@ impl AssociativePalette {
 
     /// Port of `Color::Associate(Spread, Search)`: the screen byte of
     /// `color`, allocating and loading palette entries through `sink`.
+    ///
+    /// The common case, a cell that already holds an index, is answered
+    /// here inline (the first lines of
+    /// [`associate_explained`](Self::associate_explained), which does
+    /// everything else).
+    #[inline]
     pub fn associate<R: Real>(
         &mut self,
         color: &Color<R>,
@@ -192,7 +210,29 @@ impl AssociativePalette {
         search: i32,
         sink: &mut impl PaletteSink,
     ) -> u8 {
-        self.associate_explained(color, spread, search, sink).index
+        let [r0, g0, b0] = self.cell_of(color);
+        let at = (r0 * self.side + g0) * self.side + b0;
+        let found = self.table[at];
+        if found != 0 {
+            return found;
+        }
+        if self.allocated != FULL {
+            return self.associate_explained(color, spread, search, sink).index;
+        }
+        // Full: a `Search` (or black), the same for every colour of the
+        // cell.
+        if self.memo.is_empty() || self.memo_search != search {
+            self.memo = vec![0; self.table.len()];
+            self.memo_search = search;
+        }
+        match self.memo[at] {
+            0 => {
+                let index = self.associate_explained(color, spread, search, sink).index;
+                self.memo[at] = index as u16 + 1;
+                index
+            }
+            known => (known - 1) as u8,
+        }
     }
 
     /// [`associate`](Self::associate), also saying how the index was found.
@@ -289,6 +329,41 @@ mod tests {
 
     fn c(r: f32, g: f32, b: f32) -> Color<f32> {
         Color::new(r, g, b)
+    }
+
+    /// The memo of [`AssociativePalette::associate`] for a full palette
+    /// gives what the port (`associate_explained`) gives, colour after
+    /// colour, for several `Search` values.
+    #[test]
+    fn full_palette_memo_matches_the_port() {
+        let mut fast = AssociativePalette::new(63, 10).unwrap();
+        let mut port = fast.clone();
+        let (mut lf, mut lp) = (Log::default(), Log::default());
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 40) as f32 / 16_777_216.0
+        };
+        let (mut approximate, mut black) = (0, 0);
+        for k in 0..60_000 {
+            let col = c(next() * 300.0 - 20.0, next() * 280.0, next() * 256.0);
+            let search = [3, 3, 0, 7][(k / 15_000) % 4];
+            let spread = 2;
+            let a = fast.associate(&col, spread, search, &mut lf);
+            let b = port.associate_explained(&col, spread, search, &mut lp);
+            match b.decision {
+                Decision::Approximate { .. } => approximate += 1,
+                Decision::Black => black += 1,
+                _ => {}
+            }
+            assert_eq!(a, b.index, "colour {k}");
+        }
+        assert!(approximate > 1000 && black > 1000, "{approximate} {black}");
+        assert_eq!(fast.allocated(), FULL);
+        assert_eq!(lf.0, lp.0);
+        assert_eq!(fast.table, port.table);
     }
 
     #[test]

@@ -50,6 +50,15 @@ struct Node {
     count: u16,
 }
 
+/// The boxes of an inner node's two children side by side (`[a][0]` the
+/// left child's, `[a][1]` the right child's, per axis `a`), so that one
+/// visit tests both with lane-wise `f64` operations.
+#[derive(Debug, Clone, Copy, Default)]
+struct Kids {
+    lo: [[f64; 2]; 3],
+    hi: [[f64; 2]; 3],
+}
+
 /// What a traversal callback tells the tree.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Visit {
@@ -69,6 +78,9 @@ pub struct RayBounds {
     inv: [f64; 3],
     pad: f64,
     t_abs: f64,
+    /// Some component of `d` is zero: [`Bvh::entry_of`] takes its other
+    /// branch, so the two-lane test is not used.
+    any_zero: bool,
 }
 
 /// Relative margin on `t` (covers `|v|` off unit length and the relative
@@ -76,14 +88,17 @@ pub struct RayBounds {
 const T_REL: f64 = 1e-3;
 /// Largest `||v|² - 1|` for which bounds are given.
 const MAX_ETA: f64 = 1e-4;
-/// Items per leaf.
-const LEAF: usize = 16;
+/// Items per leaf (8 measured faster than 4, 12 and 16 on many-1024).
+const LEAF: usize = 8;
 
 /// The hierarchy: nodes in depth-first order and a permutation of the
 /// caller's items.
 #[derive(Debug, Clone)]
 pub struct Bvh {
     nodes: Vec<Node>,
+    /// Per node (inner nodes only; leaves hold zeros): its children's
+    /// boxes.
+    kids: Vec<Kids>,
     items: Vec<u32>,
     center: [f64; 3],
     spread: f64,
@@ -141,8 +156,19 @@ impl Bvh {
             });
         }
         let r_min = if balls.is_empty() { 0.0 } else { r_min };
+        let mut kids = vec![Kids::default(); nodes.len()];
+        for (k, node) in nodes.iter().enumerate() {
+            if node.count == 0 {
+                let (l, r) = (&nodes[k + 1], &nodes[node.start as usize]);
+                for a in 0..3 {
+                    kids[k].lo[a] = [l.lo[a], r.lo[a]];
+                    kids[k].hi[a] = [l.hi[a], r.hi[a]];
+                }
+            }
+        }
         let mut bvh = Bvh {
             nodes,
+            kids,
             items,
             center,
             spread,
@@ -217,6 +243,7 @@ impl Bvh {
                     inv,
                     pad,
                     t_abs: self.region_t_abs,
+                    any_zero: d.contains(&0.0),
                 });
             }
         }
@@ -243,6 +270,7 @@ impl Bvh {
             inv,
             pad,
             t_abs,
+            any_zero: d.contains(&0.0),
         })
     }
 
@@ -260,7 +288,7 @@ impl Bvh {
         }
         let mut stack = [(0u32, 0.0f64); 64];
         let mut top = 0usize;
-        let Some(root) = self.entry(&self.nodes[0], rb, limit) else {
+        let Some(root) = Self::entry_of(&self.nodes[0], rb, limit) else {
             return;
         };
         stack[0] = (0, root);
@@ -288,8 +316,14 @@ impl Bvh {
                 continue;
             }
             let (left, right) = (index + 1, node.start);
-            let el = self.entry(&self.nodes[left as usize], rb, limit);
-            let er = self.entry(&self.nodes[right as usize], rb, limit);
+            let (el, er) = if rb.any_zero {
+                (
+                    Self::entry_of(&self.nodes[left as usize], rb, limit),
+                    Self::entry_of(&self.nodes[right as usize], rb, limit),
+                )
+            } else {
+                entry2(&self.kids[index as usize], rb, limit)
+            };
             if top + 2 > stack.len() {
                 // Deeper than any tree built here; stay safe anyway.
                 self.visit_all(index as usize, &mut visit);
@@ -337,7 +371,7 @@ impl Bvh {
     /// (`t > 0`, `t <= limit`); otherwise a lower bound of such a `t`
     /// (NaN counts as no bound: it never exceeds a limit).
     #[inline(always)]
-    fn entry(&self, node: &Node, rb: &RayBounds, limit: f64) -> Option<f64> {
+    fn entry_of(node: &Node, rb: &RayBounds, limit: f64) -> Option<f64> {
         let mut t_near = f64::NEG_INFINITY;
         let mut t_far = f64::INFINITY;
         for a in 0..3 {
@@ -381,6 +415,78 @@ impl Bvh {
             Some(lower)
         }
     }
+}
+
+/// [`Bvh::entry_of`] of both children at once, for a ray without a zero
+/// component in `d`: the same `f64` operations on the same values in two
+/// lanes, so the same results. The selects map onto `minpd`/`maxpd`,
+/// which are `a < b ? a : b` and `a > b ? a : b` exactly (NaN and signed
+/// zeros included): `t1 < t2 ? t1 : t2` is `min(t1, t2)`,
+/// `t1 < t2 ? t2 : t1` is `max(t2, t1)`, `a1 > t_near ? a1 : t_near` is
+/// `max(a1, t_near)` and `a2 < t_far ? a2 : t_far` is `min(a2, t_far)`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn entry2(k: &Kids, rb: &RayBounds, limit: f64) -> (Option<f64>, Option<f64>) {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of x86_64; the loads read two `f64` of
+    // `[f64; 2]` arrays.
+    unsafe {
+        let pad = _mm_set1_pd(rb.pad);
+        let mut t_near = _mm_set1_pd(f64::NEG_INFINITY);
+        let mut t_far = _mm_set1_pd(f64::INFINITY);
+        for a in 0..3 {
+            let o = _mm_set1_pd(rb.o[a]);
+            let inv = _mm_set1_pd(rb.inv[a]);
+            let lo = _mm_sub_pd(_mm_loadu_pd(k.lo[a].as_ptr()), pad);
+            let hi = _mm_add_pd(_mm_loadu_pd(k.hi[a].as_ptr()), pad);
+            let t1 = _mm_mul_pd(_mm_sub_pd(lo, o), inv);
+            let t2 = _mm_mul_pd(_mm_sub_pd(hi, o), inv);
+            let a1 = _mm_min_pd(t1, t2);
+            let a2 = _mm_max_pd(t2, t1);
+            t_near = _mm_max_pd(a1, t_near);
+            t_far = _mm_min_pd(a2, t_far);
+        }
+        let zero = _mm_setzero_pd();
+        let plus = _mm_set1_pd(1.0 + T_REL);
+        let minus = _mm_set1_pd(1.0 - T_REL);
+        let t_abs = _mm_set1_pd(rb.t_abs);
+        // `x >= 0 ? x * p : x * q` as a select of the factor.
+        let select =
+            |m: __m128d, p: __m128d, q: __m128d| _mm_or_pd(_mm_and_pd(m, p), _mm_andnot_pd(m, q));
+        let far_pos = _mm_cmpge_pd(t_far, zero);
+        let upper = _mm_add_pd(_mm_mul_pd(t_far, select(far_pos, plus, minus)), t_abs);
+        let near_pos = _mm_cmpge_pd(t_near, zero);
+        let lower = _mm_sub_pd(_mm_mul_pd(t_near, select(near_pos, minus, plus)), t_abs);
+        // Rejected: `t_near > t_far`, `upper <= 0`, `lower > limit`.
+        let reject = _mm_or_pd(
+            _mm_or_pd(_mm_cmpgt_pd(t_near, t_far), _mm_cmple_pd(upper, zero)),
+            _mm_cmpgt_pd(lower, _mm_set1_pd(limit)),
+        );
+        let mask = _mm_movemask_pd(reject);
+        let mut out = [0.0f64; 2];
+        _mm_storeu_pd(out.as_mut_ptr(), lower);
+        (
+            (mask & 1 == 0).then_some(out[0]),
+            (mask & 2 == 0).then_some(out[1]),
+        )
+    }
+}
+
+/// [`Bvh::entry_of`] of both children (the portable form of the two-lane
+/// test).
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+fn entry2(k: &Kids, rb: &RayBounds, limit: f64) -> (Option<f64>, Option<f64>) {
+    let node = |c: usize| Node {
+        lo: [k.lo[0][c], k.lo[1][c], k.lo[2][c]],
+        hi: [k.hi[0][c], k.hi[1][c], k.hi[2][c]],
+        start: 0,
+        count: 0,
+    };
+    (
+        Bvh::entry_of(&node(0), rb, limit),
+        Bvh::entry_of(&node(1), rb, limit),
+    )
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -437,7 +543,10 @@ fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) 
         }
     }
     let (_, axis, mid) = best;
-    sort_axis(balls, items, axis);
+    if axis != 2 {
+        // (The last sort above was along axis 2.)
+        sort_axis(balls, items, axis);
+    }
     nodes.push(Node {
         lo,
         hi,
@@ -451,7 +560,9 @@ fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) 
 }
 
 fn sort_axis(balls: &[Ball], items: &mut [u32], axis: usize) {
-    items.sort_by(|&x, &y| {
+    // A total order (ties broken by item): the unstable sort gives the
+    // one sorted permutation.
+    items.sort_unstable_by(|&x, &y| {
         balls[x as usize].center[axis]
             .total_cmp(&balls[y as usize].center[axis])
             .then(x.cmp(&y))
@@ -522,6 +633,68 @@ mod tests {
         });
         assert!(seen.contains(&(4 * 8 + 3)));
         assert!(seen.len() <= 2 * LEAF, "{seen:?}");
+    }
+
+    /// The two-lane test gives bit for bit what the scalar one gives, on
+    /// both children, for rays in all directions (tiny components whose
+    /// inverse overflows included), origins inside, on and outside the
+    /// boxes, and limits below, inside and above them.
+    #[test]
+    fn two_lane_test_is_the_scalar_test() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let bits = |o: Option<f64>| o.map(f64::to_bits);
+        for k in 0..200_000 {
+            let mut kids = Kids::default();
+            let mut nodes = [0usize; 2].map(|_| Node {
+                lo: [0.0; 3],
+                hi: [0.0; 3],
+                start: 0,
+                count: 0,
+            });
+            for (c, node) in nodes.iter_mut().enumerate() {
+                for a in 0..3 {
+                    let lo = next() * 200.0 - 100.0;
+                    let hi = if k % 7 == 0 { lo } else { lo + next() * 50.0 };
+                    node.lo[a] = lo;
+                    node.hi[a] = hi;
+                    kids.lo[a][c] = lo;
+                    kids.hi[a][c] = hi;
+                }
+            }
+            let mut d = [0.0; 3].map(|_| next() * 2.0 - 1.0);
+            match k % 11 {
+                0 => d[k % 3] = 1e-310,
+                1 => d[k % 3] = -1e-300,
+                2 => d[(k + 1) % 3] = 1e-12,
+                _ => {}
+            }
+            if d.contains(&0.0) {
+                continue;
+            }
+            let o = if k % 5 == 0 {
+                [nodes[0].lo[0], nodes[0].hi[1], nodes[1].lo[2]]
+            } else {
+                [0.0; 3].map(|_| next() * 300.0 - 150.0)
+            };
+            let rb = RayBounds {
+                o,
+                d,
+                inv: d.map(|v| 1.0 / v),
+                pad: [0.0, 1e-6, 0.5][k % 3],
+                t_abs: [0.0, 1e-5][k % 2],
+                any_zero: false,
+            };
+            let limit = [f64::INFINITY, next() * 100.0, -1.0, 0.0][k % 4];
+            let (l, r) = entry2(&kids, &rb, limit);
+            assert_eq!(bits(l), bits(Bvh::entry_of(&nodes[0], &rb, limit)), "{k}");
+            assert_eq!(bits(r), bits(Bvh::entry_of(&nodes[1], &rb, limit)), "{k}");
+        }
     }
 
     #[test]

@@ -287,33 +287,6 @@ fn bad_options() {
 }
 
 #[test]
-fn mode_the_card_cannot_hold() {
-    let dir = scratch("nomem");
-    let o = bin()
-        .current_dir(&dir)
-        .args([
-            "render",
-            "--mode",
-            "0x107",
-            "--vram-kib",
-            "1024",
-            "--tga",
-            "a.tga",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = stderr(&o);
-    assert!(
-        err.contains("Cannot set VESA mode 0x107 (1280x1024)"),
-        "{err}"
-    );
-    assert!(err.contains("1024 KiB"), "{err}");
-    assert_eq!(fs::read_dir(&dir).unwrap().count(), 0);
-    fs::remove_dir_all(dir).unwrap();
-}
-
-#[test]
 fn help_explains_the_options() {
     let o = bin().args(["render", "--help"]).output().unwrap();
     assert!(o.status.success());

@@ -74,16 +74,20 @@ impl PendingFile {
         }
     }
 
-    /// Flushes, syncs and renames the file into place.
+    /// Flushes the file and renames it into place. The rename is what
+    /// keeps a failed run from replacing a good file; there is no `fsync`
+    /// (the original's `fclose` had none either, and it costs a run of
+    /// Figure 1 about 3 ms). If anything fails the temporary file is
+    /// removed.
     pub fn commit(mut self) -> Result<(), OutputError> {
         let mut w = self.file.take().expect("file present until commit");
-        let result = w
-            .flush()
-            .and_then(|_| w.get_ref().sync_all())
-            .and_then(|_| {
-                drop(w);
-                fs::rename(&self.temp, &self.path)
-            });
+        let result = w.flush().and_then(|_| {
+            drop(w);
+            fs::rename(&self.temp, &self.path)
+        });
+        if result.is_err() {
+            let _ = fs::remove_file(&self.temp);
+        }
         result.map_err(|e| self.error(e))
     }
 

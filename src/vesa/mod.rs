@@ -41,6 +41,7 @@ pub mod bios;
 pub mod card;
 pub mod dac;
 pub mod graphics;
+mod indexed;
 pub mod info;
 pub mod modes;
 pub mod probe;

@@ -46,24 +46,26 @@ impl Sequencer {
     /// `out port, value` for 3C4h/3C5h; other ports are ignored. Indices
     /// past 04h select nothing.
     pub fn write_port(&mut self, port: u16, value: u8) {
-        match port {
-            port::INDEX => self.index = value & 0x07,
-            port::DATA => {
-                if let Some(r) = self.regs.get_mut(self.index as usize) {
-                    *r = value & MASKS[self.index as usize];
-                }
-            }
-            _ => {}
+        if port == port::INDEX || port == port::DATA {
+            let is_index = port == port::INDEX;
+            super::indexed::write(
+                &mut self.index,
+                &mut self.regs,
+                &MASKS,
+                0x07,
+                is_index,
+                value,
+            );
         }
     }
 
     /// `in al, port` for 3C4h/3C5h (FFh for other ports and missing
     /// registers).
     pub fn read_port(&self, port: u16) -> u8 {
-        match port {
-            port::INDEX => self.index,
-            port::DATA => self.regs.get(self.index as usize).copied().unwrap_or(0xFF),
-            _ => 0xFF,
+        if port == port::INDEX || port == port::DATA {
+            super::indexed::read(self.index, &self.regs, port == port::INDEX)
+        } else {
+            0xFF
         }
     }
 }

@@ -134,7 +134,8 @@ impl Engine {
                 run(settings, &mut &world, screen, tga, keep_true_color, ending)
             }
             (Precision::Faithful, false) => {
-                let tracer = FastTracer::<f32, Faithful>::new(&scene.world());
+                let tracer =
+                    FastTracer::<f32, Faithful>::new(&scene.world()).for_image(width, height);
                 pipelined(&tracer, width, height, pool, |rows| {
                     run(settings, rows, screen, tga, keep_true_color, ending)
                 })
@@ -144,13 +145,15 @@ impl Engine {
                 run(settings, &mut &world, screen, tga, keep_true_color, ending)
             }
             (Precision::F64, false) => {
-                let tracer = FastTracer::<f64, Faithful>::new(&scene.world());
+                let tracer =
+                    FastTracer::<f64, Faithful>::new(&scene.world()).for_image(width, height);
                 pipelined(&tracer, width, height, pool, |rows| {
                     run(settings, rows, screen, tga, keep_true_color, ending)
                 })
             }
             (Precision::Robust, _) => {
-                let tracer = FastTracer::<f32, Robust>::new(&scene.world());
+                let tracer =
+                    FastTracer::<f32, Robust>::new(&scene.world()).for_image(width, height);
                 pipelined(&tracer, width, height, pool, |rows| {
                     run(settings, rows, screen, tga, keep_true_color, ending)
                 })

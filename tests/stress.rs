@@ -249,8 +249,9 @@ fn has_nan<R: vesaray::real::Real>(c: Color<R>) -> bool {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 192, .. ProptestConfig::default() })]
 
-    /// fast == faithful, bit for bit, with and without the BVH, in f32
-    /// and in f64; robust and f64 make no NaN unless the faithful does.
+    /// fast == faithful, bit for bit, with and without the BVH and the
+    /// primary rays' pixel blocks, in f32 and in f64; robust and f64 make
+    /// no NaN unless the faithful does.
     #[test]
     fn fast_equals_faithful_on_random_scenes(
         scene in arb_scene(),
@@ -260,22 +261,29 @@ proptest! {
         let world: World<f32> = scene.world();
         let world64: World<f64> = scene.world();
         let fast = FastTracer::<f32, Faithful>::new(&world);
+        let tiled = FastTracer::<f32, Faithful>::new(&world).for_image(640, 400);
         let bvh = FastTracer::<f32, Faithful>::with_bvh_threshold(&world, 1);
-        let fast64 = FastTracer::<f64, Faithful>::with_bvh_threshold(&world64, 1);
+        let bvh_tiled = FastTracer::<f32, Faithful>::with_bvh_threshold(&world, 1).for_image(640, 400);
+        let fast64 = FastTracer::<f64, Faithful>::with_bvh_threshold(&world64, 1).for_image(640, 400);
         let robust = FastTracer::<f32, Robust>::with_bvh_threshold(&world, 1);
+        prop_assert!(tiled.tiles().is_some() && bvh_tiled.tiles().is_some());
         // Whole rows: the packets of eight rays (f32, no BVH).
         let mut row = vec![Color::default(); 640];
+        let mut row_tiled = vec![Color::default(); 640];
         for &z in &rows {
             fast.row_into(z, &mut row);
-            for (x, got) in row.iter().enumerate() {
+            tiled.row_into(z, &mut row_tiled);
+            for (x, (got, tiled)) in row.iter().zip(&row_tiled).enumerate() {
                 let want = world.pixel(x as i32, z);
                 prop_assert!(same(*got, want), "packet at ({x},{z}) {got:?} {want:?}");
+                prop_assert!(same(*tiled, want), "tiled packet at ({x},{z}) {tiled:?} {want:?}");
             }
         }
         for &(x, z) in &pixels {
             let want = world.pixel(x, z);
             prop_assert!(same(fast.pixel(x, z), want), "fast at ({x},{z})");
             prop_assert!(same(bvh.pixel(x, z), want), "bvh at ({x},{z})");
+            prop_assert!(same(bvh_tiled.pixel(x, z), want), "tiled bvh at ({x},{z})");
             let w64 = world64.pixel(x, z);
             let f64p = fast64.pixel(x, z);
             prop_assert!(w64.r.to_bits() == f64p.r.to_bits() && w64.g.to_bits() == f64p.g.to_bits() && w64.b.to_bits() == f64p.b.to_bits(), "f64 at ({x},{z})");

@@ -33,6 +33,7 @@ pub mod analysis;
 pub mod bvh;
 pub mod packet;
 pub mod rows;
+pub mod tiles;
 pub mod tracer;
 
 pub use rows::ParallelRows;

@@ -211,9 +211,13 @@ impl FastTracer<f32, Faithful> {
         let mut n = 0i32;
         let objects = &world.objects;
         let offset = splat(0.01f32);
+        let candidates = self.tiles.as_ref().and_then(|t| t.candidates(x0, z, LANES));
         loop {
             let (t, hit) = if n == 0 && !self.primary.is_empty() {
-                self.primary8(&v)
+                match candidates {
+                    Some(c) => self.primary8(&v, c.iter().map(|&i| i as usize)),
+                    None => self.primary8(&v, 0..self.primary.len()),
+                }
             } else {
                 self.closest8(&v, &active)
             };
@@ -383,13 +387,15 @@ impl FastTracer<f32, Faithful> {
         out
     }
 
-    /// `ClosestIntersect` of eight primary rays from hoisted values.
+    /// `ClosestIntersect` of eight primary rays from hoisted values, over
+    /// `candidates` (indices in declaration order, holding every object
+    /// that can give a valid `t`).
     #[inline(always)]
-    fn primary8(&self, v: &V8) -> (L, [u32; LANES]) {
+    fn primary8(&self, v: &V8, candidates: impl Iterator<Item = usize>) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
-        for (i, p) in self.primary.iter().enumerate() {
-            let t = match *p {
+        for i in candidates {
+            let t = match self.primary[i] {
                 Primary::Sphere { oc, oc2, r2 } => {
                     let tpp = add(
                         add(mul(splat(oc[0]), v.dx), mul(splat(oc[1]), v.dy)),

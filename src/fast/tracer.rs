@@ -9,6 +9,7 @@ use std::marker::PhantomData;
 
 use super::analysis::Plan;
 use super::bvh::{Ball, Bvh, RayBounds, Visit};
+use super::tiles::Tiles;
 use super::{FastReal, Kernel};
 use crate::real::{c_max, c_min, Real};
 use crate::trace::{plane_intersect, Color, Shape, Vector, World};
@@ -187,8 +188,11 @@ pub struct FastTracer<R, K> {
     pub(super) all: Accel<R>,
     pub(super) casters: Accel<R>,
     /// Hoisted primary-ray values, in declaration order (empty when the
-    /// BVH is used or the kernel is not the listing's).
+    /// kernel is not the listing's).
     pub(super) primary: Vec<Primary<R>>,
+    /// The objects each block of pixels can hit with its primary rays
+    /// (from [`FastTracer::for_image`]; needs `primary`).
+    pub(super) tiles: Option<Tiles>,
     kernel: PhantomData<K>,
 }
 
@@ -211,7 +215,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             Accel::new(world, |i| world.objects[i].make_shadow, threshold)
         };
         let [cx, cy, cz] = world.camera;
-        let primary = if K::LISTING_SPHERE && all.bvh.is_none() {
+        let primary = if K::LISTING_SPHERE {
             world
                 .objects
                 .iter()
@@ -246,8 +250,25 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             all,
             casters,
             primary,
+            tiles: None,
             kernel: PhantomData,
         }
+    }
+
+    /// This tracer for an image of `width` columns and `height` rows:
+    /// primary rays test only the objects their block of pixels can hit
+    /// ([`Tiles`]; with the listing's kernel only, whose sphere test the
+    /// bounds are made for).
+    pub fn for_image(mut self, width: usize, height: usize) -> Self {
+        if !self.primary.is_empty() {
+            self.tiles = Tiles::new(&self.world, width, height);
+        }
+        self
+    }
+
+    /// The candidate lists of the pixel blocks, if any.
+    pub fn tiles(&self) -> Option<&Tiles> {
+        self.tiles.as_ref()
     }
 
     /// The scene analysis.
@@ -280,13 +301,19 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         self.casters.any_hit::<K>(v, dist)
     }
 
-    /// `ClosestIntersect` for a ray from the camera, from hoisted values.
+    /// `ClosestIntersect` for a ray from the camera, from hoisted values,
+    /// over the objects `candidates` (indices in declaration order; all
+    /// objects that can give a valid `t` must be among them).
     #[inline]
-    fn primary_closest(&self, v: &Vector<R>) -> (R, Option<usize>) {
+    fn primary_closest(
+        &self,
+        v: &Vector<R>,
+        candidates: impl Iterator<Item = usize>,
+    ) -> (R, Option<usize>) {
         let mut tmin = R::NO_INTERSECTION;
         let mut hit = None;
-        for (i, p) in self.primary.iter().enumerate() {
-            let t = match *p {
+        for i in candidates {
+            let t = match self.primary[i] {
                 Primary::Sphere { oc, oc2, r2 } => {
                     let tpp = (oc[0] * v.dx + oc[1] * v.dy) + oc[2] * v.dz;
                     let tdc2 = r2 - (oc2 - tpp * tpp);
@@ -324,13 +351,32 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         (tmin, hit)
     }
 
-    /// Port of `Scene::Ray(N, V, f, I)`, organised for speed.
+    /// `ClosestIntersect` of the primary ray `v` of pixel `(x, z)`.
+    #[inline]
+    fn primary_hit(&self, x: i32, z: i32, v: &Vector<R>) -> (R, Option<usize>) {
+        if self.primary.is_empty() {
+            return self.all.closest::<K>(v);
+        }
+        match self.tiles.as_ref().and_then(|t| t.candidates(x, z, 1)) {
+            Some(c) => self.primary_closest(v, c.iter().map(|&i| i as usize)),
+            None => self.primary_closest(v, 0..self.primary.len()),
+        }
+    }
+
+    /// Port of `Scene::Ray(N, V, f, I)`, organised for speed (`N = 0`:
+    /// `V` starts at the camera).
     pub fn ray(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>) {
         let (t, hit) = if n == 0 && !self.primary.is_empty() {
-            self.primary_closest(&v)
+            self.primary_closest(&v, 0..self.primary.len())
         } else {
             self.all.closest::<K>(&v)
         };
+        self.shade(n, v, f, i, t, hit);
+    }
+
+    /// The rest of `Scene::Ray` once `ClosestIntersect` gave `(t, hit)`.
+    #[inline]
+    fn shade(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>, t: R, hit: Option<usize>) {
         let Some(index) = hit else { return };
         if !self.plan.diffuse {
             return;
@@ -407,7 +453,9 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     pub fn pixel(&self, x: i32, z: i32) -> Color<R> {
         let mut i = self.world.ambient;
         if self.plan.diffuse {
-            self.ray(0, self.world.primary_ray(x, z), R::ONE, &mut i);
+            let v = self.world.primary_ray(x, z);
+            let (t, hit) = self.primary_hit(x, z, &v);
+            self.shade(0, v, R::ONE, &mut i, t, hit);
         }
         i
     }

@@ -1,0 +1,382 @@
+//! [`Tiles`]: per 8x8 block of pixels, the objects a primary ray of that
+//! block can hit, so that `ClosestIntersect` of a ray from the camera tests
+//! only those.
+//!
+//! Pixel `(X, Z)` is traced along `!Vector(Camera, X-CamX, 0-CamY,
+//! Z-CamZ)`: every primary ray starts at the camera. The listing's sphere
+//! test can only succeed (`tdc2 > 0` as computed) when the ray's line
+//! passes within `R' = sqrt(R² + err)` of the centre, `err` being the bound
+//! on the rounding error of `tdc2` that the BVH uses too
+//! ([`super::bvh`]), with `D = |centre - camera|`. The computed direction
+//! differs from the exact `(X-CamX, -CamY, Z-CamZ)` by a few units of
+//! roundoff in angle, which moves the line by at most `64u·D` near the
+//! centre; so a hit needs the exact line within `ρ = R' + 64u·D + 1e-300`
+//! of the centre.
+//!
+//! Projecting onto the `x,y` plane (and the `z,y` plane) shortens
+//! distances, so the projected line must pass within `ρ` of the projected
+//! centre too: that bounds the columns (the rows) of the pixels whose ray
+//! can hit the sphere, an angle interval turned into pixels with a margin
+//! of one pixel for the `f64` trigonometry. Planes (unbounded), spheres
+//! with non-finite values and spheres around the camera go into every
+//! block. Skipping an object whose test cannot succeed changes nothing in
+//! the listing's loop, and each block's list keeps declaration order, so
+//! the first declared object still wins ties.
+
+// `!(a > b)` is true for NaN too, which must give no bound.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use super::FastReal;
+use crate::trace::{Shape, World};
+
+/// Pixels per block side.
+pub const TILE: usize = 8;
+
+/// The candidate objects of each 8x8 block of a `width` x `height` image.
+#[derive(Debug, Clone)]
+pub struct Tiles {
+    width: usize,
+    height: usize,
+    /// Blocks per row.
+    across: usize,
+    /// Block `b` holds `items[start[b] .. start[b + 1]]`.
+    start: Vec<u32>,
+    /// Object indices, in declaration order within each block.
+    items: Vec<u32>,
+}
+
+/// A range of pixel columns or rows, inclusive.
+type Span = (usize, usize);
+
+impl Tiles {
+    /// The blocks of an image of `width` columns (`X = 0 .. width-1`) and
+    /// `height` rows (`Z = 1 ..= height`), or `None` when the camera gives
+    /// no bounds (a non-finite coordinate, or the camera on the screen
+    /// plane `Y = 0`).
+    pub fn new<R: FastReal>(world: &World<R>, width: usize, height: usize) -> Option<Tiles> {
+        let camera = world.camera.map(|c| c.to_f64());
+        let h = -camera[1];
+        if width == 0 || height == 0 || !camera.iter().all(|c| c.is_finite()) || h == 0.0 {
+            return None;
+        }
+        let u = R::UNIT_ROUNDOFF;
+        let across = width.div_ceil(TILE);
+        let down = height.div_ceil(TILE);
+        let blocks = across * down;
+        // The rectangle of blocks of each object (`None`: every block).
+        let rects: Vec<Footprint> = world
+            .objects
+            .iter()
+            .map(|o| match o.shape {
+                Shape::Plane { .. } => Footprint::All,
+                Shape::Sphere { center, radius } => {
+                    let c = center.map(|x| x.to_f64());
+                    footprint(c, radius.to_f64(), camera, u, width, height)
+                }
+            })
+            .collect();
+        // Blocks as half-open ranges; `Empty` as an empty one.
+        let block_span = |r: &Footprint| match *r {
+            Footprint::All => ((0, across), (0, down)),
+            Footprint::Empty => ((0, 0), (0, 0)),
+            Footprint::Rect((x0, x1), (z0, z1)) => {
+                ((x0 / TILE, x1 / TILE + 1), (z0 / TILE, z1 / TILE + 1))
+            }
+        };
+        let mut count = vec![0u32; blocks + 1];
+        for r in &rects {
+            let ((bx0, bx1), (bz0, bz1)) = block_span(r);
+            for bz in bz0..bz1 {
+                for bx in bx0..bx1 {
+                    count[bz * across + bx] += 1;
+                }
+            }
+        }
+        let mut start = vec![0u32; blocks + 1];
+        for b in 0..blocks {
+            start[b + 1] = start[b] + count[b];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; start[blocks] as usize];
+        for (i, r) in rects.iter().enumerate() {
+            let ((bx0, bx1), (bz0, bz1)) = block_span(r);
+            for bz in bz0..bz1 {
+                for bx in bx0..bx1 {
+                    let b = bz * across + bx;
+                    items[fill[b] as usize] = i as u32;
+                    fill[b] += 1;
+                }
+            }
+        }
+        Some(Tiles {
+            width,
+            height,
+            across,
+            start,
+            items,
+        })
+    }
+
+    /// The candidates of the block holding pixels `x .. x + span` of row
+    /// `z`, or `None` when they are not all in one block of the image.
+    #[inline]
+    pub fn candidates(&self, x: i32, z: i32, span: usize) -> Option<&[u32]> {
+        if x < 0 || z < 1 || z as usize > self.height || x as usize >= self.width {
+            return None;
+        }
+        let (x, row) = (x as usize, self.height - z as usize);
+        if x / TILE != (x + span - 1) / TILE {
+            return None;
+        }
+        let b = (row / TILE) * self.across + x / TILE;
+        Some(&self.items[self.start[b] as usize..self.start[b + 1] as usize])
+    }
+
+    /// Number of entries over all blocks (for reports and tests).
+    pub fn entries(&self) -> usize {
+        self.items.len()
+    }
+}
+
+/// Where the primary rays that can hit a sphere lie.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Footprint {
+    /// Anywhere (no bound).
+    All,
+    /// Nowhere on the screen.
+    Empty,
+    /// Within these columns and rows (rows counted from the top: row
+    /// `height - Z`), inclusive.
+    Rect(Span, Span),
+}
+
+/// The pixels whose primary ray can hit the sphere.
+fn footprint(
+    center: [f64; 3],
+    radius: f64,
+    camera: [f64; 3],
+    u: f64,
+    width: usize,
+    height: usize,
+) -> Footprint {
+    if !center.iter().all(|c| c.is_finite()) || !radius.is_finite() {
+        return Footprint::All;
+    }
+    let p = [0, 1, 2].map(|a| center[a] - camera[a]);
+    let d = ((p[0] * p[0] + p[1] * p[1]) + p[2] * p[2]).sqrt() * (1.0 + 1e-9);
+    let r2 = radius * radius;
+    // The BVH's bound on the error of `tdc2`, with `||v|² - 1|` below
+    // 1e-6.
+    let err = 32.0 * u * (r2 + d * d) + 4.0 * 1e-6 * (d * d + r2);
+    let rho = (r2 + err).sqrt() * (1.0 + 1e-9) + 64.0 * u * d + 1e-300;
+    if !rho.is_finite() {
+        return Footprint::All;
+    }
+    let h = -camera[1];
+    // Pixel coordinates: X = CamX + s, Z = CamZ + s; no bound in one
+    // projection leaves that axis whole.
+    let whole = [Some((f64::NEG_INFINITY, f64::INFINITY)), None];
+    let columns = interval(p[0], p[1], h, rho).unwrap_or(whole);
+    let rows = interval(p[2], p[1], h, rho).unwrap_or(whole);
+    let x = pixels(columns, camera[0], 0.0, width as f64 - 1.0);
+    let z = pixels(rows, camera[2], 1.0, height as f64);
+    match (x, z) {
+        (Some(x), Some((zlo, zhi))) => Footprint::Rect(x, (height - zhi, height - zlo)),
+        _ => Footprint::Empty,
+    }
+}
+
+/// The values `s` of directions `(s, h)` (in one of the two projections)
+/// whose line through the origin passes within `rho` of `(a, b)`: at most
+/// two intervals (possibly unbounded), or `None` when every line may.
+fn interval(a: f64, b: f64, h: f64, rho: f64) -> Option<[Option<(f64, f64)>; 2]> {
+    // Lines are unchanged by `d -> -d`: use `(-s, -h)` when `h < 0`.
+    let (flip, h) = if h > 0.0 { (false, h) } else { (true, -h) };
+    let r = a.hypot(b);
+    if !(r > rho) {
+        return None;
+    }
+    // Angles from the +b axis towards +a; the line at angle `psi` passes
+    // within `rho` exactly for `psi` within `beta` of `phi` (mod pi). The
+    // directions `(s, h)`, `h > 0`, have `psi = atan(s/h)` in (-pi/2, pi/2),
+    // which the arcs around `phi - pi`, `phi`, `phi + pi` meet at most two
+    // at a time (`beta < pi/2`).
+    let phi = a.atan2(b);
+    let beta = (rho / r).asin() + 1e-9;
+    let mut out = [None; 2];
+    let mut n = 0;
+    for k in [-1.0, 0.0, 1.0] {
+        let c = phi + k * PI;
+        let (p0, p1) = (c - beta, c + beta);
+        if p1 <= -FRAC_PI_2 || p0 >= FRAC_PI_2 || n == 2 {
+            continue;
+        }
+        let s0 = if p0 <= -FRAC_PI_2 {
+            f64::NEG_INFINITY
+        } else {
+            h * p0.tan()
+        };
+        let s1 = if p1 >= FRAC_PI_2 {
+            f64::INFINITY
+        } else {
+            h * p1.tan()
+        };
+        out[n] = Some(if flip { (-s1, -s0) } else { (s0, s1) });
+        n += 1;
+    }
+    Some(out)
+}
+
+/// The smallest range of integer coordinates `q` in `[first, last]` that
+/// holds every `q` with `q - origin` in one of the intervals `s`, each
+/// widened by one pixel and a relative `1e-9` (for the `f64`
+/// trigonometry), or `None` when there is none.
+fn pixels(s: [Option<(f64, f64)>; 2], origin: f64, first: f64, last: f64) -> Option<Span> {
+    let slack = |v: f64| 1.0 + 1e-9 * (v.abs() + origin.abs());
+    let mut out: Option<Span> = None;
+    for (lo, hi) in s.into_iter().flatten() {
+        let q0 = (origin + lo - slack(lo)).ceil().max(first);
+        let q1 = (origin + hi + slack(hi)).floor().min(last);
+        if q0 <= q1 {
+            let (q0, q1) = (q0 as usize, q1 as usize);
+            out = Some(out.map_or((q0, q1), |(a, b)| (a.min(q0), b.max(q1))));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ObjectDesc, Scene, ShapeDesc};
+    use crate::trace::sphere_intersect;
+
+    /// Every object whose listing test gives a valid `t` for the primary
+    /// ray of a pixel is among the candidates of the pixel's block, and
+    /// the pixel lies in the sphere's footprint; the footprints are tight
+    /// (at most six pixels wider than the hits on each side, for spheres
+    /// whose hits do not reach the screen's edge). Returns the number of
+    /// hits.
+    fn check(scene: &Scene) -> usize {
+        let world: World<f32> = scene.world();
+        let (w, h) = scene.render.resolution();
+        let (w, h) = (w as usize, h as usize);
+        let tiles = Tiles::new(&world, w, h).expect("bounds");
+        let camera = world.camera.map(f64::from);
+        let u = f32::UNIT_ROUNDOFF;
+        let mut hits = 0;
+        for (i, o) in world.objects.iter().enumerate() {
+            let Shape::Sphere { center, radius } = o.shape else {
+                continue;
+            };
+            let fp = footprint(center.map(f64::from), radius.into(), camera, u, w, h);
+            // The hits' bounding box: columns, rows from the top.
+            let mut bbox = (usize::MAX, 0, usize::MAX, 0);
+            for z in 1..=h as i32 {
+                for x in 0..w as i32 {
+                    let v = world.primary_ray(x, z);
+                    let t = sphere_intersect(center, radius, &v);
+                    if !(t > 0.0 && t < f32::INFINITY) {
+                        continue;
+                    }
+                    hits += 1;
+                    let (col, row) = (x as usize, h - z as usize);
+                    bbox = (
+                        bbox.0.min(col),
+                        bbox.1.max(col),
+                        bbox.2.min(row),
+                        bbox.3.max(row),
+                    );
+                    let c = tiles.candidates(x, z, 1).unwrap();
+                    assert!(c.contains(&(i as u32)), "({x},{z}) object {i}");
+                    if let Footprint::Rect((x0, x1), (r0, r1)) = fp {
+                        assert!((x0..=x1).contains(&col) && (r0..=r1).contains(&row));
+                    } else {
+                        assert_eq!(fp, Footprint::All, "({x},{z}) object {i}");
+                    }
+                }
+            }
+            let inner = bbox.1 > 0 && bbox.0 > 0 && bbox.1 < w - 1 && bbox.2 > 0 && bbox.3 < h - 1;
+            if let (true, Footprint::Rect((x0, x1), (r0, r1))) = (inner, fp) {
+                assert!(
+                    bbox.0 - x0 <= 6 && x1 - bbox.1 <= 6 && bbox.2 - r0 <= 6 && r1 - bbox.3 <= 6,
+                    "object {i}: footprint {fp:?}, hits {bbox:?}"
+                );
+            }
+        }
+        hits
+    }
+
+    fn sphere(center: [f64; 3], radius: f64) -> ObjectDesc {
+        ObjectDesc {
+            shape: ShapeDesc::Sphere { center, radius },
+            color: [100.0; 3],
+            rd: 0.9,
+            rs: 0.0,
+            rr: 0.0,
+            max_ref: 0,
+            make_shadow: true,
+        }
+    }
+
+    #[test]
+    fn figure1_blocks_hold_every_hit() {
+        assert!(check(&Scene::figure1()) > 40_000);
+    }
+
+    /// Small spheres all over the view, behind the camera and around it,
+    /// from cameras in front of and behind the screen plane, off centre
+    /// and far away: their silhouettes cross many block edges.
+    #[test]
+    fn random_small_spheres_are_found() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let cameras = [
+            [320.0, -150.0, 240.0],
+            [320.0, 150.0, 240.0],
+            [100.5, -400.25, 500.0],
+            [320.0, -3000.0, 240.0],
+        ];
+        for camera in cameras {
+            let mut scene = Scene::figure1();
+            scene.camera = camera;
+            scene.objects = (0..60)
+                .map(|_| {
+                    let c = [
+                        next() * 2600.0 - 1000.0,
+                        next() * 4000.0 - 1000.0,
+                        next() * 2000.0 - 800.0,
+                    ];
+                    sphere(c, next() * 60.0 + 0.5)
+                })
+                .collect();
+            scene.objects.push(sphere(camera, 10.0));
+            let hits = check(&scene);
+            assert!(hits > 1000, "{camera:?}: {hits}");
+        }
+    }
+
+    /// A sphere nowhere near the view has no block; one around the camera
+    /// has all of them; planes are everywhere.
+    #[test]
+    fn empty_and_full_footprints() {
+        let mut scene = Scene::figure1();
+        scene.objects = vec![
+            sphere([5320.0, -150.0, 240.0], 10.0),
+            sphere([320.0, -150.0, 240.0], 1.0),
+        ];
+        let world: World<f32> = scene.world();
+        let tiles = Tiles::new(&world, 640, 480).unwrap();
+        assert_eq!(tiles.entries(), 80 * 60);
+        assert_eq!(tiles.candidates(0, 480, 8), Some(&[1u32][..]));
+        assert_eq!(tiles.candidates(4, 480, 8), None);
+        assert_eq!(tiles.candidates(640, 480, 1), None);
+    }
+}

@@ -88,8 +88,12 @@ pub struct RayBounds {
 const T_REL: f64 = 1e-3;
 /// Largest `||v|² - 1|` for which bounds are given.
 const MAX_ETA: f64 = 1e-4;
-/// Items per leaf (8 measured faster than 4, 12 and 16 on many-1024).
-const LEAF: usize = 8;
+impl Bvh {
+    /// Items per leaf at most (8 measured faster than 4, 12 and 16 on
+    /// many-1024).
+    pub const LEAF: usize = 8;
+}
+const LEAF: usize = Bvh::LEAF;
 
 /// The hierarchy: nodes in depth-first order and a permutation of the
 /// caller's items.
@@ -279,7 +283,36 @@ impl Bvh {
     /// roughly front-to-back order. The callback gets the item index and
     /// may lower the limit or stop.
     #[inline]
-    pub fn traverse(&self, rb: &RayBounds, mut limit: f64, mut visit: impl FnMut(u32) -> Visit) {
+    pub fn traverse(&self, rb: &RayBounds, limit: f64, mut visit: impl FnMut(u32) -> Visit) {
+        self.traverse_leaves(rb, limit, |first, count| {
+            let mut out = Visit::Continue;
+            for &item in &self.items[first..first + count] {
+                match visit(item) {
+                    Visit::Continue => {}
+                    Visit::Limit(l) => out = Visit::Limit(l),
+                    Visit::Stop => return Visit::Stop,
+                }
+            }
+            out
+        });
+    }
+
+    /// The item order: leaf `(first, count)` of [`Bvh::traverse_leaves`]
+    /// holds `items()[first .. first + count]`.
+    pub fn items(&self) -> &[u32] {
+        &self.items
+    }
+
+    /// [`Bvh::traverse`] a leaf at a time: the callback gets the leaf's
+    /// range `(first, count)` in [`Bvh::items`] (`count` at most
+    /// [`Bvh::LEAF`]) and may lower the limit or stop.
+    #[inline]
+    pub fn traverse_leaves(
+        &self,
+        rb: &RayBounds,
+        mut limit: f64,
+        mut visit: impl FnMut(usize, usize) -> Visit,
+    ) {
         if self.nodes.is_empty() {
             return;
         }
@@ -301,17 +334,14 @@ impl Bvh {
             }
             let node = &self.nodes[index as usize];
             if node.count > 0 {
-                let first = node.start as usize;
-                for &item in &self.items[first..first + node.count as usize] {
-                    match visit(item) {
-                        Visit::Continue => {}
-                        Visit::Limit(l) => {
-                            if l < limit {
-                                limit = l;
-                            }
+                match visit(node.start as usize, node.count as usize) {
+                    Visit::Continue => {}
+                    Visit::Limit(l) => {
+                        if l < limit {
+                            limit = l;
                         }
-                        Visit::Stop => return,
                     }
+                    Visit::Stop => return,
                 }
                 continue;
             }
@@ -354,13 +384,10 @@ impl Bvh {
         }
     }
 
-    fn visit_all(&self, index: usize, visit: &mut impl FnMut(u32) -> Visit) {
+    fn visit_all(&self, index: usize, visit: &mut impl FnMut(usize, usize) -> Visit) {
         let node = &self.nodes[index];
         if node.count > 0 {
-            let first = node.start as usize;
-            for &item in &self.items[first..first + node.count as usize] {
-                visit(item);
-            }
+            visit(node.start as usize, node.count as usize);
         } else {
             self.visit_all(index + 1, visit);
             self.visit_all(node.start as usize, visit);
@@ -609,8 +636,10 @@ mod tests {
             .collect();
         let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
         let mut seen = vec![0; balls.len()];
-        bvh.visit_all(0, &mut |i| {
-            seen[i as usize] += 1;
+        bvh.visit_all(0, &mut |first, count| {
+            for &i in &bvh.items[first..first + count] {
+                seen[i as usize] += 1;
+            }
             Visit::Continue
         });
         assert!(seen.iter().all(|&n| n == 1));

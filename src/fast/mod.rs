@@ -32,6 +32,7 @@
 pub mod analysis;
 pub mod bvh;
 pub mod packet;
+pub mod pencil;
 pub mod rows;
 pub mod tiles;
 pub mod tracer;

@@ -191,7 +191,7 @@ fn footprint(
 /// The values `s` of directions `(s, h)` (in one of the two projections)
 /// whose line through the origin passes within `rho` of `(a, b)`: at most
 /// two intervals (possibly unbounded), or `None` when every line may.
-fn interval(a: f64, b: f64, h: f64, rho: f64) -> Option<[Option<(f64, f64)>; 2]> {
+pub(super) fn interval(a: f64, b: f64, h: f64, rho: f64) -> Option<[Option<(f64, f64)>; 2]> {
     // Lines are unchanged by `d -> -d`: use `(-s, -h)` when `h < 0`.
     let (flip, h) = if h > 0.0 { (false, h) } else { (true, -h) };
     let r = a.hypot(b);

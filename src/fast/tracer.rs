@@ -9,6 +9,7 @@ use std::marker::PhantomData;
 
 use super::analysis::Plan;
 use super::bvh::{Ball, Bvh, RayBounds, Visit};
+use super::pencil::Pencil;
 use super::tiles::Tiles;
 use super::{FastReal, Kernel};
 use crate::real::{c_max, c_min, Real};
@@ -30,6 +31,60 @@ pub(super) struct Accel<R> {
     planes: Vec<(u32, [R; 3], R)>,
     /// Over `spheres`, when there are enough of them.
     pub(super) bvh: Option<Bvh>,
+    /// The tree's spheres in its item order, for whole-leaf tests.
+    leaves: LeafSpheres<R>,
+}
+
+/// The spheres of a [`Bvh`] in its item order, component by component,
+/// padded so that every leaf can be read as [`Bvh::LEAF`] lanes: the
+/// listing's `Sphere::Intersect` runs on a whole leaf at once, lane by lane
+/// the same operations.
+#[derive(Debug, Clone, Default)]
+struct LeafSpheres<R> {
+    x: Vec<R>,
+    y: Vec<R>,
+    z: Vec<R>,
+    /// `R*R`.
+    r2: Vec<R>,
+    /// Index in `World::objects`.
+    index: Vec<u32>,
+}
+
+impl<R: FastReal> LeafSpheres<R> {
+    fn new(bvh: &Bvh, spheres: &[(u32, [R; 3], R)]) -> Self {
+        let mut out = LeafSpheres::default();
+        let pad = (u32::MAX, [R::ZERO; 3], R::ZERO);
+        let items = bvh.items().iter().map(|&k| spheres[k as usize]);
+        for (i, c, r) in items.chain(std::iter::repeat_n(pad, Bvh::LEAF - 1)) {
+            out.x.push(c[0]);
+            out.y.push(c[1]);
+            out.z.push(c[2]);
+            out.r2.push(r * r);
+            out.index.push(i);
+        }
+        out
+    }
+
+    /// `Sphere::Intersect` of ray `v` with the spheres `first ..
+    /// first + LEAF` (lanes past the leaf hold other spheres' values).
+    #[inline(always)]
+    fn leaf_t(&self, first: usize, v: &Vector<R>) -> [R; Bvh::LEAF] {
+        const N: usize = Bvh::LEAF;
+        let lane = |a: &[R]| -> [R; N] { a[first..first + N].try_into().unwrap() };
+        let (x, y, z, r2) = (lane(&self.x), lane(&self.y), lane(&self.z), lane(&self.r2));
+        let mut t = [R::NO_INTERSECTION; N];
+        for k in 0..N {
+            let (ox, oy, oz) = (x[k] - v.x, y[k] - v.y, z[k] - v.z);
+            let tpp = (ox * v.dx + oy * v.dy) + oz * v.dz;
+            let tdc2 = r2[k] - (((ox * ox + oy * oy) + oz * oz) - tpp * tpp);
+            let s = tdc2.sqrt();
+            let m = c_min(tpp - s, tpp + s);
+            if tdc2 > R::ZERO && m > R::ZERO {
+                t[k] = m;
+            }
+        }
+        t
+    }
 }
 
 impl<R: FastReal> Accel<R> {
@@ -64,11 +119,15 @@ impl<R: FastReal> Accel<R> {
             );
             Bvh::new(&balls, R::UNIT_ROUNDOFF, &points)
         });
+        let leaves = bvh
+            .as_ref()
+            .map_or_else(LeafSpheres::default, |b| LeafSpheres::new(b, &spheres));
         Accel {
             linear,
             spheres,
             planes,
             bvh,
+            leaves,
         }
     }
 
@@ -119,14 +178,30 @@ impl<R: FastReal> Accel<R> {
         } else {
             best.0.to_f64()
         };
-        bvh.traverse(&rb, limit, |k| {
-            let (i, c, r) = self.spheres[k as usize];
-            if better(&mut best, K::sphere(c, r, v), i) {
-                Visit::Limit(best.0.to_f64())
-            } else {
-                Visit::Continue
-            }
-        });
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            bvh.traverse_leaves(&rb, limit, |first, count| {
+                let t = leaves.leaf_t(first, v);
+                let mut changed = false;
+                for (&t, &i) in t.iter().zip(&leaves.index[first..first + count]) {
+                    changed |= better(&mut best, t, i);
+                }
+                if changed {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        } else {
+            bvh.traverse(&rb, limit, |k| {
+                let (i, c, r) = self.spheres[k as usize];
+                if better(&mut best, K::sphere(c, r, v), i) {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        }
         if best.1 == u32::MAX {
             (R::NO_INTERSECTION, None)
         } else {
@@ -154,6 +229,19 @@ impl<R: FastReal> Accel<R> {
             return true;
         }
         let mut found = false;
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            bvh.traverse_leaves(&rb, dist.to_f64(), |first, count| {
+                let t = leaves.leaf_t(first, v);
+                if t[..count].iter().any(|&t| blocks(t)) {
+                    found = true;
+                    Visit::Stop
+                } else {
+                    Visit::Continue
+                }
+            });
+            return found;
+        }
         bvh.traverse(&rb, dist.to_f64(), |k| {
             let (_, c, r) = self.spheres[k as usize];
             if blocks(K::sphere(c, r, v)) {
@@ -164,6 +252,50 @@ impl<R: FastReal> Accel<R> {
             }
         });
         found
+    }
+}
+
+impl<R: FastReal> Accel<R> {
+    /// [`Accel::any_hit`] over the planes and the spheres at positions
+    /// `candidates` of `spheres` (holding every sphere that can block).
+    #[inline]
+    fn any_hit_in<K: Kernel<R>>(&self, v: &Vector<R>, dist: R, candidates: &[u32]) -> bool {
+        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
+        self.planes
+            .iter()
+            .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
+            || candidates.iter().any(|&k| {
+                let (_, c, r) = self.spheres[k as usize];
+                blocks(K::sphere(c, r, v))
+            })
+    }
+
+    /// [`Accel::closest`] over the planes and the spheres at positions
+    /// `candidates` of `spheres` (holding every sphere that can give a
+    /// valid `t`): the smallest valid `t`, the first declared on ties.
+    #[inline]
+    fn closest_in<K: Kernel<R>>(&self, v: &Vector<R>, candidates: &[u32]) -> (R, Option<usize>) {
+        let mut best = (R::NO_INTERSECTION, u32::MAX);
+        for &(i, n, d) in &self.planes {
+            better(&mut best, plane_intersect(n, d, v), i);
+        }
+        for &k in candidates {
+            let (i, c, r) = self.spheres[k as usize];
+            better(&mut best, K::sphere(c, r, v), i);
+        }
+        if best.1 == u32::MAX {
+            (R::NO_INTERSECTION, None)
+        } else {
+            (best.0, Some(best.1 as usize))
+        }
+    }
+
+    /// The spheres as `(centre, radius)` in `f64`.
+    fn balls(&self) -> Vec<([f64; 3], f64)> {
+        self.spheres
+            .iter()
+            .map(|&(_, c, r)| (c.map(|x| x.to_f64()), r.to_f64()))
+            .collect()
     }
 }
 
@@ -193,6 +325,13 @@ pub struct FastTracer<R, K> {
     /// The objects each block of pixels can hit with its primary rays
     /// (from [`FastTracer::for_image`]; needs `primary`).
     pub(super) tiles: Option<Tiles>,
+    /// Per light, the casters each shadow-ray direction can meet (with
+    /// the listing's kernel, when the casters have a BVH).
+    pencils: Vec<Option<Pencil>>,
+    /// Per object, for reflective planes: the objects that reflection
+    /// rays through the camera's mirror image can meet (with the
+    /// listing's kernel, when the objects have a BVH).
+    mirrors: Vec<Option<Pencil>>,
     kernel: PhantomData<K>,
 }
 
@@ -244,6 +383,41 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         } else {
             Vec::new()
         };
+        let u = R::UNIT_ROUNDOFF;
+        let pencils = if K::LISTING_SPHERE && casters.bvh.is_some() {
+            let balls = casters.balls();
+            world
+                .lights
+                .iter()
+                // `!us` is a unit vector within 6u: allow 8u.
+                .map(|l| Pencil::around(l.position.map(|x| x.to_f64()), &balls, u, 8.0 * u))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mirrors = if K::LISTING_SPHERE && all.bvh.is_some() {
+            let balls = all.balls();
+            let camera = world.camera.map(|x| x.to_f64());
+            world
+                .objects
+                .iter()
+                .map(|o| match o.shape {
+                    Shape::Plane { normal, d } if o.max_ref > 0 && o.rr > R::ZERO => {
+                        let n = normal.map(|x| x.to_f64());
+                        let n2 = (n[0] * n[0] + n[1] * n[1]) + n[2] * n[2];
+                        let s =
+                            (n[0] * camera[0] + n[1] * camera[1] + n[2] * camera[2] + d.to_f64())
+                                / n2;
+                        let image = [0, 1, 2].map(|a| camera[a] - 2.0 * s * n[a]);
+                        // The reflected direction of two unit vectors.
+                        Pencil::around(image, &balls, u, 64.0 * u)
+                    }
+                    _ => None,
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         FastTracer {
             world: world.clone(),
             plan,
@@ -251,6 +425,8 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             casters,
             primary,
             tiles: None,
+            pencils,
+            mirrors,
             kernel: PhantomData,
         }
     }
@@ -299,6 +475,33 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// distance `dist`: `true` when the point is in shadow.
     pub fn shadowed(&self, v: &Vector<R>, dist: R) -> bool {
         self.casters.any_hit::<K>(v, dist)
+    }
+
+    /// [`FastTracer::shadowed`] for a shadow ray towards light `light`
+    /// from a hit point at distance `dist` (`us.Length()`), through the
+    /// light's [`Pencil`] when it serves the ray.
+    #[inline]
+    fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
+        if let Some(Some(pencil)) = self.pencils.get(light) {
+            let (o, d) = origin_direction(v);
+            if let Some(c) = pencil.candidates(o, d) {
+                return self.casters.any_hit_in::<K>(v, dist, c);
+            }
+        }
+        self.casters.any_hit::<K>(v, dist)
+    }
+
+    /// `ClosestIntersect` of the reflection ray `v` off object `from`,
+    /// through the object's mirror [`Pencil`] when it serves the ray.
+    #[inline]
+    fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
+        if let Some(Some(pencil)) = self.mirrors.get(from) {
+            let (o, d) = origin_direction(v);
+            if let Some(c) = pencil.candidates(o, d) {
+                return self.all.closest_in::<K>(v, c);
+            }
+        }
+        self.all.closest::<K>(v)
     }
 
     /// `ClosestIntersect` for a ray from the camera, from hoisted values,
@@ -385,7 +588,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         let p = K::hit_point(&object.shape, &v, t);
         let un = object.shape.normal(&p).unit();
         let specular = self.plan.specular && n == 0 && object.rs > R::ZERO;
-        for light in &self.world.lights {
+        for (li, light) in self.world.lights.iter().enumerate() {
             let us = Vector::new(
                 p.x,
                 p.y,
@@ -424,7 +627,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             }
             if self.plan.shadow {
                 let shadow_ray = K::spawn(&object.shape, &un, usu);
-                if self.casters.any_hit::<K>(&shadow_ray, us.length()) {
+                if self.shadowed_towards(li, &shadow_ray, us.length()) {
                     continue;
                 }
             }
@@ -437,7 +640,8 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
                 .scale(v.dot(un))
                 .plus(v);
             let uw = K::spawn(&object.shape, &un, uw);
-            self.ray(n + 1, uw, f * object.rr, i);
+            let (t, hit) = self.reflection_closest(index, &uw);
+            self.shade(n + 1, uw, f * object.rr, i, t, hit);
         }
     }
 
@@ -471,6 +675,15 @@ fn better<R: Real>(best: &mut (R, u32), t: R, i: u32) -> bool {
     } else {
         false
     }
+}
+
+/// A ray's origin and direction in `f64`.
+#[inline(always)]
+fn origin_direction<R: Real>(v: &Vector<R>) -> ([f64; 3], [f64; 3]) {
+    (
+        [v.x.to_f64(), v.y.to_f64(), v.z.to_f64()],
+        [v.dx.to_f64(), v.dy.to_f64(), v.dz.to_f64()],
+    )
 }
 
 #[inline(always)]

@@ -1,0 +1,373 @@
+//! [`Pencil`]: for the lines that pass near one point, the spheres each
+//! direction can meet, so that such a ray tests only those.
+//!
+//! Shadow rays start at a hit point and point at their light: their lines
+//! pass (as computed, within a few units of roundoff) through the light.
+//! Reflection rays of the primary rays off a plane pass near the camera's
+//! mirror image in that plane. A pencil is built around such a point `Q`
+//! with a distance `δ`, and serves a ray only after measuring (in `f64`,
+//! from the ray's own values) that its line passes within `δ` of `Q`, that
+//! its origin lies within `reach` of `Q`, and that its direction has
+//! `||v|² - 1| <= η`: nothing about how the ray was made is assumed.
+//!
+//! The listing's sphere test can only succeed when the ray's line passes
+//! within `sqrt(R² + err)` of the centre `c`, `err` the BVH's bound on the
+//! rounding error of `tdc2` ([`super::bvh`]) with `D = reach + |c - Q|`
+//! bounding `|OC|` and `η` bounding `||v|² - 1|`; so the parallel line through `Q` passes within `ρ =
+//! sqrt(R² + err) + δ` of the centre.
+//!
+//! Directions are cells of a cube around `Q`: face `m` holds the
+//! directions whose largest component (in absolute value) is axis `m`, at
+//! face coordinates `d_j/d_m`, `d_k/d_m` in `[-1, 1]` (the same for `d` and
+//! `-d`, as lines need). Projected onto the `(j, m)` plane (and the `(k,
+//! m)` plane), the line must still pass within `ρ` of the projected
+//! centre, which bounds each face coordinate to an interval
+//! ([`super::tiles::interval`]); the sphere goes into every cell of that
+//! rectangle (widened by `1e-9` for the `f64` trigonometry), in the order
+//! of the caller's list.
+
+// `!(a > b)` is true for NaN too, which must give no bound.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::tiles::interval;
+
+/// Cells per face side for `spheres` spheres: about four per sphere
+/// across the three faces' width.
+fn side(spheres: usize) -> usize {
+    ((spheres as f64).sqrt() * 4.0).clamp(16.0, 256.0) as usize
+}
+
+/// The spheres that the lines through a point can meet, per direction.
+#[derive(Debug, Clone)]
+pub struct Pencil {
+    point: [f64; 3],
+    /// Largest distance from `point` of the origin of a ray served.
+    reach: f64,
+    /// Largest distance from `point` of the line of a ray served.
+    delta: f64,
+    /// Largest `||v|² - 1|` of a ray served.
+    eta: f64,
+    side: usize,
+    /// Cell `c` (`(m * side + i) * side + j`) holds
+    /// `items[start[c] .. start[c + 1]]`.
+    start: Vec<u32>,
+    /// Positions in the caller's sphere list, ascending within each cell.
+    items: Vec<u32>,
+}
+
+impl Pencil {
+    /// The pencil of lines within `delta` of `point` whose origin is at
+    /// most `reach` from it and whose direction has `||v|² - 1| <= eta`,
+    /// over `spheres` (centre, radius), for a float type of unit roundoff
+    /// `u`; `None` when a value is not finite.
+    pub fn new(
+        point: [f64; 3],
+        bounds: PencilBounds,
+        spheres: &[([f64; 3], f64)],
+        u: f64,
+    ) -> Option<Pencil> {
+        let PencilBounds { reach, delta, eta } = bounds;
+        let finite = point.iter().all(|x| x.is_finite())
+            && reach.is_finite()
+            && delta.is_finite()
+            && eta.is_finite();
+        if !finite {
+            return None;
+        }
+        if spheres
+            .iter()
+            .any(|(c, r)| !c.iter().all(|x| x.is_finite()) || !r.is_finite())
+        {
+            return None;
+        }
+        let side = side(spheres.len());
+        let cells = 3 * side * side;
+        let mut rects = Vec::with_capacity(spheres.len());
+        for (c, r) in spheres {
+            let p = [0, 1, 2].map(|a| c[a] - point[a]);
+            let dc = dist(*c, point);
+            let d = (reach + dc) * (1.0 + 1e-9);
+            let r2 = r * r;
+            let err = 32.0 * u * (r2 + d * d) + 4.0 * eta * (d * d + r2);
+            let rho = (r2 + err).sqrt() * (1.0 + 1e-9) + delta;
+            if !rho.is_finite() {
+                return None;
+            }
+            let mut faces = [None; 3];
+            for (m, face) in faces.iter_mut().enumerate() {
+                *face = if !(dc > rho) {
+                    // The point is (nearly) inside the sphere.
+                    Some(((0, side - 1), (0, side - 1)))
+                } else {
+                    let (j, k) = others(m);
+                    face_range(p[j], p[m], rho, side).zip(face_range(p[k], p[m], rho, side))
+                };
+            }
+            rects.push(faces);
+        }
+        let mut count = vec![0u32; cells + 1];
+        for faces in &rects {
+            for_cells(faces, side, |c| count[c] += 1);
+        }
+        let mut start = vec![0u32; cells + 1];
+        for c in 0..cells {
+            start[c + 1] = start[c] + count[c];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; start[cells] as usize];
+        for (k, faces) in rects.iter().enumerate() {
+            for_cells(faces, side, |c| {
+                items[fill[c] as usize] = k as u32;
+                fill[c] += 1;
+            });
+        }
+        Some(Pencil {
+            point,
+            reach,
+            delta,
+            eta,
+            side,
+            start,
+            items,
+        })
+    }
+
+    /// The pencil around `point` for rays from the spheres and what lies
+    /// among them: `reach` the farthest sphere's distance plus its radius,
+    /// and one more; `delta = 64u(|point| + reach + 1)`, a generous bound
+    /// on how far the computed line of a shadow ray misses its light (the
+    /// rounding of `L - p`, of `!us` and of the `0.01` offset, each a few
+    /// `u` of the coordinates); `eta` as given. Rays outside these bounds
+    /// are not served.
+    pub fn around(
+        point: [f64; 3],
+        spheres: &[([f64; 3], f64)],
+        u: f64,
+        eta: f64,
+    ) -> Option<Pencil> {
+        let far = spheres
+            .iter()
+            .map(|(c, r)| dist(*c, point) + r.abs())
+            .fold(0.0f64, f64::max);
+        let reach = far + 1.0;
+        let delta = 64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0);
+        Pencil::new(point, PencilBounds { reach, delta, eta }, spheres, u)
+    }
+
+    /// The spheres that the ray with origin `o` and direction `d` can
+    /// meet, or `None` when the ray is not one this pencil serves.
+    #[inline]
+    pub fn candidates(&self, o: [f64; 3], d: [f64; 3]) -> Option<&[u32]> {
+        let w = [
+            o[0] - self.point[0],
+            o[1] - self.point[1],
+            o[2] - self.point[2],
+        ];
+        let d2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
+        let w2 = (w[0] * w[0] + w[1] * w[1]) + w[2] * w[2];
+        let x = [
+            w[1] * d[2] - w[2] * d[1],
+            w[2] * d[0] - w[0] * d[2],
+            w[0] * d[1] - w[1] * d[0],
+        ];
+        // The line's squared distance from the point, |w x d|² / |d|²,
+        // with a margin for this f64 arithmetic.
+        let x2 = (x[0] * x[0] + x[1] * x[1]) + x[2] * x[2];
+        let served = (d2 - 1.0).abs() <= self.eta
+            && w2 <= self.reach * self.reach * (1.0 - 1e-9)
+            && x2 * (1.0 + 1e-9) + 1e-18 * w2 <= self.delta * self.delta * d2;
+        if !served {
+            return None;
+        }
+        let (ax, ay, az) = (d[0].abs(), d[1].abs(), d[2].abs());
+        let m = if ax >= ay && ax >= az {
+            0
+        } else if ay >= az {
+            1
+        } else {
+            2
+        };
+        let (j, k) = others(m);
+        let (a, b) = (d[j] / d[m], d[k] / d[m]);
+        if !(a.abs() <= 1.0 && b.abs() <= 1.0) {
+            return None;
+        }
+        let c = (m * self.side + cell(a, self.side)) * self.side + cell(b, self.side);
+        Some(&self.items[self.start[c] as usize..self.start[c + 1] as usize])
+    }
+
+    /// The point the lines go through.
+    pub fn point(&self) -> [f64; 3] {
+        self.point
+    }
+
+    /// Number of entries over all cells (for reports and tests).
+    pub fn entries(&self) -> usize {
+        self.items.len()
+    }
+}
+
+/// The cells along one face coordinate `d_a/d_m` whose lines can pass
+/// within `rho` of the point `(pa, pm)` of the `(a, m)` plane, one cell
+/// wider on each side; `None` when there is none.
+fn face_range(pa: f64, pm: f64, rho: f64, side: usize) -> Option<(usize, usize)> {
+    let Some(pieces) = interval(pa, pm, 1.0, rho) else {
+        return Some((0, side - 1));
+    };
+    let mut out: Option<(usize, usize)> = None;
+    for (lo, hi) in pieces.into_iter().flatten() {
+        let (lo, hi) = (lo.max(-1.0), hi.min(1.0));
+        if lo <= hi {
+            let c0 = cell(lo - 1e-9, side);
+            let c1 = cell(hi + 1e-9, side);
+            out = Some(out.map_or((c0, c1), |(a, b)| (a.min(c0), b.max(c1))));
+        }
+    }
+    out
+}
+
+/// Cells `(i0, i1)` by `(j0, j1)` of a face, inclusive.
+type CellRect = ((usize, usize), (usize, usize));
+
+/// The rays a [`Pencil`] serves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PencilBounds {
+    /// Largest distance of a ray's origin from the point.
+    pub reach: f64,
+    /// Largest distance of a ray's line from the point.
+    pub delta: f64,
+    /// Largest `||v|² - 1|` of a ray's direction.
+    pub eta: f64,
+}
+
+/// The two axes other than `m`, in order.
+#[inline]
+fn others(m: usize) -> (usize, usize) {
+    match m {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
+
+/// The cell of face coordinate `a` in `[-1, 1]`.
+#[inline]
+fn cell(a: f64, side: usize) -> usize {
+    (((a + 1.0) * 0.5 * side as f64) as usize).min(side - 1)
+}
+
+/// Calls `f` with every cell of the per-face rectangles `faces`.
+fn for_cells(faces: &[Option<CellRect>; 3], side: usize, mut f: impl FnMut(usize)) {
+    for (m, face) in faces.iter().enumerate() {
+        if let Some(((i0, i1), (j0, j1))) = *face {
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    f((m * side + i) * side + j);
+                }
+            }
+        }
+    }
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trace::{sphere_intersect, Vector};
+
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn point(&mut self, lo: f64, hi: f64) -> [f64; 3] {
+            [0; 3].map(|_| lo + (hi - lo) * self.next())
+        }
+    }
+
+    /// Shadow rays made as the listing makes them (`us = L - p`, `!us`,
+    /// `^0.01`) from points on the spheres and on a floor, towards a light
+    /// among them: for every ray the pencil serves, every sphere whose
+    /// listing test gives a valid `t` is a candidate; most rays are served
+    /// and their lists are short.
+    #[test]
+    fn served_shadow_rays_list_every_sphere_they_hit() {
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        let spheres: Vec<([f64; 3], f64)> = (0..300)
+            .map(|_| (rng.point(-2000.0, 2000.0), 5.0 + 150.0 * rng.next()))
+            .collect();
+        let light = [700.0, -400.0, 800.0];
+        let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
+        let pencil = Pencil::around(light, &spheres, u, 8.0 * u).unwrap();
+        let s32: Vec<([f32; 3], f32)> = spheres
+            .iter()
+            .map(|(c, r)| (c.map(|x| x as f32), *r as f32))
+            .collect();
+        let (mut served, mut listed, mut hits) = (0usize, 0usize, 0usize);
+        let rays = 40_000;
+        for k in 0..rays {
+            // A point on a sphere's surface or on the floor z = -1500.
+            let p: [f32; 3] = if k % 3 == 0 {
+                let q = rng.point(-3000.0, 3000.0);
+                [q[0] as f32, q[1] as f32, -1500.0]
+            } else {
+                let (c, r) = s32[k % s32.len()];
+                let d = rng.point(-1.0, 1.0);
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                [0, 1, 2].map(|a| c[a] + r * (d[a] / n) as f32)
+            };
+            let l = light.map(|x| x as f32);
+            let us = Vector::new(p[0], p[1], p[2], l[0] - p[0], l[1] - p[1], l[2] - p[2]);
+            let v = us.unit().advance(0.01);
+            let o = [v.x, v.y, v.z].map(f64::from);
+            let d = [v.dx, v.dy, v.dz].map(f64::from);
+            let Some(c) = pencil.candidates(o, d) else {
+                continue;
+            };
+            served += 1;
+            listed += c.len();
+            for (i, (center, radius)) in s32.iter().enumerate() {
+                let t = sphere_intersect(*center, *radius, &v);
+                if t > 0.0 && t < f32::INFINITY {
+                    hits += 1;
+                    assert!(c.contains(&(i as u32)), "ray {k}: sphere {i}");
+                }
+            }
+        }
+        assert!(served * 10 > rays * 9, "{served} of {rays} served");
+        assert!(hits > 5_000, "{hits} hits");
+        assert!(listed < 4 * served, "{listed} candidates for {served} rays");
+    }
+
+    /// Rays whose line misses the point, whose origin is too far or whose
+    /// direction is not unit are not served.
+    #[test]
+    fn other_rays_are_not_served() {
+        let spheres = [([0.0, 1000.0, 0.0], 50.0)];
+        let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
+        let pencil = Pencil::around([0.0; 3], &spheres, u, 8.0 * u).unwrap();
+        assert!(pencil
+            .candidates([0.0, 500.0, 0.0], [0.0, -1.0, 0.0])
+            .is_some());
+        assert!(pencil
+            .candidates([1.0, 500.0, 0.0], [0.0, -1.0, 0.0])
+            .is_none());
+        assert!(pencil
+            .candidates([0.0, 5000.0, 0.0], [0.0, -1.0, 0.0])
+            .is_none());
+        assert!(pencil
+            .candidates([0.0, 500.0, 0.0], [0.0, -1.001, 0.0])
+            .is_none());
+        assert!(pencil
+            .candidates([0.0, 500.0, 0.0], [f64::NAN, -1.0, 0.0])
+            .is_none());
+        assert!(Pencil::around([f64::NAN; 3], &spheres, u, u).is_none());
+    }
+}

@@ -30,6 +30,8 @@
 // not a style choice.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use std::ops::Range;
+
 /// A sphere as the tree sees it (`f64` copies of the tracer's values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ball {
@@ -147,7 +149,7 @@ impl Bvh {
             .fold(0.0, f64::max)
             * (1.0 + 1e-9);
         if !balls.is_empty() {
-            build(balls, &mut items, 0, &mut nodes);
+            build(balls, &mut items, &mut nodes);
         }
         let mut region = Bounds::EMPTY;
         for b in balls {
@@ -521,69 +523,145 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]).sqrt()
 }
 
-/// Builds the subtree over `items[..]` (offset `base` in the whole item
-/// list) by splits chosen by the surface area heuristic.
-fn build(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) {
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for &i in items.iter() {
-        let b = balls[i as usize];
-        let r = b.radius.abs();
-        for a in 0..3 {
-            lo[a] = lo[a].min(b.center[a] - r);
-            hi[a] = hi[a].max(b.center[a] + r);
+/// What [`build`] works on: the items of the subtree being built, sorted
+/// along each axis, in `sorted[a][range]` for the same range on all
+/// three axes.
+struct Builder {
+    /// Per item: its box (centre minus and plus the absolute radius).
+    boxes: Vec<([f64; 3], [f64; 3])>,
+    /// Per axis: the items by centre along it, ties by item (a total
+    /// order, so the items of any subtree, as a subsequence, are in the
+    /// order a sort of just them would give).
+    sorted: [Vec<u32>; 3],
+    /// Per item: whether it goes to the left child of the split being
+    /// made.
+    left: Vec<bool>,
+    /// Scratch: the area of the right part per split position; the other
+    /// side's items while partitioning.
+    right_area: Vec<f64>,
+    scratch: Vec<u32>,
+}
+
+/// Builds the tree over `balls` into `nodes` and `items` (depth-first,
+/// left child first) by splits chosen by the surface area heuristic over
+/// the three axes. The items of each node are sorted once per axis for
+/// the whole tree and kept sorted by stable partitions, so every node
+/// sees exactly the orders a sort of its own items would give.
+fn build(balls: &[Ball], items: &mut [u32], nodes: &mut Vec<Node>) {
+    let n = items.len();
+    let mut b = Builder {
+        boxes: balls
+            .iter()
+            .map(|b| {
+                let r = b.radius.abs();
+                (b.center.map(|c| c - r), b.center.map(|c| c + r))
+            })
+            .collect(),
+        sorted: [0, 1, 2].map(|axis| {
+            let mut v: Vec<u32> = (0..n as u32).collect();
+            sort_axis(balls, &mut v, axis);
+            v
+        }),
+        left: vec![false; n],
+        right_area: vec![0.0; n],
+        scratch: Vec::with_capacity(n),
+    };
+    b.node(items, 0..n, None, nodes);
+}
+
+impl Builder {
+    /// Builds the subtree over the items in `range`; `order` is the axis
+    /// along which the parent split them (`None` at the root, whose items
+    /// are in `items`' order): the order in which a leaf lists them and in
+    /// which the node's box is accumulated.
+    fn node(
+        &mut self,
+        items: &mut [u32],
+        range: Range<usize>,
+        order: Option<usize>,
+        nodes: &mut Vec<Node>,
+    ) {
+        let list = match order {
+            Some(a) => &self.sorted[a][range.clone()],
+            None => &items[range.clone()],
+        };
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &i in list {
+            let (blo, bhi) = &self.boxes[i as usize];
+            for a in 0..3 {
+                lo[a] = lo[a].min(blo[a]);
+                hi[a] = hi[a].max(bhi[a]);
+            }
         }
-    }
-    // Round outwards, so that the box holds the exact ball.
-    for a in 0..3 {
-        lo[a] -= lo[a].abs() * 1e-12;
-        hi[a] += hi[a].abs() * 1e-12;
-    }
-    let me = nodes.len();
-    if items.len() <= LEAF {
+        // Round outwards, so that the box holds the exact ball.
+        for a in 0..3 {
+            lo[a] -= lo[a].abs() * 1e-12;
+            hi[a] += hi[a].abs() * 1e-12;
+        }
+        let me = nodes.len();
+        let n = range.len();
+        if n <= LEAF {
+            if let Some(a) = order {
+                items[range.clone()].copy_from_slice(&self.sorted[a][range.clone()]);
+            }
+            nodes.push(Node {
+                lo,
+                hi,
+                start: range.start as u32,
+                count: n as u16,
+            });
+            return;
+        }
+        // Surface area heuristic over the three axes.
+        let mut best = (f64::INFINITY, 0usize, n / 2);
+        for axis in 0..3 {
+            let list = &self.sorted[axis][range.clone()];
+            let mut bx = Bounds::EMPTY;
+            for k in (1..n).rev() {
+                bx.add_box(&self.boxes[list[k] as usize]);
+                self.right_area[k] = bx.area();
+            }
+            let mut bx = Bounds::EMPTY;
+            for k in 1..n {
+                bx.add_box(&self.boxes[list[k - 1] as usize]);
+                let cost = bx.area() * k as f64 + self.right_area[k] * (n - k) as f64;
+                if cost < best.0 {
+                    best = (cost, axis, k);
+                }
+            }
+        }
+        let (_, axis, mid) = best;
+        // Split the other two axes' lists the same way, keeping their
+        // orders.
+        for (k, &i) in self.sorted[axis][range.clone()].iter().enumerate() {
+            self.left[i as usize] = k < mid;
+        }
+        for other in (0..3).filter(|&a| a != axis) {
+            let list = &mut self.sorted[other][range.clone()];
+            self.scratch.clear();
+            let mut to = 0;
+            for k in 0..n {
+                let i = list[k];
+                if self.left[i as usize] {
+                    list[to] = i;
+                    to += 1;
+                } else {
+                    self.scratch.push(i);
+                }
+            }
+            list[to..].copy_from_slice(&self.scratch);
+        }
         nodes.push(Node {
             lo,
             hi,
-            start: base as u32,
-            count: items.len() as u16,
+            start: 0,
+            count: 0,
         });
-        return;
+        let split = range.start + mid;
+        self.node(items, range.start..split, Some(axis), nodes);
+        nodes[me].start = nodes.len() as u32;
+        self.node(items, split..range.end, Some(axis), nodes);
     }
-    // Surface area heuristic over the three axes (sorted by centre,
-    // ties by item so the tree does not depend on the sort).
-    let n = items.len();
-    let mut best = (f64::INFINITY, 0usize, n / 2);
-    let mut right_area = vec![0.0; n];
-    for axis in 0..3 {
-        sort_axis(balls, items, axis);
-        let mut bx = Bounds::EMPTY;
-        for k in (1..n).rev() {
-            bx.add(&balls[items[k] as usize]);
-            right_area[k] = bx.area();
-        }
-        let mut bx = Bounds::EMPTY;
-        for k in 1..n {
-            bx.add(&balls[items[k - 1] as usize]);
-            let cost = bx.area() * k as f64 + right_area[k] * (n - k) as f64;
-            if cost < best.0 {
-                best = (cost, axis, k);
-            }
-        }
-    }
-    let (_, axis, mid) = best;
-    if axis != 2 {
-        // (The last sort above was along axis 2.)
-        sort_axis(balls, items, axis);
-    }
-    nodes.push(Node {
-        lo,
-        hi,
-        start: 0,
-        count: 0,
-    });
-    let (left, right) = items.split_at_mut(mid);
-    build(balls, left, base, nodes);
-    nodes[me].start = nodes.len() as u32;
-    build(balls, right, base + mid, nodes);
 }
 
 fn sort_axis(balls: &[Ball], items: &mut [u32], axis: usize) {
@@ -613,6 +691,14 @@ impl Bounds {
         for a in 0..3 {
             self.lo[a] = self.lo[a].min(b.center[a] - r);
             self.hi[a] = self.hi[a].max(b.center[a] + r);
+        }
+    }
+
+    /// [`Bounds::add`] of a ball given by its box.
+    fn add_box(&mut self, (lo, hi): &([f64; 3], [f64; 3])) {
+        for a in 0..3 {
+            self.lo[a] = self.lo[a].min(lo[a]);
+            self.hi[a] = self.hi[a].max(hi[a]);
         }
     }
 
@@ -723,6 +809,117 @@ mod tests {
             let (l, r) = entry2(&kids, &rb, limit);
             assert_eq!(bits(l), bits(Bvh::entry_of(&nodes[0], &rb, limit)), "{k}");
             assert_eq!(bits(r), bits(Bvh::entry_of(&nodes[1], &rb, limit)), "{k}");
+        }
+    }
+
+    /// The builder before the sort-once [`build`]: a sort per axis at every
+    /// node. The tree must come out the same.
+    fn build_by_sorting(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &i in items.iter() {
+            let b = balls[i as usize];
+            let r = b.radius.abs();
+            for a in 0..3 {
+                lo[a] = lo[a].min(b.center[a] - r);
+                hi[a] = hi[a].max(b.center[a] + r);
+            }
+        }
+        // Round outwards, so that the box holds the exact ball.
+        for a in 0..3 {
+            lo[a] -= lo[a].abs() * 1e-12;
+            hi[a] += hi[a].abs() * 1e-12;
+        }
+        let me = nodes.len();
+        if items.len() <= LEAF {
+            nodes.push(Node {
+                lo,
+                hi,
+                start: base as u32,
+                count: items.len() as u16,
+            });
+            return;
+        }
+        // Surface area heuristic over the three axes (sorted by centre,
+        // ties by item so the tree does not depend on the sort).
+        let n = items.len();
+        let mut best = (f64::INFINITY, 0usize, n / 2);
+        let mut right_area = vec![0.0; n];
+        for axis in 0..3 {
+            sort_axis(balls, items, axis);
+            let mut bx = Bounds::EMPTY;
+            for k in (1..n).rev() {
+                bx.add(&balls[items[k] as usize]);
+                right_area[k] = bx.area();
+            }
+            let mut bx = Bounds::EMPTY;
+            for k in 1..n {
+                bx.add(&balls[items[k - 1] as usize]);
+                let cost = bx.area() * k as f64 + right_area[k] * (n - k) as f64;
+                if cost < best.0 {
+                    best = (cost, axis, k);
+                }
+            }
+        }
+        let (_, axis, mid) = best;
+        if axis != 2 {
+            // (The last sort above was along axis 2.)
+            sort_axis(balls, items, axis);
+        }
+        nodes.push(Node {
+            lo,
+            hi,
+            start: 0,
+            count: 0,
+        });
+        let (left, right) = items.split_at_mut(mid);
+        build_by_sorting(balls, left, base, nodes);
+        nodes[me].start = nodes.len() as u32;
+        build_by_sorting(balls, right, base + mid, nodes);
+    }
+
+    #[test]
+    fn sorting_once_builds_the_same_tree_as_sorting_per_node() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [0usize, 1, 7, 8, 9, 17, 100, 333, 1024] {
+            for grid in [false, true] {
+                // Grids give ties along every axis.
+                let balls: Vec<Ball> = (0..n)
+                    .map(|k| Ball {
+                        center: if grid {
+                            [(k % 5) as f64, (k / 5 % 4) as f64, (k / 20) as f64]
+                        } else {
+                            [0.0; 3].map(|_| next() * 1000.0 - 500.0)
+                        },
+                        radius: if grid { 0.5 } else { next() * 40.0 - 10.0 },
+                    })
+                    .collect();
+                let mut balls = balls;
+                if n == 100 && !grid {
+                    // Non-finite values sort and bound as before, too.
+                    balls[3].center[1] = f64::NAN;
+                    balls[50].center[0] = f64::INFINITY;
+                    balls[70].radius = -0.0;
+                }
+                let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
+                let mut items: Vec<u32> = (0..n as u32).collect();
+                let mut nodes = Vec::new();
+                if n > 0 {
+                    build_by_sorting(&balls, &mut items, 0, &mut nodes);
+                }
+                assert_eq!(bvh.items, items, "{n} {grid}");
+                assert_eq!(bvh.nodes.len(), nodes.len(), "{n} {grid}");
+                for (a, b) in bvh.nodes.iter().zip(&nodes) {
+                    assert_eq!((a.start, a.count), (b.start, b.count), "{n} {grid}");
+                    assert_eq!(a.lo.map(f64::to_bits), b.lo.map(f64::to_bits));
+                    assert_eq!(a.hi.map(f64::to_bits), b.hi.map(f64::to_bits));
+                }
+            }
         }
     }
 

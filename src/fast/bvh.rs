@@ -694,11 +694,23 @@ impl Bounds {
         }
     }
 
-    /// [`Bounds::add`] of a ball given by its box.
+    /// [`Bounds::add`] of a ball given by its box, up to the sign of a
+    /// zero bound (`a < b ? a : b` is one `minsd`; `f64::min` is not):
+    /// for the split costs, whose areas and comparisons do not see it.
     fn add_box(&mut self, (lo, hi): &([f64; 3], [f64; 3])) {
         for a in 0..3 {
-            self.lo[a] = self.lo[a].min(lo[a]);
-            self.hi[a] = self.hi[a].max(hi[a]);
+            // NaN is skipped as by `min` and `max` (the bounds start
+            // infinite, never NaN).
+            self.lo[a] = if lo[a] < self.lo[a] {
+                lo[a]
+            } else {
+                self.lo[a]
+            };
+            self.hi[a] = if hi[a] > self.hi[a] {
+                hi[a]
+            } else {
+                self.hi[a]
+            };
         }
     }
 

@@ -558,9 +558,17 @@ fn build(balls: &[Ball], items: &mut [u32], nodes: &mut Vec<Node>) {
             })
             .collect(),
         sorted: [0, 1, 2].map(|axis| {
-            let mut v: Vec<u32> = (0..n as u32).collect();
-            sort_axis(balls, &mut v, axis);
-            v
+            // `f64::total_cmp`'s order as an integer key, ties by item.
+            let mut keyed: Vec<(i64, u32)> = balls
+                .iter()
+                .zip(0..n as u32)
+                .map(|(b, i)| {
+                    let bits = b.center[axis].to_bits() as i64;
+                    (bits ^ (((bits >> 63) as u64) >> 1) as i64, i)
+                })
+                .collect();
+            keyed.sort_unstable();
+            keyed.into_iter().map(|(_, i)| i).collect()
         }),
         left: vec![false; n],
         right_area: vec![0.0; n],
@@ -662,16 +670,6 @@ impl Builder {
         nodes[me].start = nodes.len() as u32;
         self.node(items, split..range.end, Some(axis), nodes);
     }
-}
-
-fn sort_axis(balls: &[Ball], items: &mut [u32], axis: usize) {
-    // A total order (ties broken by item): the unstable sort gives the
-    // one sorted permutation.
-    items.sort_unstable_by(|&x, &y| {
-        balls[x as usize].center[axis]
-            .total_cmp(&balls[y as usize].center[axis])
-            .then(x.cmp(&y))
-    });
 }
 
 /// A box under construction.
@@ -889,6 +887,16 @@ mod tests {
         build_by_sorting(balls, right, base + mid, nodes);
     }
 
+    fn sort_axis(balls: &[Ball], items: &mut [u32], axis: usize) {
+        // A total order (ties broken by item): the unstable sort gives the
+        // one sorted permutation.
+        items.sort_unstable_by(|&x, &y| {
+            balls[x as usize].center[axis]
+                .total_cmp(&balls[y as usize].center[axis])
+                .then(x.cmp(&y))
+        });
+    }
+
     #[test]
     fn sorting_once_builds_the_same_tree_as_sorting_per_node() {
         let mut x = 0x9e37_79b9_7f4a_7c15u64;
@@ -917,6 +925,9 @@ mod tests {
                     balls[3].center[1] = f64::NAN;
                     balls[50].center[0] = f64::INFINITY;
                     balls[70].radius = -0.0;
+                    balls[80].center[2] = -0.0;
+                    balls[81].center[2] = 0.0;
+                    balls[82].center[2] = -f64::NAN;
                 }
                 let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
                 let mut items: Vec<u32> = (0..n as u32).collect();

@@ -360,7 +360,19 @@ impl Scene {
         };
         let parsed: FileScene = toml::from_str(src).map_err(|e| {
             // One line: toml's messages may carry a second line of detail.
-            let message = e.message().trim().lines().collect::<Vec<_>>().join(": ");
+            let mut message = e.message().trim().lines().collect::<Vec<_>>().join(": ");
+            // Show what the span covers when it is a short piece of one
+            // line (toml names no key in "duplicate key").
+            if let Some(text) = e.span().and_then(|s| src.get(s)) {
+                let text = text.trim();
+                if !text.is_empty()
+                    && text.len() <= 40
+                    && !text.contains('\n')
+                    && !message.contains(text)
+                {
+                    message = format!("{message} (`{text}`)");
+                }
+            }
             err(e.span(), message)
         })?;
 
@@ -610,6 +622,9 @@ mod tests {
             error_of("camera = [0, 0, 0]\nambient = [0, 0, 0]\n[render]\nmode = 0x108\n");
         assert_eq!(l, 4);
         assert!(m.contains("not a VESA mode"), "{m}");
+        let (l, c, m) = error_of("camera = [0, 0, 0]\ncamera = [0, 0, 0]\n");
+        assert_eq!((l, c), (2, 1));
+        assert_eq!(m, "duplicate key (`camera`)");
     }
 
     #[test]

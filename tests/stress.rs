@@ -266,7 +266,9 @@ proptest! {
         let bvh_tiled = FastTracer::<f32, Faithful>::with_bvh_threshold(&world, 1).for_image(640, 400);
         let fast64 = FastTracer::<f64, Faithful>::with_bvh_threshold(&world64, 1).for_image(640, 400);
         let robust = FastTracer::<f32, Robust>::with_bvh_threshold(&world, 1);
-        prop_assert!(tiled.tiles().is_some() && bvh_tiled.tiles().is_some());
+        // Blocks exist whenever primary rays are traced at all.
+        prop_assert_eq!(tiled.tiles().is_some(), tiled.plan().diffuse);
+        prop_assert_eq!(bvh_tiled.tiles().is_some(), tiled.plan().diffuse);
         // Whole rows: the packets of eight rays (f32, no BVH).
         let mut row = vec![Color::default(); 640];
         let mut row_tiled = vec![Color::default(); 640];

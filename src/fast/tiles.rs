@@ -26,8 +26,6 @@
 // `!(a > b)` is true for NaN too, which must give no bound.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use std::f64::consts::{FRAC_PI_2, PI};
-
 use super::FastReal;
 use crate::trace::{Shape, World};
 
@@ -191,42 +189,48 @@ fn footprint(
 /// The values `s` of directions `(s, h)` (in one of the two projections)
 /// whose line through the origin passes within `rho` of `(a, b)`: at most
 /// two intervals (possibly unbounded), or `None` when every line may.
+///
+/// With `σ = s/h` the condition `(a·h - s·b)² <= rho²(s² + h²)` reads
+/// `(b² - rho²)σ² - 2abσ + (a² - rho²) <= 0`, whose roots are `(ab ±
+/// rho·sqrt(a² + b² - rho²)) / (b² - rho²)`: between them when `b² > rho²`,
+/// outside them when `b² < rho²`. The roots are widened by far more than
+/// their `f64` rounding, and a leading coefficient near 0 (where that
+/// rounding is not small) gives no bound.
 pub(super) fn interval(a: f64, b: f64, h: f64, rho: f64) -> Option<[Option<(f64, f64)>; 2]> {
-    // Lines are unchanged by `d -> -d`: use `(-s, -h)` when `h < 0`.
-    let (flip, h) = if h > 0.0 { (false, h) } else { (true, -h) };
-    let r = a.hypot(b);
-    if !(r > rho) {
+    let r2 = a * a + b * b;
+    if !(r2 > rho * rho) || !(h != 0.0) {
         return None;
     }
-    // Angles from the +b axis towards +a; the line at angle `psi` passes
-    // within `rho` exactly for `psi` within `beta` of `phi` (mod pi). The
-    // directions `(s, h)`, `h > 0`, have `psi = atan(s/h)` in (-pi/2, pi/2),
-    // which the arcs around `phi - pi`, `phi`, `phi + pi` meet at most two
-    // at a time (`beta < pi/2`).
-    let phi = a.atan2(b);
-    let beta = (rho / r).asin() + 1e-9;
-    let mut out = [None; 2];
-    let mut n = 0;
-    for k in [-1.0, 0.0, 1.0] {
-        let c = phi + k * PI;
-        let (p0, p1) = (c - beta, c + beta);
-        if p1 <= -FRAC_PI_2 || p0 >= FRAC_PI_2 || n == 2 {
-            continue;
-        }
-        let s0 = if p0 <= -FRAC_PI_2 {
-            f64::NEG_INFINITY
-        } else {
-            h * p0.tan()
-        };
-        let s1 = if p1 >= FRAC_PI_2 {
-            f64::INFINITY
-        } else {
-            h * p1.tan()
-        };
-        out[n] = Some(if flip { (-s1, -s0) } else { (s0, s1) });
-        n += 1;
+    let lead = b * b - rho * rho;
+    let scale = b * b + rho * rho;
+    if !(lead.abs() > 1e-6 * scale) {
+        return None;
     }
-    Some(out)
+    let mid = a * b;
+    let half = rho * (r2 - rho * rho).sqrt();
+    let slack = 1e-8 * (mid.abs() + half) / lead.abs();
+    let (r0, r1) = ((mid - half) / lead, (mid + half) / lead);
+    let (lo, hi) = if r0 <= r1 { (r0, r1) } else { (r1, r0) };
+    let (lo, hi) = (lo - slack - 1e-8 * lo.abs(), hi + slack + 1e-8 * hi.abs());
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    // σ pieces, then s = hσ (which reverses them when h < 0).
+    let pieces = if lead > 0.0 {
+        [Some((lo, hi)), None]
+    } else {
+        [Some((f64::NEG_INFINITY, lo)), Some((hi, f64::INFINITY))]
+    };
+    Some(pieces.map(|p| {
+        p.map(|(x, y)| {
+            let (x, y) = (h * x, h * y);
+            if x <= y {
+                (x, y)
+            } else {
+                (y, x)
+            }
+        })
+    }))
 }
 
 /// The smallest range of integer coordinates `q` in `[first, last]` that

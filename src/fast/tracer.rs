@@ -384,7 +384,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             Vec::new()
         };
         let u = R::UNIT_ROUNDOFF;
-        let pencils = if K::LISTING_SPHERE && casters.bvh.is_some() {
+        let pencils = if K::LISTING_SPHERE && plan.diffuse && plan.shadow && casters.bvh.is_some() {
             let balls = casters.balls();
             world
                 .lights
@@ -395,7 +395,8 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         } else {
             Vec::new()
         };
-        let mirrors = if K::LISTING_SPHERE && all.bvh.is_some() {
+        let mirrors = if K::LISTING_SPHERE && plan.diffuse && plan.reflections && all.bvh.is_some()
+        {
             let balls = all.balls();
             let camera = world.camera.map(|x| x.to_f64());
             world
@@ -436,7 +437,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// ([`Tiles`]; with the listing's kernel only, whose sphere test the
     /// bounds are made for).
     pub fn for_image(mut self, width: usize, height: usize) -> Self {
-        if !self.primary.is_empty() {
+        if !self.primary.is_empty() && self.plan.diffuse {
             self.tiles = Tiles::new(&self.world, width, height);
         }
         self

@@ -23,7 +23,17 @@
 //!   never culls a sphere the listing would hit; leaves run the listing's
 //!   test and the result is the smallest valid `t`, ties going to the first
 //!   declared object, as `Scene::ClosestIntersect` gives. Planes are
-//!   unbounded and tested linearly.
+//!   unbounded and tested linearly. A leaf's spheres are tested together,
+//!   lane by lane the listing's operations.
+//! - [`tiles::Tiles`] lists, per 8x8 block of pixels, the objects its
+//!   primary rays can hit (the same rounding bound, turned into a pixel
+//!   rectangle per sphere); a primary ray tests only those.
+//! - [`pencil::Pencil`] does the same for rays whose lines pass near one
+//!   point: shadow rays (through their light) and reflections off a plane
+//!   (through the camera's mirror image), with directions as cells of a
+//!   cube around the point. A ray is served only after its own line,
+//!   origin and direction are measured to be within the pencil's bounds;
+//!   other rays go through the BVH.
 //!
 //! The same machinery, generic over [`Real`] and a [`Kernel`], runs the
 //! `f64` reference ([`Faithful`] kernel on `f64`) and the robust `f32` path

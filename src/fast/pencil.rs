@@ -21,10 +21,10 @@
 //! face coordinates `d_j/d_m`, `d_k/d_m` in `[-1, 1]` (the same for `d` and
 //! `-d`, as lines need). Projected onto the `(j, m)` plane (and the `(k,
 //! m)` plane), the line must still pass within `ρ` of the projected
-//! centre, which bounds each face coordinate to an interval
-//! ([`super::tiles::interval`]); the sphere goes into every cell of that
-//! rectangle (widened by `1e-9` for the `f64` trigonometry), in the order
-//! of the caller's list.
+//! centre, which bounds each face coordinate to an interval (the
+//! computation [`super::tiles::Tiles`] makes for pixel columns and rows);
+//! the sphere goes into every cell of that rectangle (widened by `1e-9`
+//! for the `f64` arithmetic), in the order of the caller's list.
 
 // `!(a > b)` is true for NaN too, which must give no bound.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -16,8 +16,8 @@
 //! Projecting onto the `x,y` plane (and the `z,y` plane) shortens
 //! distances, so the projected line must pass within `ρ` of the projected
 //! centre too: that bounds the columns (the rows) of the pixels whose ray
-//! can hit the sphere, an angle interval turned into pixels with a margin
-//! of one pixel for the `f64` trigonometry. Planes (unbounded), spheres
+//! can hit the sphere (the roots of a quadratic, see `interval`), turned
+//! into pixels with a margin of one pixel for the `f64` arithmetic. Planes (unbounded), spheres
 //! with non-finite values and spheres around the camera go into every
 //! block. Skipping an object whose test cannot succeed changes nothing in
 //! the listing's loop, and each block's list keeps declaration order, so

@@ -17,9 +17,9 @@
 //! distances, so the projected line must pass within `ρ` of the projected
 //! centre too: that bounds the columns (the rows) of the pixels whose ray
 //! can hit the sphere (the roots of a quadratic, see `interval`), turned
-//! into pixels with a margin of one pixel for the `f64` arithmetic. Planes (unbounded), spheres
-//! with non-finite values and spheres around the camera go into every
-//! block. Skipping an object whose test cannot succeed changes nothing in
+//! into pixels with a margin of one pixel for the `f64` arithmetic.
+//! Planes (unbounded), spheres with non-finite values and spheres around
+//! the camera go into every block. Skipping an object whose test cannot succeed changes nothing in
 //! the listing's loop, and each block's list keeps declaration order, so
 //! the first declared object still wins ties.
 
@@ -236,7 +236,7 @@ pub(super) fn interval(a: f64, b: f64, h: f64, rho: f64) -> Option<[Option<(f64,
 /// The smallest range of integer coordinates `q` in `[first, last]` that
 /// holds every `q` with `q - origin` in one of the intervals `s`, each
 /// widened by one pixel and a relative `1e-9` (for the `f64`
-/// trigonometry), or `None` when there is none.
+/// arithmetic), or `None` when there is none.
 fn pixels(s: [Option<(f64, f64)>; 2], origin: f64, first: f64, last: f64) -> Option<Span> {
     let slack = |v: f64| 1.0 + 1e-9 * (v.abs() + origin.abs());
     let mut out: Option<Span> = None;

@@ -9,7 +9,7 @@ each with the reference program built from the article's listing
 compares the TGA, VRAM and DAC files and the printed line byte for byte.
 
 Usage: tools/oracle_diff.py [--count N] [--seed S] [--bin PATH] [--f64]
-       [--keep DIR] [SCENE.toml ...]
+       [--objects N] [--keep DIR] [SCENE.toml ...]
 Needs ../shared/oracle (not part of CI: a developer's tool).
 """
 import argparse, os, random, subprocess, sys, tempfile, shutil
@@ -45,7 +45,7 @@ def triple(rng, lo, hi):
     return '[' + ', '.join(num(rng, lo, hi) for _ in range(3)) + ']'
 
 
-def random_scene(rng):
+def random_scene(rng, max_objects=7):
     mode = rng.choice(MODES + [0x100] * 6)
     w, h = {0x100: (640, 400), 0x101: (640, 480), 0x103: (800, 600), 0x105: (1024, 768), 0x107: (1280, 1024)}[mode]
     feats = [f for f in FEATURES if rng.random() < 0.85]
@@ -65,7 +65,7 @@ def random_scene(rng):
         lines.append('[[light]]')
         lines.append('position = [%s, %s, %s]' % (num(rng, -2000, 3000), num(rng, -2000, 1500), num(rng, -500, 2500)))
         lines.append('color = %s' % triple(rng, 0, 255))
-    for _ in range(rng.randint(1, 7)):
+    for _ in range(rng.randint(1, max_objects)):
         lines.append('[[object]]')
         if rng.random() < 0.65:
             # A sphere somewhere in view: a screen point pushed k times
@@ -132,6 +132,8 @@ def main():
     ap.add_argument('--f64', action='store_true', help='compare --precision f64 with the f64 build')
     ap.add_argument('--keep', help='directory to keep failing scenes in')
     ap.add_argument('--extra', default='', help='extra arguments for vesaray render, one string (e.g. "--granularity 4")')
+    ap.add_argument('--objects', type=int, default=7,
+                    help='most objects per random scene (from 64 spheres on, the BVH, pencils and their fallbacks are used)')
     ap.add_argument('scenes', nargs='*')
     args = ap.parse_args()
     cache = {}
@@ -140,7 +142,7 @@ def main():
     jobs = [(s, None) for s in args.scenes] or [(None, args.seed + i) for i in range(args.count)]
     for path, seed in jobs:
         if path is None:
-            text, feats = random_scene(random.Random(seed))
+            text, feats = random_scene(random.Random(seed), args.objects)
             path = os.path.join(work, 'scene-%d.toml' % seed)
             with open(path, 'w') as f:
                 f.write(text)

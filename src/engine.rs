@@ -5,7 +5,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::fast::rows::pipelined;
+use crate::fast::rows::{default_threads, pipelined};
 use crate::fast::{Faithful, FastTracer};
 use crate::raytrace::{
     ray_trace, Ending, KeepTrueColor, RayTraceError, RowSource, RunSummary, TgaRows,
@@ -75,7 +75,8 @@ pub struct Engine {
     /// `--faithful`: the plain port, pixel by pixel on one thread (for
     /// `robust`, which has no plain form, this changes nothing).
     pub plain: bool,
-    /// `--threads N` for the fast path; `None`: all cores.
+    /// `--threads N` for the fast path: the threads that trace, the
+    /// driver's included ([`pipelined`]); `None`: one per core.
     pub threads: Option<usize>,
 }
 
@@ -120,13 +121,7 @@ impl Engine {
     ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
         let (width, height) = scene.render.resolution();
         let (width, height) = (width as usize, height as usize);
-        let pool = self.threads.and_then(|n| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n.max(1))
-                .build()
-                .ok()
-        });
-        let pool = pool.as_ref();
+        let threads = self.threads.unwrap_or_else(default_threads).max(1);
         let settings = &scene.render;
         match (self.precision, self.plain) {
             (Precision::Faithful, true) => {
@@ -135,7 +130,7 @@ impl Engine {
             }
             (Precision::Faithful, false) => {
                 let tracer = FastTracer::<f32, Faithful>::new(&scene.world());
-                pipelined(&tracer, width, height, pool, |rows| {
+                pipelined(&tracer, width, height, threads, |rows| {
                     run(settings, rows, screen, tga, keep_true_color, ending)
                 })
             }
@@ -145,13 +140,13 @@ impl Engine {
             }
             (Precision::F64, false) => {
                 let tracer = FastTracer::<f64, Faithful>::new(&scene.world());
-                pipelined(&tracer, width, height, pool, |rows| {
+                pipelined(&tracer, width, height, threads, |rows| {
                     run(settings, rows, screen, tga, keep_true_color, ending)
                 })
             }
             (Precision::Robust, _) => {
                 let tracer = FastTracer::<f32, Robust>::new(&scene.world());
-                pipelined(&tracer, width, height, pool, |rows| {
+                pipelined(&tracer, width, height, threads, |rows| {
                     run(settings, rows, screen, tga, keep_true_color, ending)
                 })
             }

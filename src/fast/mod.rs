@@ -3,9 +3,10 @@
 //!
 //! What makes it fast, and why each step keeps every bit:
 //!
-//! - [`rows::ParallelRows`] traces blocks of rows on all cores (rayon) and
-//!   hands them to the `RayTrace` driver in raster order; the palette,
-//!   the screen writes and the TGA rows stay sequential.
+//! - [`rows::pipelined`] traces blocks of rows ahead on all cores (worker
+//!   threads and the driver itself) and hands them to the `RayTrace`
+//!   driver in raster order; the palette, the screen writes and the TGA
+//!   rows stay sequential.
 //! - [`analysis::Plan`] removes work a scene cannot use: without
 //!   `#define Diffuse` a pixel is the ambient; shadow rays are traced only
 //!   when the light's contribution (diffuse plus specular, computed before
@@ -35,7 +36,6 @@ pub mod packet;
 pub mod rows;
 pub mod tracer;
 
-pub use rows::ParallelRows;
 pub use tracer::FastTracer;
 
 use crate::real::Real;

@@ -91,7 +91,17 @@ pub struct AssociativePalette {
     /// answers for.
     memo: Vec<u16>,
     memo_search: i32,
+    /// The cell coordinate of a channel whose `(int)` value is `x`, for
+    /// `x` in `LUT_LO..LUT_LO + LUT_LEN` (at `x - LUT_LO`): what
+    /// [`channel_of_int`](Self::channel_of_int) gives, computed once.
+    lut: Vec<u8>,
 }
+
+/// The first `(int)` channel value [`AssociativePalette::lut`] holds.
+const LUT_LO: i32 = -512;
+/// How many values [`AssociativePalette::lut`] holds: colours of up to
+/// 1535 per channel (far above 255: highlights add up) take the table.
+const LUT_LEN: usize = 2048;
 
 /// The C loop `for(i=lo;i<=hi;i++)` as a range (empty when `hi < lo`).
 fn inclusive(lo: i64, hi: i64) -> Range<usize> {
@@ -124,7 +134,7 @@ impl AssociativePalette {
             });
         }
         let side = a + 1;
-        Ok(AssociativePalette {
+        let mut palette = AssociativePalette {
             a,
             a0,
             side,
@@ -132,7 +142,12 @@ impl AssociativePalette {
             allocated: 1,
             memo: Vec::new(),
             memo_search: 0,
-        })
+            lut: Vec::new(),
+        };
+        palette.lut = (0..LUT_LEN as i32)
+            .map(|k| palette.channel_of_int(LUT_LO + k) as u8)
+            .collect();
+        Ok(palette)
     }
 
     /// `AssociativeAllocated`: the next index to allocate, printed at the
@@ -177,16 +192,26 @@ impl AssociativePalette {
     }
 
     /// The cell of one channel: `R0=(int)R*(A+1)/256; R0=min(A,R0);
-    /// R0=max(A0,R0);` in `int` arithmetic.
-    #[inline]
+    /// R0=max(A0,R0);` in `int` arithmetic (looked up in
+    /// [`lut`](Self::lut) for the usual values).
+    #[inline(always)]
     fn channel<R: Real>(&self, c: R) -> usize {
+        let x = c.to_c_int();
+        match self.lut.get(x.wrapping_sub(LUT_LO) as u32 as usize) {
+            Some(&cell) => cell as usize,
+            None => self.channel_of_int(x),
+        }
+    }
+
+    /// [`channel`](Self::channel) of a channel whose `(int)` value is `x`.
+    fn channel_of_int(&self, x: i32) -> usize {
         let a = self.a as i32;
-        let q = c.to_c_int().wrapping_mul(a + 1) / 256;
+        let q = x.wrapping_mul(a + 1) / 256;
         c_max(self.a0 as i32, c_min(a, q)) as usize
     }
 
     /// The cell `(R0, G0, B0)` of a colour.
-    #[inline]
+    #[inline(always)]
     pub fn cell_of<R: Real>(&self, color: &Color<R>) -> [usize; 3] {
         [
             self.channel(color.r),
@@ -202,7 +227,7 @@ impl AssociativePalette {
     /// here inline (the first lines of
     /// [`associate_explained`](Self::associate_explained), which does
     /// everything else).
-    #[inline]
+    #[inline(always)]
     pub fn associate<R: Real>(
         &mut self,
         color: &Color<R>,
@@ -212,10 +237,23 @@ impl AssociativePalette {
     ) -> u8 {
         let [r0, g0, b0] = self.cell_of(color);
         let at = (r0 * self.side + g0) * self.side + b0;
-        let found = self.table[at];
-        if found != 0 {
-            return found;
+        match self.table[at] {
+            0 => self.associate_empty(at, color, spread, search, sink),
+            found => found,
         }
+    }
+
+    /// [`associate`](Self::associate) of a colour whose cell (at `at` in
+    /// the table) is empty.
+    #[inline(never)]
+    fn associate_empty<R: Real>(
+        &mut self,
+        at: usize,
+        color: &Color<R>,
+        spread: i32,
+        search: i32,
+        sink: &mut impl PaletteSink,
+    ) -> u8 {
         if self.allocated != FULL {
             return self.associate_explained(color, spread, search, sink).index;
         }

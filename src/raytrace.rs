@@ -133,32 +133,27 @@ pub fn ray_trace<R: Real>(
     let mut colors = vec![Color::<R>::default(); w];
     let mut screen_line = vec![0u8; w];
     let mut tga_line = vec![0u8; if settings.bw { w } else { 3 * w }];
-    // The colour associated last and its index. `Associate` of an equal
-    // colour gives the same byte and calls nothing: the table only ever
-    // fills empty cells, so a cell that held or received an index keeps it,
-    // and a full palette never changes again. (Equal is `==`: NaN never
-    // repeats; +0 and -0 give the same cell and DAC values.)
-    let mut last: Option<(Color<R>, u8)> = None;
+    // The cell key of the colour associated last, and its index (`None`
+    // before the first pixel); see [`color_row`].
+    let mut last: Option<([i32; 3], u8)> = None;
     for z in (1..=height as i32).rev() {
         rows.row(z, &mut colors);
         if settings.bw {
-            for (x, c) in colors.iter().enumerate() {
+            for ((c, s), t) in colors.iter().zip(&mut screen_line).zip(&mut tga_line) {
                 let g = c.gray_byte();
-                screen_line[x] = g;
-                tga_line[x] = g;
+                *s = g;
+                *t = g;
             }
         } else {
-            for (x, c) in colors.iter().enumerate() {
-                screen_line[x] = match last {
-                    Some((color, index)) if color == *c => index,
-                    _ => {
-                        let index = palette.associate(c, settings.spread, settings.search, screen);
-                        last = Some((*c, index));
-                        index
-                    }
-                };
-                tga_line[3 * x..3 * x + 3].copy_from_slice(&c.tga_bgr());
-            }
+            color_row(
+                &mut palette,
+                &colors,
+                &mut screen_line,
+                &mut tga_line,
+                &mut last,
+                settings,
+                screen,
+            );
         }
         screen.write_pixel(0, (height as i32 - z) as u16, &screen_line);
         tga.write_row(&tga_line)?;
@@ -174,4 +169,47 @@ pub fn ray_trace<R: Real>(
     Ok(RunSummary {
         colors_used: palette.allocated(),
     })
+}
+
+/// One colour-mode row: the TGA bytes (`TGALine[3*X] = min(255,(int)
+/// I.B)`, `G`, `R`, as [`Color::tga_bgr`]) and the screen bytes
+/// (`I.Associate(Spread, Search)`) of each pixel.
+///
+/// A pixel whose `(int)` channels equal those of the colour associated
+/// last (`last`, kept from row to row) takes that colour's byte without
+/// calling `Associate`, which would give the same byte and call nothing:
+/// the cell depends on the `(int)` channels only, a cell that held an
+/// index keeps it (the table only ever fills empty cells), a new entry is
+/// spread into its own cell (`Spread >= 0`), and a full palette never
+/// changes again (the `Search` answer of an empty cell is the same for
+/// every colour of the cell). The `(int)` conversions are the ones the
+/// TGA bytes need anyway. With a negative `Spread` (which scene files
+/// and the command line do not allow) every pixel calls `Associate`.
+#[inline(never)]
+fn color_row<R: Real>(
+    palette: &mut AssociativePalette,
+    colors: &[Color<R>],
+    screen_line: &mut [u8],
+    tga_line: &mut [u8],
+    last: &mut Option<([i32; 3], u8)>,
+    settings: &RenderSettings,
+    screen: &mut impl RayScreen,
+) {
+    let (tga_pixels, _) = tga_line.as_chunks_mut::<3>();
+    let cache = settings.spread >= 0;
+    let (mut valid, (mut key, mut index)) = (last.is_some(), last.unwrap_or(([0; 3], 0)));
+    for ((c, s), t) in colors.iter().zip(screen_line).zip(tga_pixels) {
+        let k = [c.r.to_c_int(), c.g.to_c_int(), c.b.to_c_int()];
+        *t = [
+            k[2].min(255) as u8,
+            k[1].min(255) as u8,
+            k[0].min(255) as u8,
+        ];
+        if !(valid && k == key) {
+            (valid, key) = (cache, k);
+            index = palette.associate(c, settings.spread, settings.search, screen);
+        }
+        *s = index;
+    }
+    *last = valid.then_some((key, index));
 }

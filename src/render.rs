@@ -195,8 +195,7 @@ pub fn render_with(
         }
     };
     let capture = svga
-        .capture()
-        .cloned()
+        .take_capture()
         .expect("RayTrace always closes the screen");
 
     if let Some(file) = tga_file {

@@ -229,7 +229,10 @@ impl Card {
     pub fn set_vesa_mode(&mut self, mode: VesaMode, keep_memory: bool) {
         self.mode = VideoMode::Vesa(mode);
         if !keep_memory {
-            self.vram.fill(0);
+            // A fresh zeroed allocation rather than a fill: the pages no
+            // write ever reaches (most of a large card in a small mode)
+            // are then never touched.
+            self.vram = vec![0; self.vram.len()];
         }
         self.window = [0, 0];
         self.sequencer = Sequencer::default();

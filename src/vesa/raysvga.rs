@@ -167,6 +167,12 @@ impl RaySvga {
         self.capture.as_ref()
     }
 
+    /// Takes the screen as it was just before `VESA_Close` (`None` before,
+    /// and after it has been taken).
+    pub fn take_capture(&mut self) -> Option<Capture> {
+        self.capture.take()
+    }
+
     /// How many times RAYSVGA moved the window (4F05h calls).
     pub fn bank_switches(&self) -> u64 {
         self.bank_switches

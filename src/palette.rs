@@ -89,7 +89,7 @@ pub struct AssociativePalette {
     /// cell, as `index + 1` (0: not known yet). Allocated (zeroed) when
     /// the palette becomes full; `memo_search` is the `Search` it holds
     /// answers for.
-    memo: Vec<u16>,
+    memo: Vec<u8>,
     memo_search: i32,
     /// The cell coordinate of a channel whose `(int)` value is `x`, for
     /// `x` in `LUT_LO..LUT_LO + LUT_LEN` (at `x - LUT_LO`): what
@@ -110,6 +110,21 @@ fn inclusive(lo: i64, hi: i64) -> Range<usize> {
     } else {
         lo as usize..hi as usize + 1
     }
+}
+
+/// `len` zero bytes, written rather than allocated zeroed: the table is
+/// read before it is written, and a page of a zeroed allocation that is
+/// read first maps the shared zero page, so that the first write then
+/// costs a copy-on-write fault and a TLB flush on every core running the
+/// process, instead of one plain fault per page here.
+#[allow(
+    clippy::slow_vector_initialization,
+    reason = "the pages are to be written now, not allocated zeroed"
+)]
+fn written_zeros(len: usize) -> Vec<u8> {
+    let mut v = Vec::with_capacity(len);
+    v.resize(len, 0);
+    v
 }
 
 /// The palette is full when the counter reaches this value.
@@ -138,7 +153,7 @@ impl AssociativePalette {
             a,
             a0,
             side,
-            table: vec![0; side * side * side],
+            table: written_zeros(side * side * side),
             allocated: 1,
             memo: Vec::new(),
             memo_search: 0,
@@ -260,16 +275,17 @@ impl AssociativePalette {
         // Full: a `Search` (or black), the same for every colour of the
         // cell.
         if self.memo.is_empty() || self.memo_search != search {
-            self.memo = vec![0; self.table.len()];
+            self.memo = written_zeros(self.table.len());
             self.memo_search = search;
         }
         match self.memo[at] {
             0 => {
                 let index = self.associate_explained(color, spread, search, sink).index;
-                self.memo[at] = index as u16 + 1;
+                // Indices are 0..=254: `index + 1` fits.
+                self.memo[at] = index + 1;
                 index
             }
-            known => (known - 1) as u8,
+            known => known - 1,
         }
     }
 

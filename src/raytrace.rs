@@ -17,6 +17,14 @@ pub trait RowSource<R> {
     /// Fills `out` (one entry per column `X = 0..GetMaxX`) for world
     /// height `z` (`Z` runs from `GetMaxY` down to 1).
     fn row(&mut self, z: i32, out: &mut [Color<R>]);
+
+    /// The colours of row `z`, as [`row`](Self::row) gives them: filled
+    /// into `scratch` (`GetMaxX` entries), or a row the source already
+    /// holds, without a copy.
+    fn row_ref<'r>(&'r mut self, z: i32, scratch: &'r mut [Color<R>]) -> &'r [Color<R>] {
+        self.row(z, scratch);
+        scratch
+    }
 }
 
 impl<R: Real> RowSource<R> for &World<R> {
@@ -39,11 +47,22 @@ pub struct KeepTrueColor<'a, S: ?Sized> {
 impl<R: Real, S: RowSource<R> + ?Sized> RowSource<R> for KeepTrueColor<'_, S> {
     fn row(&mut self, z: i32, out: &mut [Color<R>]) {
         self.inner.row(z, out);
-        if let Some(rgb) = &mut self.rgb {
-            for c in out.iter() {
-                let [b, g, r] = c.tga_bgr();
-                rgb.extend_from_slice(&[r, g, b]);
-            }
+        keep(&mut self.rgb, out);
+    }
+
+    fn row_ref<'r>(&'r mut self, z: i32, scratch: &'r mut [Color<R>]) -> &'r [Color<R>] {
+        let row = self.inner.row_ref(z, scratch);
+        keep(&mut self.rgb, row);
+        row
+    }
+}
+
+/// Appends the R, G, B bytes of `row` to `rgb`, if kept.
+fn keep<R: Real>(rgb: &mut Option<Vec<u8>>, row: &[Color<R>]) {
+    if let Some(rgb) = rgb {
+        for c in row {
+            let [b, g, r] = c.tga_bgr();
+            rgb.extend_from_slice(&[r, g, b]);
         }
     }
 }
@@ -130,14 +149,14 @@ pub fn ray_trace<R: Real>(
     }
     screen.activate_palette();
     let w = width as usize;
-    let mut colors = vec![Color::<R>::default(); w];
+    let mut scratch = vec![Color::<R>::default(); w];
     let mut screen_line = vec![0u8; w];
     let mut tga_line = vec![0u8; if settings.bw { w } else { 3 * w }];
     // The cell key of the colour associated last, and its index (`None`
     // before the first pixel); see [`color_row`].
     let mut last: Option<([i32; 3], u8)> = None;
     for z in (1..=height as i32).rev() {
-        rows.row(z, &mut colors);
+        let colors = rows.row_ref(z, &mut scratch);
         if settings.bw {
             for ((c, s), t) in colors.iter().zip(&mut screen_line).zip(&mut tga_line) {
                 let g = c.gray_byte();
@@ -147,7 +166,7 @@ pub fn ray_trace<R: Real>(
         } else {
             color_row(
                 &mut palette,
-                &colors,
+                colors,
                 &mut screen_line,
                 &mut tga_line,
                 &mut last,

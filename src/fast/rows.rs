@@ -328,12 +328,16 @@ impl<'s, R: Real, P: PixelSource<R>> DriverRows<'s, '_, R, P> {
     }
 }
 
-impl<R: Real, P: PixelSource<R>> RowSource<R> for DriverRows<'_, '_, R, P> {
-    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+impl<R: Real, P: PixelSource<R>> DriverRows<'_, '_, R, P> {
+    /// Makes row `z` available: the offset of its first colour in the
+    /// current block, or `None` once it has been traced into `out`
+    /// instead (a row out of order, of another width, or after a worker
+    /// panicked).
+    fn locate(&mut self, z: i32, out: &mut [Color<R>]) -> Option<usize> {
         let shared = self.shared;
         if z != self.next_z || z < 1 || out.len() != shared.width {
             shared.source.row_into(z, out);
-            return;
+            return None;
         }
         self.next_z -= 1;
         let k = shared.height - z as usize;
@@ -344,12 +348,26 @@ impl<R: Real, P: PixelSource<R>> RowSource<R> for DriverRows<'_, '_, R, P> {
                 Some(rows) => self.current = Some((b, rows)),
                 None => {
                     shared.source.row_into(z, out);
-                    return;
+                    return None;
                 }
             }
         }
-        if let Some((_, rows)) = &self.current {
-            out.copy_from_slice(&rows[row * shared.width..(row + 1) * shared.width]);
+        Some(row * shared.width)
+    }
+}
+
+impl<R: Real, P: PixelSource<R>> RowSource<R> for DriverRows<'_, '_, R, P> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        if let (Some(at), Some((_, rows))) = (self.locate(z, out), &self.current) {
+            out.copy_from_slice(&rows[at..at + out.len()]);
+        }
+    }
+
+    /// The row in its slot of the ring, not copied.
+    fn row_ref<'r>(&'r mut self, z: i32, scratch: &'r mut [Color<R>]) -> &'r [Color<R>] {
+        match (self.locate(z, scratch), &self.current) {
+            (Some(at), Some((_, rows))) => &rows[at..at + scratch.len()],
+            _ => scratch,
         }
     }
 }

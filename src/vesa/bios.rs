@@ -201,15 +201,21 @@ impl Machine {
 
     /// A CPU block read at `segment:offset`.
     pub fn read_block(&mut self, segment: u16, offset: u16, len: usize) -> Vec<u8> {
+        let mut out = Vec::with_capacity(len);
+        self.read_block_into(segment, offset, len, &mut out);
+        out
+    }
+
+    /// [`read_block`](Self::read_block), appended to `out`.
+    pub fn read_block_into(&mut self, segment: u16, offset: u16, len: usize, out: &mut Vec<u8>) {
         let a = Self::linear(segment, offset);
         if let Target::Window(w, o) = self.target(a) {
             if usize::from(o) + len <= 0x10000 && usize::from(offset) + len <= 0x10000 {
-                return self.card.window_read_block(w, o, len);
+                self.card.window_read_block_into(w, o, len, out);
+                return;
             }
         }
-        (0..len)
-            .map(|i| self.read_u8(segment, offset.wrapping_add(i as u16)))
-            .collect()
+        out.extend((0..len).map(|i| self.read_u8(segment, offset.wrapping_add(i as u16))));
     }
 
     /// `out port, al`. Ports: attribute controller 3C0h, sequencer

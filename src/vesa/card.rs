@@ -353,20 +353,25 @@ impl Card {
     /// A CPU read of `len` bytes starting at `offset` in window `w` (FFh
     /// outside memory; in planar modes byte by byte, loading the latches).
     pub fn window_read_block(&mut self, w: usize, offset: u16, len: usize) -> Vec<u8> {
+        let mut out = Vec::with_capacity(len);
+        self.window_read_block_into(w, offset, len, &mut out);
+        out
+    }
+
+    /// [`window_read_block`](Self::window_read_block), appended to `out`.
+    pub fn window_read_block_into(&mut self, w: usize, offset: u16, len: usize, out: &mut Vec<u8>) {
         if let (Some(MemoryModel::Packed), Some(start)) = (
             self.vesa_mode().map(|m| m.model),
             self.window_address(w, offset),
         ) {
             let n = len.min((self.address_space() - start) as usize);
-            let mut out = self.vram[start as usize..start as usize + n].to_vec();
-            out.resize(len, 0xFF);
-            return out;
+            out.extend_from_slice(&self.vram[start as usize..start as usize + n]);
+            out.resize(out.len() + (len - n), 0xFF);
+            return;
         }
-        (0..len)
-            .map(|i| {
-                u16::try_from(usize::from(offset) + i).map_or(0xFF, |o| self.window_read(w, o))
-            })
-            .collect()
+        out.extend((0..len).map(|i| {
+            u16::try_from(usize::from(offset) + i).map_or(0xFF, |o| self.window_read(w, o))
+        }));
     }
 
     /// A CPU write of a block starting at `offset` in window `w`: what a

@@ -213,10 +213,8 @@ impl RaySvga {
             let within = offset % s.granularity;
             self.select_bank(position);
             let n = (s.window_size - within).min(total - offset);
-            out.extend(
-                self.machine
-                    .read_block(s.segment, within as u16, n as usize),
-            );
+            self.machine
+                .read_block_into(s.segment, within as u16, n as usize, &mut out);
             offset += n;
         }
         out

@@ -160,6 +160,14 @@ impl Machine {
         }
     }
 
+    /// The addresses of a block of `len` bytes at linear address `a`
+    /// (offset `offset` in its segment) if they are all conventional
+    /// memory below the video area and the offset does not wrap: then a
+    /// block access is one slice copy, the same as byte by byte.
+    fn plain_memory(a: usize, offset: u16, len: usize) -> Option<std::ops::Range<usize>> {
+        (usize::from(offset) + len <= 0x10000 && a + len <= 0xA0000).then_some(a..a + len)
+    }
+
     /// A CPU byte write at `segment:offset`.
     pub fn write_u8(&mut self, segment: u16, offset: u16, value: u8) {
         let a = Self::linear(segment, offset);
@@ -187,6 +195,10 @@ impl Machine {
     /// wraps at 64 KiB as in real mode.
     pub fn write_block(&mut self, segment: u16, offset: u16, data: &[u8]) {
         let a = Self::linear(segment, offset);
+        if let Some(range) = Self::plain_memory(a, offset, data.len()) {
+            self.memory[range].copy_from_slice(data);
+            return;
+        }
         if let Target::Window(w, o) = self.target(a) {
             if usize::from(o) + data.len() <= 0x10000 && usize::from(offset) + data.len() <= 0x10000
             {
@@ -209,6 +221,10 @@ impl Machine {
     /// [`read_block`](Self::read_block), appended to `out`.
     pub fn read_block_into(&mut self, segment: u16, offset: u16, len: usize, out: &mut Vec<u8>) {
         let a = Self::linear(segment, offset);
+        if let Some(range) = Self::plain_memory(a, offset, len) {
+            out.extend_from_slice(&self.memory[range]);
+            return;
+        }
         if let Target::Window(w, o) = self.target(a) {
             if usize::from(o) + len <= 0x10000 && usize::from(offset) + len <= 0x10000 {
                 self.card.window_read_block_into(w, o, len, out);

@@ -75,8 +75,8 @@ pub struct Engine {
     /// `--faithful`: the plain port, pixel by pixel on one thread (for
     /// `robust`, which has no plain form, this changes nothing).
     pub plain: bool,
-    /// `--threads N` for the fast path: the threads that trace, the
-    /// driver's included ([`pipelined`]); `None`: one per core.
+    /// `--threads N` for the fast path: the worker threads that trace
+    /// ahead of the driver ([`pipelined`]); `None`: one per core.
     pub threads: Option<usize>,
 }
 

@@ -2,14 +2,17 @@
 //! `RayTrace` driver consumes them, one by one, in raster order.
 //!
 //! The picture is cut into blocks of a few rows, numbered from the top.
-//! Threads claim blocks in order from one atomic counter and trace each
-//! into a slot of a small ring of reusable buffers; the driver reads the
-//! blocks in order and frees each slot when it has read its last row. The
-//! driver traces too: a block nobody has claimed yet, when it needs one,
-//! and, when the block it needs is still being traced by a worker, the
-//! next unclaimed block that has a free slot. A thread waits only when
-//! there is nothing to trace (a short spin, a few yields, then it parks
-//! until another thread wakes it).
+//! Worker threads claim blocks in order from one atomic counter and trace
+//! each into a slot of a small ring of reusable buffers; the driver reads
+//! the blocks in order and frees each slot when it has read its last row.
+//! When the block the driver needs has not been claimed yet (the workers
+//! are behind), the driver claims and traces it itself instead of
+//! waiting. It never traces further ahead: a block the driver traces is
+//! on the critical path of the raster order, and a driver busy tracing
+//! (or preempted while it traces) would hold up everything behind it.
+//! A thread waits only when it has nothing to do: a worker whose slot is
+//! still being read, the driver whose block a worker is tracing (a short
+//! spin, two yields, then it parks until the other side wakes it).
 //!
 //! Every row is a pure function of its `Z` ([`PixelSource`]), so which
 //! thread traced it, and when, never shows in the result.
@@ -58,27 +61,28 @@ impl<R: Real> PixelSource<R> for crate::trace::World<R> {
 /// for one block), and a row at least.
 const BLOCK_PIXELS: usize = 1024;
 
-/// Ring slots per tracing thread: how far the workers may run ahead of
-/// the driver.
-const SLOTS_PER_THREAD: usize = 3;
+/// Ring slots per worker: how far the workers may run ahead of the
+/// driver.
+const SLOTS_PER_WORKER: usize = 4;
 
 /// Spins (`PAUSE`) before a waiting thread starts yielding.
 const SPINS: u32 = 64;
 
-/// Yields before a waiting thread parks.
-const YIELDS: u32 = 16;
+/// Yields before a waiting thread parks (few: under load, a thread that
+/// yields gives its core away for a whole time slice, and one that sleeps
+/// is scheduled promptly when woken).
+const YIELDS: u32 = 2;
 
-/// The number of tracing threads `--threads` asks for by default: the
+/// The number of worker threads `--threads` asks for by default: the
 /// available cores.
 pub fn default_threads() -> usize {
     thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Rows traced ahead on other threads while the driver consumes them:
-/// `threads` threads trace in all, the caller's (the driver, which also
-/// runs the palette, screen and TGA work) and `threads - 1` workers, so
-/// the driver's sequential work overlaps with the tracing. With one
-/// thread, rows are traced on the spot, as the driver asks for them.
+/// `threads` workers (at least one) trace while the caller's thread, the
+/// driver, runs the palette, screen and TGA work, and traces a block
+/// itself only when no worker has claimed it by the time it is needed.
 ///
 /// `consume` gets the [`RowSource`]; rows must be asked for in the
 /// driver's order (`Z` from `height` down to 1). A row asked for out of
@@ -95,13 +99,13 @@ where
     R: Real,
     P: PixelSource<R>,
 {
-    if threads <= 1 || height <= 1 || width == 0 {
+    if height == 0 || width == 0 {
         return consume(&mut OnTheSpot(source));
     }
     let block = BLOCK_PIXELS.div_ceil(width).clamp(1, height);
     let blocks = height.div_ceil(block);
-    let workers = (threads - 1).min(blocks);
-    let slots = (SLOTS_PER_THREAD * (workers + 1)).min(blocks);
+    let workers = threads.clamp(1, blocks);
+    let slots = (SLOTS_PER_WORKER * workers).min(blocks);
     let shared = Shared {
         source,
         width,
@@ -281,7 +285,7 @@ impl<'s, R: Real, P: PixelSource<R>> DriverRows<'s, '_, R, P> {
         let shared = self.shared;
         let slot = shared.slot(b);
         let done = || slot.done.load(Ordering::SeqCst) == b + 1;
-        // Not claimed yet: trace it here.
+        // Not claimed yet (the workers are behind): trace it here.
         if !done()
             && shared
                 .next
@@ -290,26 +294,11 @@ impl<'s, R: Real, P: PixelSource<R>> DriverRows<'s, '_, R, P> {
         {
             shared.trace(b);
         }
-        // Being traced by a worker: trace the next unclaimed blocks whose
-        // slots are free meanwhile (blocks before `b + slots`: the driver
-        // has read every block before `b`).
-        while !done() {
-            let c = shared.next.load(Ordering::SeqCst);
-            if c < shared.blocks && c < b + shared.slots.len() {
-                if shared
-                    .next
-                    .compare_exchange(c, c + 1, Ordering::SeqCst, Ordering::SeqCst)
-                    .is_ok()
-                {
-                    shared.trace(c);
-                }
-                continue;
-            }
-            let stop = || shared.stop.load(Ordering::SeqCst);
-            wait_until(|| done() || stop(), &shared.driver_waiting);
-            if !done() {
-                return None;
-            }
+        // Being traced by a worker: wait for it.
+        let stop = || shared.stop.load(Ordering::SeqCst);
+        wait_until(|| done() || stop(), &shared.driver_waiting);
+        if !done() {
+            return None;
         }
         Some(lock(&slot.rows))
     }
@@ -385,7 +374,7 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// Waits until `ready()`: a short spin, a few yields, then parks until the
+/// Waits until `ready()`: a short spin, two yields, then parks until the
 /// thread that makes `ready()` true wakes it. `waiting` counts the
 /// threads about to park; the waker stores its condition, then reads
 /// `waiting` (both `SeqCst`, as `ready` must be), so a wake-up is never

@@ -167,6 +167,12 @@ impl RaySvga {
         self.capture.as_ref()
     }
 
+    /// Takes the screen as it was just before `VESA_Close` (`None` before,
+    /// and after it has been taken).
+    pub fn take_capture(&mut self) -> Option<Capture> {
+        self.capture.take()
+    }
+
     /// How many times RAYSVGA moved the window (4F05h calls).
     pub fn bank_switches(&self) -> u64 {
         self.bank_switches
@@ -207,10 +213,8 @@ impl RaySvga {
             let within = offset % s.granularity;
             self.select_bank(position);
             let n = (s.window_size - within).min(total - offset);
-            out.extend(
-                self.machine
-                    .read_block(s.segment, within as u16, n as usize),
-            );
+            self.machine
+                .read_block_into(s.segment, within as u16, n as usize, &mut out);
             offset += n;
         }
         out

@@ -67,14 +67,18 @@ def random_scene(rng, max_objects=7):
         lines.append('color = %s' % triple(rng, 0, 255))
     for _ in range(rng.randint(1, max_objects)):
         lines.append('[[object]]')
-        if rng.random() < 0.65:
+        # Planes are unbounded: few of them when there are many objects.
+        if rng.random() < (0.65 if max_objects <= 7 else 1.0 - 3.0 / max_objects):
             # A sphere somewhere in view: a screen point pushed k times
             # further along its primary ray.
             sx, sz, k = rng.uniform(0, w), rng.uniform(0, h), rng.uniform(1.5, 25)
             c = [cam[0] + k * (sx - cam[0]), cam[1] + k * (-cam[1]), cam[2] + k * (sz - cam[2])]
             lines.append('kind = "sphere"')
             lines.append('center = [%s]' % ', '.join(repr(round(x, rng.choice([0, 2]))) for x in c))
-            lines.append('radius = %s' % repr(round(k * -cam[1] * rng.uniform(0.05, 0.6), rng.choice([0, 1]))))
+            # Smaller spheres when there are many, so that they do not
+            # fill the view.
+            shrink = min(1.0, (7.0 / max_objects) ** 0.5)
+            lines.append('radius = %s' % repr(round(k * -cam[1] * shrink * rng.uniform(0.05, 0.6), rng.choice([0, 1]))))
         else:
             lines.append('kind = "plane"')
             n = [rng.choice([0, 0, 1, -1, rng.uniform(-1, 1)]) for _ in range(3)]

@@ -33,7 +33,9 @@ pub struct BenchArgs {
     /// No new run of a path on a scene starts after this many seconds.
     #[arg(long, value_name = "S", default_value_t = 3.0)]
     budget: f64,
-    /// Threads for the fast paths (default: all cores).
+    /// Tracing threads of the fast path, besides the thread that runs the
+    /// palette, screen and TGA writes in raster order (default: one per
+    /// core).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     threads: Option<u16>,
 }

@@ -48,7 +48,9 @@ pub struct EngineArgs {
     /// (byte-identical) fast path.
     #[arg(long)]
     pub faithful: bool,
-    /// Threads for the fast path (default: all cores).
+    /// Tracing threads of the fast path, besides the thread that runs the
+    /// palette, screen and TGA writes in raster order (default: one per
+    /// core).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
 }

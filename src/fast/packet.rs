@@ -501,9 +501,11 @@ fn sphere_t(tpp: L, tdc2: L) -> L {
         let a = tpp[k] - s[k];
         let b = tpp[k] + s[k];
         let m = if a < b { a } else { b };
-        if tdc2[k] > 0.0 && m > 0.0 {
-            t[k] = m;
-        }
+        t[k] = if (tdc2[k] > 0.0) & (m > 0.0) {
+            m
+        } else {
+            f32::INFINITY
+        };
     }
     t
 }

@@ -79,9 +79,12 @@ impl<R: FastReal> LeafSpheres<R> {
             let tdc2 = r2[k] - (((ox * ox + oy * oy) + oz * oz) - tpp * tpp);
             let s = tdc2.sqrt();
             let m = c_min(tpp - s, tpp + s);
-            if tdc2 > R::ZERO && m > R::ZERO {
-                t[k] = m;
-            }
+            // `&` rather than `&&`: no branch, so the lanes vectorise.
+            t[k] = if (tdc2 > R::ZERO) & (m > R::ZERO) {
+                m
+            } else {
+                R::NO_INTERSECTION
+            };
         }
         t
     }
@@ -182,6 +185,14 @@ impl<R: FastReal> Accel<R> {
             let leaves = &self.leaves;
             bvh.traverse_leaves(&rb, limit, |first, count| {
                 let t = leaves.leaf_t(first, v);
+                // Most leaves hold no hit: one vectorised test first.
+                let mut any = false;
+                for &t in &t {
+                    any |= t < R::NO_INTERSECTION;
+                }
+                if !any {
+                    return Visit::Continue;
+                }
                 let mut changed = false;
                 for (&t, &i) in t.iter().zip(&leaves.index[first..first + count]) {
                     changed |= better(&mut best, t, i);
@@ -233,7 +244,11 @@ impl<R: FastReal> Accel<R> {
             let leaves = &self.leaves;
             bvh.traverse_leaves(&rb, dist.to_f64(), |first, count| {
                 let t = leaves.leaf_t(first, v);
-                if t[..count].iter().any(|&t| blocks(t)) {
+                let mut any = false;
+                for &t in &t[..count] {
+                    any |= blocks(t);
+                }
+                if any {
                     found = true;
                     Visit::Stop
                 } else {

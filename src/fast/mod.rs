@@ -42,6 +42,7 @@
 
 pub mod analysis;
 pub mod bvh;
+pub mod cells;
 pub mod packet;
 pub mod pencil;
 pub mod rows;

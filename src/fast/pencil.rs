@@ -29,6 +29,7 @@
 // `!(a > b)` is true for NaN too, which must give no bound.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::cells::CellLists;
 use super::tiles::interval;
 
 /// Cells per face side for `spheres` spheres: about four per sphere
@@ -48,11 +49,9 @@ pub struct Pencil {
     /// Largest `||v|² - 1|` of a ray served.
     eta: f64,
     side: usize,
-    /// Cell `c` (`(m * side + i) * side + j`) holds
-    /// `items[start[c] .. start[c + 1]]`.
-    start: Vec<u32>,
-    /// Positions in the caller's sphere list, ascending within each cell.
-    items: Vec<u32>,
+    /// Per cell `(m * side + i) * side + j`, positions in the caller's
+    /// sphere list, ascending.
+    lists: CellLists,
 }
 
 impl Pencil {
@@ -105,30 +104,18 @@ impl Pencil {
             }
             rects.push(faces);
         }
-        let mut count = vec![0u32; cells + 1];
-        for faces in &rects {
-            for_cells(faces, side, |c| count[c] += 1);
-        }
-        let mut start = vec![0u32; cells + 1];
-        for c in 0..cells {
-            start[c + 1] = start[c] + count[c];
-        }
-        let mut fill = start.clone();
-        let mut items = vec![0u32; start[cells] as usize];
-        for (k, faces) in rects.iter().enumerate() {
-            for_cells(faces, side, |c| {
-                items[fill[c] as usize] = k as u32;
-                fill[c] += 1;
-            });
-        }
+        let lists = CellLists::new(cells, |push| {
+            for (k, faces) in rects.iter().enumerate() {
+                for_cells(faces, side, |c| push(c, k as u32));
+            }
+        });
         Some(Pencil {
             point,
             reach,
             delta,
             eta,
             side,
-            start,
-            items,
+            lists,
         })
     }
 
@@ -193,7 +180,7 @@ impl Pencil {
             return None;
         }
         let c = (m * self.side + cell(a, self.side)) * self.side + cell(b, self.side);
-        Some(&self.items[self.start[c] as usize..self.start[c + 1] as usize])
+        Some(self.lists.get(c))
     }
 
     /// The point the lines go through.
@@ -203,7 +190,7 @@ impl Pencil {
 
     /// Number of entries over all cells (for reports and tests).
     pub fn entries(&self) -> usize {
-        self.items.len()
+        self.lists.entries()
     }
 }
 

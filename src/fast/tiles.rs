@@ -19,13 +19,14 @@
 //! can hit the sphere (the roots of a quadratic, see `interval`), turned
 //! into pixels with a margin of one pixel for the `f64` arithmetic.
 //! Planes (unbounded), spheres with non-finite values and spheres around
-//! the camera go into every block. Skipping an object whose test cannot succeed changes nothing in
-//! the listing's loop, and each block's list keeps declaration order, so
-//! the first declared object still wins ties.
+//! the camera go into every block. Skipping an object whose test cannot
+//! succeed changes nothing in the listing's loop, and each block's list
+//! keeps declaration order, so the first declared object still wins ties.
 
 // `!(a > b)` is true for NaN too, which must give no bound.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::cells::CellLists;
 use super::FastReal;
 use crate::trace::{Shape, World};
 
@@ -39,10 +40,9 @@ pub struct Tiles {
     height: usize,
     /// Blocks per row.
     across: usize,
-    /// Block `b` holds `items[start[b] .. start[b + 1]]`.
-    start: Vec<u32>,
-    /// Object indices, in declaration order within each block.
-    items: Vec<u32>,
+    /// Per block (row-major from the top left), object indices in
+    /// declaration order.
+    lists: CellLists,
 }
 
 /// A range of pixel columns or rows, inclusive.
@@ -63,7 +63,7 @@ impl Tiles {
         let across = width.div_ceil(TILE);
         let down = height.div_ceil(TILE);
         let blocks = across * down;
-        // The rectangle of blocks of each object (`None`: every block).
+        // Where each object's primary hits can lie.
         let rects: Vec<Footprint> = world
             .objects
             .iter()
@@ -83,37 +83,21 @@ impl Tiles {
                 ((x0 / TILE, x1 / TILE + 1), (z0 / TILE, z1 / TILE + 1))
             }
         };
-        let mut count = vec![0u32; blocks + 1];
-        for r in &rects {
-            let ((bx0, bx1), (bz0, bz1)) = block_span(r);
-            for bz in bz0..bz1 {
-                for bx in bx0..bx1 {
-                    count[bz * across + bx] += 1;
+        let lists = CellLists::new(blocks, |push| {
+            for (i, r) in rects.iter().enumerate() {
+                let ((bx0, bx1), (bz0, bz1)) = block_span(r);
+                for bz in bz0..bz1 {
+                    for bx in bx0..bx1 {
+                        push(bz * across + bx, i as u32);
+                    }
                 }
             }
-        }
-        let mut start = vec![0u32; blocks + 1];
-        for b in 0..blocks {
-            start[b + 1] = start[b] + count[b];
-        }
-        let mut fill = start.clone();
-        let mut items = vec![0u32; start[blocks] as usize];
-        for (i, r) in rects.iter().enumerate() {
-            let ((bx0, bx1), (bz0, bz1)) = block_span(r);
-            for bz in bz0..bz1 {
-                for bx in bx0..bx1 {
-                    let b = bz * across + bx;
-                    items[fill[b] as usize] = i as u32;
-                    fill[b] += 1;
-                }
-            }
-        }
+        });
         Some(Tiles {
             width,
             height,
             across,
-            start,
-            items,
+            lists,
         })
     }
 
@@ -125,16 +109,15 @@ impl Tiles {
             return None;
         }
         let (x, row) = (x as usize, self.height - z as usize);
-        if x / TILE != (x + span - 1) / TILE {
+        if x / TILE != (x + span.max(1) - 1) / TILE {
             return None;
         }
-        let b = (row / TILE) * self.across + x / TILE;
-        Some(&self.items[self.start[b] as usize..self.start[b + 1] as usize])
+        Some(self.lists.get((row / TILE) * self.across + x / TILE))
     }
 
     /// Number of entries over all blocks (for reports and tests).
     pub fn entries(&self) -> usize {
-        self.items.len()
+        self.lists.entries()
     }
 }
 

@@ -195,8 +195,8 @@ impl Pencil {
 }
 
 /// The cells along one face coordinate `d_a/d_m` whose lines can pass
-/// within `rho` of the point `(pa, pm)` of the `(a, m)` plane, one cell
-/// wider on each side; `None` when there is none.
+/// within `rho` of the point `(pa, pm)` of the `(a, m)` plane (the
+/// interval widened by `1e-9`); `None` when there is none.
 fn face_range(pa: f64, pm: f64, rho: f64, side: usize) -> Option<(usize, usize)> {
     let Some(pieces) = interval(pa, pm, 1.0, rho) else {
         return Some((0, side - 1));

@@ -312,6 +312,14 @@ pub fn sphere_intersect<R: Real>(center: [R; 3], radius: R, v: &Vector<R>) -> R 
     );
     let tpp = oc.dot(*v);
     let tdc2 = radius * radius - (oc.dot(oc) - tpp * tpp);
+    sphere_t(tpp, tdc2)
+}
+
+/// The end of `Sphere::Intersect` once `tpp` and `tdc2` are known: a hit
+/// only if `tdc2 > 0`; `t = min(tpp-sqrt, tpp+sqrt)`, returned only if
+/// `t > 0`.
+#[inline(always)]
+pub fn sphere_t<R: Real>(tpp: R, tdc2: R) -> R {
     if tdc2 > R::ZERO {
         let s = tdc2.sqrt();
         let t = c_min(tpp - s, tpp + s);
@@ -335,7 +343,18 @@ pub fn plane_intersect<R: Real>(n: [R; 3], d: R, v: &Vector<R>) -> R {
     if denom == R::ZERO {
         return R::NO_INTERSECTION;
     }
-    let t = -(((n[0] * v.x + n[1] * v.y) + n[2] * v.z) + d) / denom;
+    plane_t(-(((n[0] * v.x + n[1] * v.y) + n[2] * v.z) + d), denom)
+}
+
+/// The end of `Plane::Intersect` once the numerator `num =
+/// -(A*X+B*Y+C*Z+D)` and `Denom` are known: parallel rays (`Denom == 0`)
+/// miss; `t = num/Denom`, returned only if `t > 0`.
+#[inline(always)]
+pub fn plane_t<R: Real>(num: R, denom: R) -> R {
+    if denom == R::ZERO {
+        return R::NO_INTERSECTION;
+    }
+    let t = num / denom;
     if t > R::ZERO {
         t
     } else {

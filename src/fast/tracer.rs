@@ -13,7 +13,7 @@ use super::pencil::Pencil;
 use super::tiles::Tiles;
 use super::{FastReal, Kernel};
 use crate::real::{c_max, c_min, Real};
-use crate::trace::{plane_intersect, Color, Shape, Vector, World};
+use crate::trace::{plane_intersect, plane_t, sphere_t, Color, Shape, Vector, World};
 
 /// Scenes with at least this many spheres (in a set: all objects, or the
 /// shadow casters) get a BVH; below it, the linear loop over packets of
@@ -535,32 +535,12 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             let t = match self.primary[i] {
                 Primary::Sphere { oc, oc2, r2 } => {
                     let tpp = (oc[0] * v.dx + oc[1] * v.dy) + oc[2] * v.dz;
-                    let tdc2 = r2 - (oc2 - tpp * tpp);
-                    if tdc2 > R::ZERO {
-                        let s = tdc2.sqrt();
-                        let t = c_min(tpp - s, tpp + s);
-                        if t > R::ZERO {
-                            t
-                        } else {
-                            R::NO_INTERSECTION
-                        }
-                    } else {
-                        R::NO_INTERSECTION
-                    }
+                    sphere_t(tpp, r2 - (oc2 - tpp * tpp))
                 }
-                Primary::Plane { normal, num } => {
-                    let denom = (normal[0] * v.dx + normal[1] * v.dy) + normal[2] * v.dz;
-                    if denom == R::ZERO {
-                        R::NO_INTERSECTION
-                    } else {
-                        let t = num / denom;
-                        if t > R::ZERO {
-                            t
-                        } else {
-                            R::NO_INTERSECTION
-                        }
-                    }
-                }
+                Primary::Plane { normal, num } => plane_t(
+                    num,
+                    (normal[0] * v.dx + normal[1] * v.dy) + normal[2] * v.dz,
+                ),
             };
             if t < tmin && t > R::ZERO {
                 tmin = t;

@@ -182,16 +182,6 @@ impl Pencil {
         let c = (m * self.side + cell(a, self.side)) * self.side + cell(b, self.side);
         Some(self.lists.get(c))
     }
-
-    /// The point the lines go through.
-    pub fn point(&self) -> [f64; 3] {
-        self.point
-    }
-
-    /// Number of entries over all cells (for reports and tests).
-    pub fn entries(&self) -> usize {
-        self.lists.entries()
-    }
 }
 
 /// The cells along one face coordinate `d_a/d_m` whose lines can pass

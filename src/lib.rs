@@ -57,6 +57,8 @@ pub mod render;
 pub mod robust;
 pub mod scene;
 pub mod screen;
+#[cfg(test)]
+mod test_rng;
 pub mod testcard;
 pub mod tga;
 pub mod trace;

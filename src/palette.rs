@@ -393,13 +393,8 @@ mod tests {
         let mut fast = AssociativePalette::new(63, 10).unwrap();
         let mut port = fast.clone();
         let (mut lf, mut lp) = (Log::default(), Log::default());
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 40) as f32 / 16_777_216.0
-        };
+        let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
         let (mut approximate, mut black) = (0, 0);
         for k in 0..60_000 {
             let col = c(next() * 300.0 - 20.0, next() * 280.0, next() * 256.0);

@@ -245,11 +245,9 @@ mod tests {
             f64::NAN,
             -f64::NAN,
         ];
-        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
         for _ in 0..100_000 {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
+            let x = rng.next_u64();
             edges.push(f64::from_bits(x));
             edges.push((x >> 40) as f64 / 256.0 - 32768.0);
         }

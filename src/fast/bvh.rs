@@ -766,13 +766,8 @@ mod tests {
     /// boxes, and limits below, inside and above them.
     #[test]
     fn two_lane_test_is_the_scalar_test() {
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+        let mut next = move || rng.unit();
         let bits = |o: Option<f64>| o.map(f64::to_bits);
         for k in 0..200_000 {
             let mut kids = Kids::default();
@@ -899,13 +894,8 @@ mod tests {
 
     #[test]
     fn sorting_once_builds_the_same_tree_as_sorting_per_node() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut next = move || rng.unit();
         for n in [0usize, 1, 7, 8, 9, 17, 100, 333, 1024] {
             for grid in [false, true] {
                 // Grids give ties along every axis.

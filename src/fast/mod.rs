@@ -210,12 +210,9 @@ mod tests {
         for b in 0x3f70_0000u32..0x3f80_0100 {
             check(f32::from_bits(b));
         }
-        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
         for _ in 0..2_000_000 {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            check(f32::from_bits(s as u32));
+            check(f32::from_bits(rng.next_u64() as u32));
         }
         for v in [
             0.0f32,

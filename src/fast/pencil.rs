@@ -254,19 +254,11 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::XorShift;
     use crate::trace::{sphere_intersect, Vector};
 
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn point(&mut self, lo: f64, hi: f64) -> [f64; 3] {
-            [0; 3].map(|_| lo + (hi - lo) * self.next())
-        }
+    fn point(rng: &mut XorShift, lo: f64, hi: f64) -> [f64; 3] {
+        [0; 3].map(|_| lo + (hi - lo) * rng.unit())
     }
 
     /// Shadow rays made as the listing makes them (`us = L - p`, `!us`,
@@ -276,9 +268,9 @@ mod tests {
     /// and their lists are short.
     #[test]
     fn served_shadow_rays_list_every_sphere_they_hit() {
-        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
         let spheres: Vec<([f64; 3], f64)> = (0..300)
-            .map(|_| (rng.point(-2000.0, 2000.0), 5.0 + 150.0 * rng.next()))
+            .map(|_| (point(&mut rng, -2000.0, 2000.0), 5.0 + 150.0 * rng.unit()))
             .collect();
         let light = [700.0, -400.0, 800.0];
         let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
@@ -292,11 +284,11 @@ mod tests {
         for k in 0..rays {
             // A point on a sphere's surface or on the floor z = -1500.
             let p: [f32; 3] = if k % 3 == 0 {
-                let q = rng.point(-3000.0, 3000.0);
+                let q = point(&mut rng, -3000.0, 3000.0);
                 [q[0] as f32, q[1] as f32, -1500.0]
             } else {
                 let (c, r) = s32[k % s32.len()];
-                let d = rng.point(-1.0, 1.0);
+                let d = point(&mut rng, -1.0, 1.0);
                 let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 [0, 1, 2].map(|a| c[a] + r * (d[a] / n) as f32)
             };

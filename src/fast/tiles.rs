@@ -318,13 +318,8 @@ mod tests {
     /// and far away: their silhouettes cross many block edges.
     #[test]
     fn random_small_spheres_are_found() {
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut next = move || rng.unit();
         let cameras = [
             [320.0, -150.0, 240.0],
             [320.0, 150.0, 240.0],

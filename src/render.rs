@@ -150,11 +150,7 @@ pub fn render_with(
 
     let mut svga = RaySvga::new(card);
     let (width, height) = scene.render.resolution();
-    let kind = if scene.render.bw {
-        tga::Kind::Gray
-    } else {
-        tga::Kind::TrueColor
-    };
+    let kind = tga::Kind::for_bw(scene.render.bw);
     let (summary, true_color, tga_file) = match tga_file {
         Some(file) => {
             let path = file.path().to_path_buf();

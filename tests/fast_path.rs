@@ -20,11 +20,7 @@ fn fixture(name: &str) -> Vec<u8> {
 fn run(scene: &Scene, engine: &Engine) -> (Vec<u8>, Vec<u8>, Vec<u8>, String, Vec<u8>) {
     let mut svga = RaySvga::new(CardConfig::default());
     let (w, h) = scene.render.resolution();
-    let kind = if scene.render.bw {
-        tga::Kind::Gray
-    } else {
-        tga::Kind::TrueColor
-    };
+    let kind = tga::Kind::for_bw(scene.render.bw);
     let mut writer = tga::Writer::new(Vec::new(), kind, w, h).unwrap();
     let (summary, rgb) = engine
         .trace(scene, &mut svga, &mut writer, true, Ending::File)

@@ -36,11 +36,7 @@ struct Run {
 
 fn run(scene: &Scene, card: CardConfig) -> Run {
     let (w, h) = scene.render.resolution();
-    let kind = if scene.render.bw {
-        tga::Kind::Gray
-    } else {
-        tga::Kind::TrueColor
-    };
+    let kind = tga::Kind::for_bw(scene.render.bw);
     let mut writer = tga::Writer::new(Vec::new(), kind, w, h).unwrap();
     let mut screen = CallLog::new(RaySvga::new(card));
     let (summary, _) =

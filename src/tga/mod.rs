@@ -22,6 +22,16 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// The type `TGAFile` gets from `RayTrace`'s `BW` argument: grey
+    /// (type 1) in grey mode, true colour (type 2) otherwise.
+    pub fn for_bw(bw: bool) -> Kind {
+        if bw {
+            Kind::Gray
+        } else {
+            Kind::TrueColor
+        }
+    }
+
     /// Bytes per pixel in the image data.
     pub fn bytes_per_pixel(self) -> usize {
         match self {

@@ -6,7 +6,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::fast::rows::{default_threads, pipelined};
-use crate::fast::{Faithful, FastTracer};
+use crate::fast::{Faithful, FastReal, FastTracer, Kernel};
 use crate::raytrace::{
     ray_trace, Ending, KeepTrueColor, RayTraceError, RowSource, RunSummary, TgaRows,
 };
@@ -119,42 +119,52 @@ impl Engine {
         keep_true_color: bool,
         ending: Ending,
     ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
-        let (width, height) = scene.render.resolution();
-        let (width, height) = (width as usize, height as usize);
         let threads = self.threads.unwrap_or_else(default_threads).max(1);
-        let settings = &scene.render;
+        let out = (keep_true_color, ending);
         match (self.precision, self.plain) {
-            (Precision::Faithful, true) => {
-                let world: World<f32> = scene.world();
-                run(settings, &mut &world, screen, tga, keep_true_color, ending)
-            }
-            (Precision::Faithful, false) => {
-                let tracer =
-                    FastTracer::<f32, Faithful>::new(&scene.world()).for_image(width, height);
-                pipelined(&tracer, width, height, threads, |rows| {
-                    run(settings, rows, screen, tga, keep_true_color, ending)
-                })
-            }
-            (Precision::F64, true) => {
-                let world: World<f64> = scene.world();
-                run(settings, &mut &world, screen, tga, keep_true_color, ending)
-            }
-            (Precision::F64, false) => {
-                let tracer =
-                    FastTracer::<f64, Faithful>::new(&scene.world()).for_image(width, height);
-                pipelined(&tracer, width, height, threads, |rows| {
-                    run(settings, rows, screen, tga, keep_true_color, ending)
-                })
-            }
-            (Precision::Robust, _) => {
-                let tracer =
-                    FastTracer::<f32, Robust>::new(&scene.world()).for_image(width, height);
-                pipelined(&tracer, width, height, threads, |rows| {
-                    run(settings, rows, screen, tga, keep_true_color, ending)
-                })
-            }
+            (Precision::Faithful, true) => plain::<f32>(scene, screen, tga, out),
+            (Precision::Faithful, false) => fast::<f32, Faithful>(scene, threads, screen, tga, out),
+            (Precision::F64, true) => plain::<f64>(scene, screen, tga, out),
+            (Precision::F64, false) => fast::<f64, Faithful>(scene, threads, screen, tga, out),
+            (Precision::Robust, _) => fast::<f32, Robust>(scene, threads, screen, tga, out),
         }
     }
+}
+
+/// `RayTrace` of the plain port in `R`; `out`: keep the true colour,
+/// and how the run ends.
+fn plain<R: Real>(
+    scene: &Scene,
+    screen: &mut impl RayScreen,
+    tga: &mut impl TgaRows,
+    (keep_true_color, ending): (bool, Ending),
+) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
+    let world: World<R> = scene.world();
+    run(
+        &scene.render,
+        &mut &world,
+        screen,
+        tga,
+        keep_true_color,
+        ending,
+    )
+}
+
+/// `RayTrace` of the fast path in `R` with kernel `K`, rows traced ahead
+/// on `threads` workers.
+fn fast<R: FastReal, K: Kernel<R>>(
+    scene: &Scene,
+    threads: usize,
+    screen: &mut impl RayScreen,
+    tga: &mut impl TgaRows,
+    (keep_true_color, ending): (bool, Ending),
+) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
+    let (width, height) = scene.render.resolution();
+    let (width, height) = (width as usize, height as usize);
+    let tracer = FastTracer::<R, K>::new(&scene.world()).for_image(width, height);
+    pipelined(&tracer, width, height, threads, |rows| {
+        run(&scene.render, rows, screen, tga, keep_true_color, ending)
+    })
 }
 
 /// `RayTrace` over `rows`, keeping the true-colour bytes if asked.

@@ -97,27 +97,15 @@ impl Graphics {
     /// `out port, value` for 3CEh/3CFh; other ports are ignored. Indices
     /// past 08h select nothing.
     pub fn write_port(&mut self, port: u16, value: u8) {
-        if port == port::INDEX || port == port::DATA {
-            let is_index = port == port::INDEX;
-            super::indexed::write(
-                &mut self.index,
-                &mut self.regs,
-                &MASKS,
-                0x0F,
-                is_index,
-                value,
-            );
-        }
+        const { assert!(port::DATA == port::INDEX + 1) };
+        let (index, regs) = (&mut self.index, &mut self.regs);
+        super::indexed::write_port(port::INDEX, port, index, regs, &MASKS, 0x0F, value);
     }
 
     /// `in al, port` for 3CEh/3CFh (FFh for other ports and missing
     /// registers).
     pub fn read_port(&self, port: u16) -> u8 {
-        if port == port::INDEX || port == port::DATA {
-            super::indexed::read(self.index, &self.regs, port == port::INDEX)
-        } else {
-            0xFF
-        }
+        super::indexed::read_port(port::INDEX, port, self.index, &self.regs)
     }
 
     /// The four plane bytes a CPU write of `value` produces, from the

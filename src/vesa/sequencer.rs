@@ -46,27 +46,15 @@ impl Sequencer {
     /// `out port, value` for 3C4h/3C5h; other ports are ignored. Indices
     /// past 04h select nothing.
     pub fn write_port(&mut self, port: u16, value: u8) {
-        if port == port::INDEX || port == port::DATA {
-            let is_index = port == port::INDEX;
-            super::indexed::write(
-                &mut self.index,
-                &mut self.regs,
-                &MASKS,
-                0x07,
-                is_index,
-                value,
-            );
-        }
+        const { assert!(port::DATA == port::INDEX + 1) };
+        let (index, regs) = (&mut self.index, &mut self.regs);
+        super::indexed::write_port(port::INDEX, port, index, regs, &MASKS, 0x07, value);
     }
 
     /// `in al, port` for 3C4h/3C5h (FFh for other ports and missing
     /// registers).
     pub fn read_port(&self, port: u16) -> u8 {
-        if port == port::INDEX || port == port::DATA {
-            super::indexed::read(self.index, &self.regs, port == port::INDEX)
-        } else {
-            0xFF
-        }
+        super::indexed::read_port(port::INDEX, port, self.index, &self.regs)
     }
 }
 

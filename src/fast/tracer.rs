@@ -304,14 +304,22 @@ impl<R: FastReal> Accel<R> {
             (best.0, Some(best.1 as usize))
         }
     }
+}
 
-    /// The spheres as `(centre, radius)` in `f64`.
-    fn balls(&self) -> Vec<([f64; 3], f64)> {
-        self.spheres
-            .iter()
-            .map(|&(_, c, r)| (c.map(|x| x.to_f64()), r.to_f64()))
-            .collect()
-    }
+/// The spheres among the objects `keep` selects, as `(centre, radius)` in
+/// `f64`, in declaration order (the spheres of `Accel::new` for the same
+/// set).
+fn sphere_balls<R: Real>(world: &World<R>, keep: impl Fn(usize) -> bool) -> Vec<([f64; 3], f64)> {
+    world
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| keep(i))
+        .filter_map(|(_, o)| match o.shape {
+            Shape::Sphere { center, radius } => Some((center.map(|x| x.to_f64()), radius.to_f64())),
+            Shape::Plane { .. } => None,
+        })
+        .collect()
 }
 
 /// An object's values for rays that start at the camera, computed once
@@ -360,14 +368,37 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// (tests use 1 to exercise the tree on small scenes).
     pub fn with_bvh_threshold(world: &World<R>, threshold: usize) -> Self {
         let plan = Plan::new(world);
-        let all = Accel::new(world, |_| true, threshold);
-        // Every object casting shadows (the usual case): the same set, the
-        // same tree.
-        let casters = if world.objects.iter().all(|o| o.make_shadow) {
-            all.clone()
-        } else {
-            Accel::new(world, |i| world.objects[i].make_shadow, threshold)
-        };
+        let is_caster = |i: usize| world.objects[i].make_shadow;
+        let every_caster = world.objects.iter().all(|o| o.make_shadow);
+        // Pencils, with the listing's kernel, over sets that get a BVH.
+        let casters_balls = sphere_balls(world, is_caster);
+        let all_balls = sphere_balls(world, |_| true);
+        let light_pencils =
+            K::LISTING_SPHERE && plan.diffuse && plan.shadow && casters_balls.len() >= threshold;
+        let mirror_pencils =
+            K::LISTING_SPHERE && plan.diffuse && plan.reflections && all_balls.len() >= threshold;
+        // The trees and the pencils do not depend on each other: the
+        // pencils are built on threads of their own meanwhile.
+        let (all, casters, pencils, mirrors) = std::thread::scope(|s| {
+            let pencils =
+                light_pencils.then(|| s.spawn(|| Self::light_pencils(world, &casters_balls)));
+            let mirrors =
+                mirror_pencils.then(|| s.spawn(|| Self::mirror_pencils(world, &all_balls)));
+            let all = Accel::new(world, |_| true, threshold);
+            // Every object casting shadows (the usual case): the same
+            // set, the same tree.
+            let casters = if every_caster {
+                all.clone()
+            } else {
+                Accel::new(world, is_caster, threshold)
+            };
+            let join = |h: Option<std::thread::ScopedJoinHandle<'_, Vec<Option<Pencil>>>>| {
+                h.map_or_else(Vec::new, |h| {
+                    h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+                })
+            };
+            (all, casters, join(pencils), join(mirrors))
+        });
         let [cx, cy, cz] = world.camera;
         let primary = if K::LISTING_SPHERE {
             world
@@ -398,42 +429,6 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         } else {
             Vec::new()
         };
-        let u = R::UNIT_ROUNDOFF;
-        let pencils = if K::LISTING_SPHERE && plan.diffuse && plan.shadow && casters.bvh.is_some() {
-            let balls = casters.balls();
-            world
-                .lights
-                .iter()
-                // `!us` is a unit vector within 6u: allow 8u.
-                .map(|l| Pencil::around(l.position.map(|x| x.to_f64()), &balls, u, 8.0 * u))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let mirrors = if K::LISTING_SPHERE && plan.diffuse && plan.reflections && all.bvh.is_some()
-        {
-            let balls = all.balls();
-            let camera = world.camera.map(|x| x.to_f64());
-            world
-                .objects
-                .iter()
-                .map(|o| match o.shape {
-                    Shape::Plane { normal, d } if o.max_ref > 0 && o.rr > R::ZERO => {
-                        let n = normal.map(|x| x.to_f64());
-                        let n2 = (n[0] * n[0] + n[1] * n[1]) + n[2] * n[2];
-                        let s =
-                            (n[0] * camera[0] + n[1] * camera[1] + n[2] * camera[2] + d.to_f64())
-                                / n2;
-                        let image = [0, 1, 2].map(|a| camera[a] - 2.0 * s * n[a]);
-                        // The reflected direction of two unit vectors.
-                        Pencil::around(image, &balls, u, 64.0 * u)
-                    }
-                    _ => None,
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
         FastTracer {
             world: world.clone(),
             plan,
@@ -445,6 +440,42 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             mirrors,
             kernel: PhantomData,
         }
+    }
+
+    /// Per light, the casters each direction of its shadow rays can meet
+    /// (`balls`: the casters' spheres).
+    fn light_pencils(world: &World<R>, balls: &[([f64; 3], f64)]) -> Vec<Option<Pencil>> {
+        let u = R::UNIT_ROUNDOFF;
+        world
+            .lights
+            .iter()
+            // `!us` is a unit vector within 6u: allow 8u.
+            .map(|l| Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u))
+            .collect()
+    }
+
+    /// Per object, for reflective planes: the objects (`balls`: all the
+    /// spheres) that reflections of primary rays, whose lines pass near
+    /// the camera's mirror image, can meet.
+    fn mirror_pencils(world: &World<R>, balls: &[([f64; 3], f64)]) -> Vec<Option<Pencil>> {
+        let u = R::UNIT_ROUNDOFF;
+        let camera = world.camera.map(|x| x.to_f64());
+        world
+            .objects
+            .iter()
+            .map(|o| match o.shape {
+                Shape::Plane { normal, d } if o.max_ref > 0 && o.rr > R::ZERO => {
+                    let n = normal.map(|x| x.to_f64());
+                    let n2 = (n[0] * n[0] + n[1] * n[1]) + n[2] * n[2];
+                    let s =
+                        (n[0] * camera[0] + n[1] * camera[1] + n[2] * camera[2] + d.to_f64()) / n2;
+                    let image = [0, 1, 2].map(|a| camera[a] - 2.0 * s * n[a]);
+                    // The reflected direction of two unit vectors.
+                    Pencil::around(image, balls, u, 64.0 * u)
+                }
+                _ => None,
+            })
+            .collect()
     }
 
     /// This tracer for an image of `width` columns and `height` rows:

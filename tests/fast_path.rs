@@ -84,17 +84,18 @@ fn f64_fast_path_equals_f64_plain_port() {
 }
 
 #[test]
-fn robust_stays_within_one_percent_of_f64_at_every_scale() {
+fn f64_is_the_same_image_and_robust_within_one_percent_at_every_scale() {
     use vesaray::bench::{scale_about_camera, ErrorStats};
-    for s in [0.01, 1.0, 1000.0, 1e5] {
+    // The scales of issue 5's stability target.
+    let base = run(&Scene::figure1(), &Engine::fast(Precision::F64)).4;
+    for s in [0.01, 1.0, 3.7, 10.0, 1000.0, 1e5] {
         let scene = scale_about_camera(&Scene::figure1(), s);
         let reference = run(&scene, &Engine::fast(Precision::F64)).4;
         let robust = run(&scene, &Engine::fast(Precision::Robust)).4;
         let e = ErrorStats::compare(&robust, &reference);
         assert!(e.differing_pixels < 0.01, "scale {s}: {e:?}");
-        // The f64 image does not depend on the scale (up to a few pixels).
-        let base = run(&Scene::figure1(), &Engine::fast(Precision::F64)).4;
+        // The f64 image does not depend on the scale: not one byte.
         let e = ErrorStats::compare(&reference, &base);
-        assert!(e.differing_pixels < 0.001, "f64 at scale {s}: {e:?}");
+        assert!(reference == base, "f64 at scale {s}: {e:?}");
     }
 }

@@ -269,7 +269,7 @@ proptest! {
         // Blocks exist whenever primary rays are traced at all.
         prop_assert_eq!(tiled.tiles().is_some(), tiled.plan().diffuse);
         prop_assert_eq!(bvh_tiled.tiles().is_some(), tiled.plan().diffuse);
-        // Whole rows: the packets of eight rays (f32, no BVH).
+        // Whole rows: the packets of rays (f32, no BVH).
         let mut row = vec![Color::default(); 640];
         let mut row_tiled = vec![Color::default(); 640];
         for &z in &rows {

@@ -26,7 +26,7 @@
 //!   declared object, as `Scene::ClosestIntersect` gives. Planes are
 //!   unbounded and tested linearly. A leaf's spheres are tested together,
 //!   lane by lane the listing's operations.
-//! - [`tiles::Tiles`] lists, per 8x8 block of pixels, the objects its
+//! - [`tiles::Tiles`] lists, per block of 32x8 pixels, the objects its
 //!   primary rays can hit (the same rounding bound, turned into a pixel
 //!   rectangle per sphere); a primary ray tests only those.
 //! - [`pencil::Pencil`] does the same for rays whose lines pass near one
@@ -71,8 +71,13 @@ pub trait FastReal: Real {
     fn pow20_fast(self) -> Self {
         self.pow20()
     }
-    /// A row of the listing's fast tracer: pixel by pixel, or (`f32`)
-    /// eight at a time ([`packet`]).
+    /// How many pixels of a row the listing's fast tracer traces together:
+    /// 1, or (`f32` without a BVH) a packet's [`packet::LANES`].
+    fn faithful_row_lanes(_tracer: &FastTracer<Self, Faithful>) -> usize {
+        1
+    }
+    /// A row of the listing's fast tracer: pixel by pixel, or a packet at a
+    /// time ([`packet`]), as [`FastReal::faithful_row_lanes`] says.
     fn trace_row_faithful(tracer: &FastTracer<Self, Faithful>, z: i32, row: &mut [Color<Self>]) {
         for (x, c) in row.iter_mut().enumerate() {
             *c = tracer.pixel(x as i32, z);
@@ -115,17 +120,24 @@ impl FastReal for f32 {
         }
         self.pow20()
     }
-    fn trace_row_faithful(tracer: &FastTracer<f32, Faithful>, z: i32, row: &mut [Color<f32>]) {
-        // With a BVH the hits are found lane by lane anyway, and scalar
-        // shading measured faster than the packets' masked shading.
+    /// With a BVH the hits are found lane by lane anyway, and scalar
+    /// shading measured faster than the packets' masked shading.
+    fn faithful_row_lanes(tracer: &FastTracer<f32, Faithful>) -> usize {
         if tracer.uses_bvh() {
+            1
+        } else {
+            packet::LANES
+        }
+    }
+    fn trace_row_faithful(tracer: &FastTracer<f32, Faithful>, z: i32, row: &mut [Color<f32>]) {
+        if Self::faithful_row_lanes(tracer) == 1 {
             for (x, c) in row.iter_mut().enumerate() {
                 *c = tracer.pixel(x as i32, z);
             }
             return;
         }
         for (k, chunk) in row.chunks_mut(packet::LANES).enumerate() {
-            let colors = tracer.pixels8((k * packet::LANES) as i32, z);
+            let colors = tracer.packet((k * packet::LANES) as i32, z);
             chunk.copy_from_slice(&colors[..chunk.len()]);
         }
     }
@@ -156,6 +168,10 @@ pub trait Kernel<R: FastReal>: Send + Sync + Sized + 'static {
     /// origin at the hit point `p` of `shape`, with unit normal `un`
     /// (the listing: `dir ^ 0.01`).
     fn spawn(shape: &Shape<R>, un: &Vector<R>, dir: Vector<R>) -> Vector<R>;
+    /// How many pixels of a row [`Kernel::trace_row`] traces together.
+    fn row_lanes(_tracer: &FastTracer<R, Self>) -> usize {
+        1
+    }
     /// Row `z` of `tracer` (one colour per column): pixel by pixel unless
     /// the kernel has a faster form with the same bits.
     fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
@@ -184,6 +200,9 @@ impl<R: FastReal> Kernel<R> for Faithful {
     #[inline(always)]
     fn spawn(_shape: &Shape<R>, _un: &Vector<R>, dir: Vector<R>) -> Vector<R> {
         dir.advance(R::from_f64(0.01))
+    }
+    fn row_lanes(tracer: &FastTracer<R, Self>) -> usize {
+        R::faithful_row_lanes(tracer)
     }
     fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
         R::trace_row_faithful(tracer, z, row)

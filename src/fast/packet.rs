@@ -1,5 +1,5 @@
-//! Eight rays at a time: the fast `f32` tracer over packets of eight
-//! neighbouring pixels, lane by lane the same operations as the scalar
+//! Packets of rays: the fast `f32` tracer over [`LANES`] neighbouring
+//! pixels of a row at a time, lane by lane the same operations as the scalar
 //! code (only `+ - * / sqrt`, comparisons and selects, each lane on its
 //! own; no fused multiply-add, no reciprocal estimates, no horizontal
 //! reductions), so every lane's bits are the scalar path's.
@@ -17,8 +17,13 @@ use super::tracer::{FastTracer, Primary};
 use super::Faithful;
 use crate::trace::{Color, Shape, Vector};
 
-/// Lanes per packet.
-pub const LANES: usize = 8;
+/// Lanes per packet. 32 measured faster than 8 and 16 (whole process,
+/// CPU time: Figure 1 17.7 ms with 8 lanes, 14.1 with 16, 12.2 with 32;
+/// many-16 28.5, 23.1, 17.2): with AVX2 each step is four independent
+/// 8-lane operations, which keep the divider and the square root unit
+/// busy while one result is awaited, and an object's values are loaded
+/// once for more rays. Every row width of the five modes is a multiple.
+pub const LANES: usize = 32;
 
 type L = [f32; LANES];
 type M = [bool; LANES];
@@ -62,9 +67,9 @@ fn splat(x: f32) -> L {
     [x; LANES]
 }
 
-/// Eight `Vector`s, component by component.
+/// [`LANES`] `Vector`s, component by component.
 #[derive(Clone, Copy)]
-struct V8 {
+struct Rays {
     x: L,
     y: L,
     z: L,
@@ -73,7 +78,7 @@ struct V8 {
     dz: L,
 }
 
-impl V8 {
+impl Rays {
     /// `Vector::Length`.
     #[inline(always)]
     fn length(&self) -> L {
@@ -87,9 +92,9 @@ impl V8 {
     }
     /// `!V`.
     #[inline(always)]
-    fn unit(&self) -> V8 {
+    fn unit(&self) -> Rays {
         let n = self.length();
-        V8 {
+        Rays {
             dx: div(self.dx, n),
             dy: div(self.dy, n),
             dz: div(self.dz, n),
@@ -98,9 +103,9 @@ impl V8 {
     }
     /// `V^f`.
     #[inline(always)]
-    fn advance(&self, f: L) -> V8 {
+    fn advance(&self, f: L) -> Rays {
         let n = self.length();
-        V8 {
+        Rays {
             x: add(self.x, div(mul(f, self.dx), n)),
             y: add(self.y, div(mul(f, self.dy), n)),
             z: add(self.z, div(mul(f, self.dz), n)),
@@ -109,7 +114,7 @@ impl V8 {
     }
     /// `V*W`.
     #[inline(always)]
-    fn dot(&self, w: &V8) -> L {
+    fn dot(&self, w: &Rays) -> L {
         add(
             add(mul(self.dx, w.dx), mul(self.dy, w.dy)),
             mul(self.dz, w.dz),
@@ -117,8 +122,8 @@ impl V8 {
     }
     /// `V*f` (direction scaled by `f`: `f*dX`).
     #[inline(always)]
-    fn scale(&self, f: L) -> V8 {
-        V8 {
+    fn scale(&self, f: L) -> Rays {
+        Rays {
             dx: mul(f, self.dx),
             dy: mul(f, self.dy),
             dz: mul(f, self.dz),
@@ -146,9 +151,9 @@ struct ObjLanes {
     max_ref: [i32; LANES],
 }
 
-impl Default for V8 {
+impl Default for Rays {
     fn default() -> Self {
-        V8 {
+        Rays {
             x: splat(0.0),
             y: splat(0.0),
             z: splat(0.0),
@@ -163,28 +168,40 @@ impl FastTracer<f32, Faithful> {
     /// The true colours of pixels `x0 .. x0 + LANES` of row `z` (lanes past
     /// `width` are traced too and ignored by the caller).
     ///
-    /// On x86-64 with AVX2 the same code is compiled for 256-bit
-    /// registers: the same IEEE operations per lane (AVX2 does not imply
-    /// FMA, and Rust never contracts `a*b+c`), so the same bits.
-    pub fn pixels8(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+    /// On x86-64 with AVX-512 (or AVX2) the same code is compiled for
+    /// 512-bit (256-bit) registers: the same IEEE operations per lane
+    /// (neither implies FMA, and Rust never contracts `a*b+c`), so the same
+    /// bits. AVX-512 measured 5% less CPU than AVX2 on Figure 1, 12% on
+    /// many-4 and 15% on many-16.
+    pub fn packet(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
         #[cfg(target_arch = "x86_64")]
         {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked just above).
+                return unsafe { self.packet_avx512(x0, z) };
+            }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2 (checked just above).
-                return unsafe { self.pixels8_avx2(x0, z) };
+                return unsafe { self.packet_avx2(x0, z) };
             }
         }
-        self.pixels8_generic(x0, z)
+        self.packet_generic(x0, z)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn packet_avx512(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        self.packet_generic(x0, z)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn pixels8_avx2(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
-        self.pixels8_generic(x0, z)
+    unsafe fn packet_avx2(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        self.packet_generic(x0, z)
     }
 
     #[inline(always)]
-    fn pixels8_generic(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+    fn packet_generic(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
         let world = self.world();
         let plan = *self.plan();
         let mut out = [world.ambient; LANES];
@@ -197,7 +214,7 @@ impl FastTracer<f32, Faithful> {
         for (k, d) in dx.iter_mut().enumerate() {
             *d = (x0 + k as i32) as f32 - cx;
         }
-        let mut v = V8 {
+        let mut v = Rays {
             x: splat(cx),
             y: splat(cy),
             z: splat(cz),
@@ -215,11 +232,11 @@ impl FastTracer<f32, Faithful> {
         loop {
             let (t, hit) = if n == 0 && !self.primary.is_empty() {
                 match candidates {
-                    Some(c) => self.primary8(&v, c.iter().map(|&i| i as usize)),
-                    None => self.primary8(&v, 0..self.primary.len()),
+                    Some(c) => self.primary_lanes(&v, c.iter().map(|&i| i as usize)),
+                    None => self.primary_lanes(&v, 0..self.primary.len()),
                 }
             } else {
-                self.closest8(&v, &active)
+                self.closest_lanes(&v, &active)
             };
             let mut any = false;
             for k in 0..LANES {
@@ -278,14 +295,14 @@ impl FastTracer<f32, Faithful> {
             }
             let fr = [mul(f, o.color[0]), mul(f, o.color[1]), mul(f, o.color[2])];
             let fr = fr.map(|c| mul(o.rd, c));
-            let neg_v = V8 {
+            let neg_v = Rays {
                 dx: map1(v.dx, |x| -x),
                 dy: map1(v.dy, |x| -x),
                 dz: map1(v.dz, |x| -x),
                 ..v
             };
             for light in &world.lights {
-                let us = V8 {
+                let us = Rays {
                     dx: sub(splat(light.position[0]), p.x),
                     dy: sub(splat(light.position[1]), p.y),
                     dz: sub(splat(light.position[2]), p.z),
@@ -303,7 +320,7 @@ impl FastTracer<f32, Faithful> {
                     let two = splat(2.0);
                     let ur = un.scale(two);
                     let ur = ur.scale(us.dot(&un));
-                    let ur = V8 {
+                    let ur = Rays {
                         dx: sub(ur.dx, us.dx),
                         dy: sub(ur.dy, us.dy),
                         dz: sub(ur.dz, us.dz),
@@ -343,7 +360,7 @@ impl FastTracer<f32, Faithful> {
                 if plan.shadow {
                     let sv = usu.advance(offset);
                     let dist = us.length();
-                    let blocked = self.any_hit8(&sv, &dist, &need);
+                    let blocked = self.any_hit_lanes(&sv, &dist, &need);
                     for k in 0..LANES {
                         need[k] &= !blocked[k];
                     }
@@ -366,14 +383,14 @@ impl FastTracer<f32, Faithful> {
             if !any_next {
                 break;
             }
-            let neg_un = V8 {
+            let neg_un = Rays {
                 dx: map1(un.dx, |x| -x),
                 dy: map1(un.dy, |x| -x),
                 dz: map1(un.dz, |x| -x),
                 ..un
             };
             let uw = neg_un.scale(splat(2.0)).scale(v.dot(&un));
-            let uw = V8 {
+            let uw = Rays {
                 dx: add(uw.dx, v.dx),
                 dy: add(uw.dy, v.dy),
                 dz: add(uw.dz, v.dz),
@@ -387,11 +404,15 @@ impl FastTracer<f32, Faithful> {
         out
     }
 
-    /// `ClosestIntersect` of eight primary rays from hoisted values, over
+    /// `ClosestIntersect` of a packet of primary rays from hoisted values, over
     /// `candidates` (indices in declaration order, holding every object
     /// that can give a valid `t`).
     #[inline(always)]
-    fn primary8(&self, v: &V8, candidates: impl Iterator<Item = usize>) -> (L, [u32; LANES]) {
+    fn primary_lanes(
+        &self,
+        v: &Rays,
+        candidates: impl Iterator<Item = usize>,
+    ) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
         for i in candidates {
@@ -422,9 +443,9 @@ impl FastTracer<f32, Faithful> {
         (tmin, hit)
     }
 
-    /// `ClosestIntersect` of eight rays over all objects.
+    /// `ClosestIntersect` of a packet of rays over all objects.
     #[inline(always)]
-    fn closest8(&self, v: &V8, active: &M) -> (L, [u32; LANES]) {
+    fn closest_lanes(&self, v: &Rays, active: &M) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
         if self.all.bvh.is_some() {
@@ -451,9 +472,9 @@ impl FastTracer<f32, Faithful> {
         (tmin, hit)
     }
 
-    /// The shadow test of eight shadow rays (lanes in `need` only).
+    /// The shadow test of a packet of shadow rays (lanes in `need` only).
     #[inline(always)]
-    fn any_hit8(&self, v: &V8, dist: &L, need: &M) -> M {
+    fn any_hit_lanes(&self, v: &Rays, dist: &L, need: &M) -> M {
         let mut blocked = [false; LANES];
         if self.casters.bvh.is_some() {
             for k in 0..LANES {
@@ -524,12 +545,12 @@ fn plane_t(num: L, denom: L) -> L {
     t
 }
 
-/// `Sphere::Intersect` / `Plane::Intersect` for eight rays.
+/// `Sphere::Intersect` / `Plane::Intersect` for a packet of rays.
 #[inline(always)]
-fn shape_t(shape: &Shape<f32>, v: &V8) -> L {
+fn shape_t(shape: &Shape<f32>, v: &Rays) -> L {
     match *shape {
         Shape::Sphere { center, radius } => {
-            let oc = V8 {
+            let oc = Rays {
                 dx: sub(splat(center[0]), v.x),
                 dy: sub(splat(center[1]), v.y),
                 dz: sub(splat(center[2]), v.z),
@@ -567,8 +588,29 @@ mod tests {
         let world: World<f32> = Scene::figure1().world();
         let fast = FastTracer::<f32, Faithful>::new(&world);
         for z in (1..=480).step_by(5) {
-            for x0 in (0..640).step_by(8 * 3) {
-                let got = fast.pixels8(x0, z);
+            // Packets from unaligned columns too.
+            for x0 in (0..640).step_by(LANES + 8) {
+                // The dispatched form, each form this CPU can run, and the
+                // portable one give the same bits.
+                let got = fast.packet(x0, z);
+                let bits = |c: &[Color<f32>; LANES]| c.map(|c| [c.r, c.g, c.b].map(f32::to_bits));
+                assert!(
+                    bits(&got) == bits(&fast.packet_generic(x0, z)),
+                    "({x0},{z})"
+                );
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        // SAFETY: the CPU supports AVX2.
+                        let avx2 = unsafe { fast.packet_avx2(x0, z) };
+                        assert!(bits(&got) == bits(&avx2), "({x0},{z})");
+                    }
+                    if std::arch::is_x86_feature_detected!("avx512f") {
+                        // SAFETY: the CPU supports AVX-512F.
+                        let avx512 = unsafe { fast.packet_avx512(x0, z) };
+                        assert!(bits(&got) == bits(&avx512), "({x0},{z})");
+                    }
+                }
                 for (k, g) in got.iter().enumerate() {
                     let want = world.pixel(x0 + k as i32, z);
                     assert!(

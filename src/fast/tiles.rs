@@ -1,4 +1,4 @@
-//! [`Tiles`]: per 8x8 block of pixels, the objects a primary ray of that
+//! [`Tiles`]: per block of pixels, the objects a primary ray of that
 //! block can hit, so that `ClosestIntersect` of a ray from the camera tests
 //! only those.
 //!
@@ -30,14 +30,20 @@ use super::cells::CellLists;
 use super::FastReal;
 use crate::trace::{Shape, World};
 
-/// Pixels per block side.
-pub const TILE: usize = 8;
+/// Rows per block; columns per block are the caller's choice (a packet's
+/// width, so that its pixels lie in one block, or [`SCALAR_WIDTH`]).
+pub const BLOCK_HEIGHT: usize = 8;
+/// Columns per block for rays traced one by one: the narrower the block,
+/// the shorter its list.
+pub const SCALAR_WIDTH: usize = 8;
 
-/// The candidate objects of each 8x8 block of a `width` x `height` image.
+/// The candidate objects of each block of a `width` x `height` image.
 #[derive(Debug, Clone)]
 pub struct Tiles {
     width: usize,
     height: usize,
+    /// Columns per block.
+    block_width: usize,
     /// Blocks per row.
     across: usize,
     /// Per block (row-major from the top left), object indices in
@@ -49,19 +55,30 @@ pub struct Tiles {
 type Span = (usize, usize);
 
 impl Tiles {
-    /// The blocks of an image of `width` columns (`X = 0 .. width-1`) and
-    /// `height` rows (`Z = 1 ..= height`), or `None` when the camera gives
-    /// no bounds (a non-finite coordinate, or the camera on the screen
-    /// plane `Y = 0`).
-    pub fn new<R: FastReal>(world: &World<R>, width: usize, height: usize) -> Option<Tiles> {
+    /// The blocks, `block_width` columns by [`BLOCK_HEIGHT`] rows, of an
+    /// image of `width` columns (`X = 0 .. width-1`) and `height` rows (`Z
+    /// = 1 ..= height`), or `None` when the camera gives no bounds (a
+    /// non-finite coordinate, or the camera on the screen plane `Y = 0`)
+    /// or a size is 0.
+    pub fn new<R: FastReal>(
+        world: &World<R>,
+        width: usize,
+        height: usize,
+        block_width: usize,
+    ) -> Option<Tiles> {
         let camera = world.camera.map(|c| c.to_f64());
         let h = -camera[1];
-        if width == 0 || height == 0 || !camera.iter().all(|c| c.is_finite()) || h == 0.0 {
+        if width == 0
+            || height == 0
+            || block_width == 0
+            || !camera.iter().all(|c| c.is_finite())
+            || h == 0.0
+        {
             return None;
         }
         let u = R::UNIT_ROUNDOFF;
-        let across = width.div_ceil(TILE);
-        let down = height.div_ceil(TILE);
+        let across = width.div_ceil(block_width);
+        let down = height.div_ceil(BLOCK_HEIGHT);
         let blocks = across * down;
         // Where each object's primary hits can lie.
         let rects: Vec<Footprint> = world
@@ -79,9 +96,10 @@ impl Tiles {
         let block_span = |r: &Footprint| match *r {
             Footprint::All => ((0, across), (0, down)),
             Footprint::Empty => ((0, 0), (0, 0)),
-            Footprint::Rect((x0, x1), (z0, z1)) => {
-                ((x0 / TILE, x1 / TILE + 1), (z0 / TILE, z1 / TILE + 1))
-            }
+            Footprint::Rect((x0, x1), (z0, z1)) => (
+                (x0 / block_width, x1 / block_width + 1),
+                (z0 / BLOCK_HEIGHT, z1 / BLOCK_HEIGHT + 1),
+            ),
         };
         let lists = CellLists::new(blocks, |push| {
             for (i, r) in rects.iter().enumerate() {
@@ -96,6 +114,7 @@ impl Tiles {
         Some(Tiles {
             width,
             height,
+            block_width,
             across,
             lists,
         })
@@ -109,10 +128,13 @@ impl Tiles {
             return None;
         }
         let (x, row) = (x as usize, self.height - z as usize);
-        if x / TILE != (x + span.max(1) - 1) / TILE {
+        if x / self.block_width != (x + span.max(1) - 1) / self.block_width {
             return None;
         }
-        Some(self.lists.get((row / TILE) * self.across + x / TILE))
+        Some(
+            self.lists
+                .get((row / BLOCK_HEIGHT) * self.across + x / self.block_width),
+        )
     }
 
     /// Number of entries over all blocks (for reports and tests).
@@ -237,6 +259,7 @@ fn pixels(s: [Option<(f64, f64)>; 2], origin: f64, first: f64, last: f64) -> Opt
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fast::packet::LANES;
     use crate::scene::{ObjectDesc, Scene, ShapeDesc};
     use crate::trace::sphere_intersect;
 
@@ -244,13 +267,13 @@ mod tests {
     /// ray of a pixel is among the candidates of the pixel's block, and
     /// the pixel lies in the sphere's footprint; the footprints are tight
     /// (at most six pixels wider than the hits on each side, for spheres
-    /// whose hits do not reach the screen's edge). Returns the number of
-    /// hits.
+    /// whose hits do not reach the screen's edge). Blocks as the scalar
+    /// rays and as the packets use them. Returns the number of hits.
     fn check(scene: &Scene) -> usize {
         let world: World<f32> = scene.world();
         let (w, h) = scene.render.resolution();
         let (w, h) = (w as usize, h as usize);
-        let tiles = Tiles::new(&world, w, h).expect("bounds");
+        let tiles = [SCALAR_WIDTH, LANES].map(|bw| Tiles::new(&world, w, h, bw).expect("bounds"));
         let camera = world.camera.map(f64::from);
         let u = f32::UNIT_ROUNDOFF;
         let mut hits = 0;
@@ -276,8 +299,10 @@ mod tests {
                         bbox.2.min(row),
                         bbox.3.max(row),
                     );
-                    let c = tiles.candidates(x, z, 1).unwrap();
-                    assert!(c.contains(&(i as u32)), "({x},{z}) object {i}");
+                    for t in &tiles {
+                        let c = t.candidates(x, z, 1).unwrap();
+                        assert!(c.contains(&(i as u32)), "({x},{z}) object {i}");
+                    }
                     if let Footprint::Rect((x0, x1), (r0, r1)) = fp {
                         assert!((x0..=x1).contains(&col) && (r0..=r1).contains(&row));
                     } else {
@@ -355,10 +380,13 @@ mod tests {
             sphere([320.0, -150.0, 240.0], 1.0),
         ];
         let world: World<f32> = scene.world();
-        let tiles = Tiles::new(&world, 640, 480).unwrap();
-        assert_eq!(tiles.entries(), 80 * 60);
-        assert_eq!(tiles.candidates(0, 480, 8), Some(&[1u32][..]));
-        assert_eq!(tiles.candidates(4, 480, 8), None);
-        assert_eq!(tiles.candidates(640, 480, 1), None);
+        for w in [SCALAR_WIDTH, LANES] {
+            let tiles = Tiles::new(&world, 640, 480, w).unwrap();
+            assert_eq!(tiles.entries(), (640 / w) * (480 / BLOCK_HEIGHT));
+            assert_eq!(tiles.candidates(0, 480, w), Some(&[1u32][..]));
+            assert_eq!(tiles.candidates(w as i32, 1, w), Some(&[1u32][..]));
+            assert_eq!(tiles.candidates(4, 480, w), None);
+            assert_eq!(tiles.candidates(640, 480, 1), None);
+        }
     }
 }

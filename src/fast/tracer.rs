@@ -10,14 +10,16 @@ use std::marker::PhantomData;
 use super::analysis::Plan;
 use super::bvh::{Ball, Bvh, RayBounds, Visit};
 use super::pencil::Pencil;
-use super::tiles::Tiles;
+use super::tiles::{Tiles, SCALAR_WIDTH};
 use super::{FastReal, Kernel};
 use crate::real::{c_max, c_min, Real};
 use crate::trace::{plane_intersect, plane_t, sphere_t, Color, Shape, Vector, World};
 
 /// Scenes with at least this many spheres (in a set: all objects, or the
 /// shadow casters) get a BVH; below it, the linear loop over packets of
-/// eight rays measured faster (16 spheres: 2x; 64: even).
+/// rays measured faster (with eight lanes: 16 spheres 2x, 64 even; with
+/// 32: the packets took 26% less CPU on many-64, the same on the first
+/// 64 spheres of many-256, 9% more on its first 80).
 pub const DEFAULT_BVH_THRESHOLD: usize = 64;
 
 /// A set of objects to intersect (all objects, or the shadow casters).
@@ -484,7 +486,10 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// bounds are made for).
     pub fn for_image(mut self, width: usize, height: usize) -> Self {
         if !self.primary.is_empty() && self.plan.diffuse {
-            self.tiles = Tiles::new(&self.world, width, height);
+            // As wide as the pixels traced together, at least
+            // `SCALAR_WIDTH`.
+            let block_width = K::row_lanes(&self).max(SCALAR_WIDTH);
+            self.tiles = Tiles::new(&self.world, width, height, block_width);
         }
         self
     }
@@ -672,8 +677,8 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         }
     }
 
-    /// The true colours of row `z` (one per column), eight pixels at a
-    /// time where the kernel and float type allow it
+    /// The true colours of row `z` (one per column), a packet of pixels
+    /// at a time where the kernel and float type allow it
     /// ([`super::packet`]).
     pub fn row_into(&self, z: i32, row: &mut [Color<R>]) {
         K::trace_row(self, z, row)

@@ -269,16 +269,20 @@ proptest! {
         // Blocks exist whenever primary rays are traced at all.
         prop_assert_eq!(tiled.tiles().is_some(), tiled.plan().diffuse);
         prop_assert_eq!(bvh_tiled.tiles().is_some(), tiled.plan().diffuse);
-        // Whole rows: the packets of rays (f32, no BVH).
+        // Whole rows: the packets of rays (f32), with and without the
+        // blocks, and with the BVH and its pencils.
         let mut row = vec![Color::default(); 640];
         let mut row_tiled = vec![Color::default(); 640];
+        let mut row_bvh = vec![Color::default(); 640];
         for &z in &rows {
             fast.row_into(z, &mut row);
             tiled.row_into(z, &mut row_tiled);
-            for (x, (got, tiled)) in row.iter().zip(&row_tiled).enumerate() {
+            bvh_tiled.row_into(z, &mut row_bvh);
+            for (x, ((got, tiled), bvh)) in row.iter().zip(&row_tiled).zip(&row_bvh).enumerate() {
                 let want = world.pixel(x as i32, z);
                 prop_assert!(same(*got, want), "packet at ({x},{z}) {got:?} {want:?}");
                 prop_assert!(same(*tiled, want), "tiled packet at ({x},{z}) {tiled:?} {want:?}");
+                prop_assert!(same(*bvh, want), "bvh packet at ({x},{z}) {bvh:?} {want:?}");
             }
         }
         for &(x, z) in &pixels {

@@ -72,12 +72,10 @@ pub trait FastReal: Real {
         self.pow20()
     }
     /// How many pixels of a row the listing's fast tracer traces together:
-    /// 1, or (`f32` without a BVH) a packet's [`packet::LANES`].
-    fn faithful_row_lanes(_tracer: &FastTracer<Self, Faithful>) -> usize {
-        1
-    }
+    /// 1, or (`f32`) a packet's [`packet::LANES`].
+    const FAITHFUL_ROW_LANES: usize = 1;
     /// A row of the listing's fast tracer: pixel by pixel, or a packet at a
-    /// time ([`packet`]), as [`FastReal::faithful_row_lanes`] says.
+    /// time ([`packet`]), as [`FastReal::FAITHFUL_ROW_LANES`] says.
     fn trace_row_faithful(tracer: &FastTracer<Self, Faithful>, z: i32, row: &mut [Color<Self>]) {
         for (x, c) in row.iter_mut().enumerate() {
             *c = tracer.pixel(x as i32, z);
@@ -120,22 +118,12 @@ impl FastReal for f32 {
         }
         self.pow20()
     }
-    /// With a BVH the hits are found lane by lane anyway, and scalar
-    /// shading measured faster than the packets' masked shading.
-    fn faithful_row_lanes(tracer: &FastTracer<f32, Faithful>) -> usize {
-        if tracer.uses_bvh() {
-            1
-        } else {
-            packet::LANES
-        }
-    }
+    /// With a BVH too: its hits are found lane by lane, but the light
+    /// model in lanes took less CPU than pixel by pixel (many-64 15%,
+    /// many-256 4%, many-1024 9%, many-4096 6%; with eight lanes it was
+    /// the other way round).
+    const FAITHFUL_ROW_LANES: usize = packet::LANES;
     fn trace_row_faithful(tracer: &FastTracer<f32, Faithful>, z: i32, row: &mut [Color<f32>]) {
-        if Self::faithful_row_lanes(tracer) == 1 {
-            for (x, c) in row.iter_mut().enumerate() {
-                *c = tracer.pixel(x as i32, z);
-            }
-            return;
-        }
         for (k, chunk) in row.chunks_mut(packet::LANES).enumerate() {
             let colors = tracer.packet((k * packet::LANES) as i32, z);
             chunk.copy_from_slice(&colors[..chunk.len()]);
@@ -169,9 +157,7 @@ pub trait Kernel<R: FastReal>: Send + Sync + Sized + 'static {
     /// (the listing: `dir ^ 0.01`).
     fn spawn(shape: &Shape<R>, un: &Vector<R>, dir: Vector<R>) -> Vector<R>;
     /// How many pixels of a row [`Kernel::trace_row`] traces together.
-    fn row_lanes(_tracer: &FastTracer<R, Self>) -> usize {
-        1
-    }
+    const ROW_LANES: usize = 1;
     /// Row `z` of `tracer` (one colour per column): pixel by pixel unless
     /// the kernel has a faster form with the same bits.
     fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
@@ -201,9 +187,7 @@ impl<R: FastReal> Kernel<R> for Faithful {
     fn spawn(_shape: &Shape<R>, _un: &Vector<R>, dir: Vector<R>) -> Vector<R> {
         dir.advance(R::from_f64(0.01))
     }
-    fn row_lanes(tracer: &FastTracer<R, Self>) -> usize {
-        R::faithful_row_lanes(tracer)
-    }
+    const ROW_LANES: usize = R::FAITHFUL_ROW_LANES;
     fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
         R::trace_row_faithful(tracer, z, row)
     }

@@ -229,6 +229,7 @@ impl FastTracer<f32, Faithful> {
         let objects = &world.objects;
         let offset = splat(0.01f32);
         let candidates = self.tiles.as_ref().and_then(|t| t.candidates(x0, z, LANES));
+        let mut from = [u32::MAX; LANES];
         loop {
             let (t, hit) = if n == 0 && !self.primary.is_empty() {
                 match candidates {
@@ -236,8 +237,9 @@ impl FastTracer<f32, Faithful> {
                     None => self.primary_lanes(&v, 0..self.primary.len()),
                 }
             } else {
-                self.closest_lanes(&v, &active)
+                self.closest_lanes(&v, &active, &from)
             };
+            from = hit;
             let mut any = false;
             for k in 0..LANES {
                 active[k] &= hit[k] != u32::MAX;
@@ -301,7 +303,7 @@ impl FastTracer<f32, Faithful> {
                 dz: map1(v.dz, |x| -x),
                 ..v
             };
-            for light in &world.lights {
+            for (light_index, light) in world.lights.iter().enumerate() {
                 let us = Rays {
                     dx: sub(splat(light.position[0]), p.x),
                     dy: sub(splat(light.position[1]), p.y),
@@ -360,7 +362,7 @@ impl FastTracer<f32, Faithful> {
                 if plan.shadow {
                     let sv = usu.advance(offset);
                     let dist = us.length();
-                    let blocked = self.any_hit_lanes(&sv, &dist, &need);
+                    let blocked = self.any_hit_lanes(light_index, &sv, &dist, &need);
                     for k in 0..LANES {
                         need[k] &= !blocked[k];
                     }
@@ -445,13 +447,13 @@ impl FastTracer<f32, Faithful> {
 
     /// `ClosestIntersect` of a packet of rays over all objects.
     #[inline(always)]
-    fn closest_lanes(&self, v: &Rays, active: &M) -> (L, [u32; LANES]) {
+    fn closest_lanes(&self, v: &Rays, active: &M, from: &[u32; LANES]) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
         if self.all.bvh.is_some() {
             for k in 0..LANES {
                 if active[k] {
-                    let (t, h) = self.all.closest::<Faithful>(&v.lane(k));
+                    let (t, h) = self.reflection_closest(from[k] as usize, &v.lane(k));
                     if let Some(h) = h {
                         tmin[k] = t;
                         hit[k] = h as u32;
@@ -474,12 +476,12 @@ impl FastTracer<f32, Faithful> {
 
     /// The shadow test of a packet of shadow rays (lanes in `need` only).
     #[inline(always)]
-    fn any_hit_lanes(&self, v: &Rays, dist: &L, need: &M) -> M {
+    fn any_hit_lanes(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
         let mut blocked = [false; LANES];
         if self.casters.bvh.is_some() {
             for k in 0..LANES {
                 if need[k] {
-                    blocked[k] = self.shadowed(&v.lane(k), dist[k]);
+                    blocked[k] = self.shadowed_towards(light, &v.lane(k), dist[k]);
                 }
             }
             return blocked;

@@ -488,7 +488,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         if !self.primary.is_empty() && self.plan.diffuse {
             // As wide as the pixels traced together, at least
             // `SCALAR_WIDTH`.
-            let block_width = K::row_lanes(&self).max(SCALAR_WIDTH);
+            let block_width = K::ROW_LANES.max(SCALAR_WIDTH);
             self.tiles = Tiles::new(&self.world, width, height, block_width);
         }
         self
@@ -533,7 +533,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// from a hit point at distance `dist` (`us.Length()`), through the
     /// light's [`Pencil`] when it serves the ray.
     #[inline]
-    fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
+    pub(super) fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
         if let Some(Some(pencil)) = self.pencils.get(light) {
             let (o, d) = origin_direction(v);
             if let Some(c) = pencil.candidates(o, d) {
@@ -546,7 +546,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// `ClosestIntersect` of the reflection ray `v` off object `from`,
     /// through the object's mirror [`Pencil`] when it serves the ray.
     #[inline]
-    fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
+    pub(super) fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
         if let Some(Some(pencil)) = self.mirrors.get(from) {
             let (o, d) = origin_direction(v);
             if let Some(c) = pencil.candidates(o, d) {

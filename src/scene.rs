@@ -239,7 +239,16 @@ struct FileScene {
     render: Option<FileRender>,
     #[serde(default)]
     light: Vec<Spanned<FileLight>>,
+    /// `None` when the file has no `object` key at all (see
+    /// [`read_in_pieces`]).
     #[serde(default)]
+    object: Option<Vec<Spanned<FileObject>>>,
+}
+
+/// A piece of a scene file from one `[[object]]` header on: objects only.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileObjects {
     object: Vec<Spanned<FileObject>>,
 }
 
@@ -281,6 +290,76 @@ struct FileObject {
 fn triple(t: &Triple) -> [f64; 3] {
     let v = t.get_ref();
     [v[0].0, v[1].0, v[2].0]
+}
+
+/// The error at byte range `span` (the start of the file without one) of
+/// `src`, which `file` names.
+fn invalid(src: &str, file: &str, span: Option<Range<usize>>, message: String) -> SceneError {
+    let (line, column) = line_column(src, span.map_or(0, |s| s.start));
+    SceneError::Invalid {
+        file: file.to_string(),
+        line,
+        column,
+        message,
+    }
+}
+
+/// Files from this size on are read in pieces (about 150 objects).
+const PIECES_FROM: usize = 32 * 1024;
+
+/// [`FileScene`] of a long file, read by `toml` in three pieces, the
+/// last on a thread of its own: the text before the first line
+/// `[[object]]`, and from there two halves that begin at such a line;
+/// `None` when the file is short, has no two such lines, or a piece does
+/// not read as what it must be.
+///
+/// This is the whole file's meaning: a piece that reads as a whole
+/// document ends between two expressions, and TOML reads left to right,
+/// so the line after it is a real `[[object]]` header in the whole file
+/// too (a line in a multi-line string or array would leave the piece
+/// before it unfinished). The first piece has no `object` key at all
+/// (checked), so that header opens the array of tables `object`; the
+/// others, from such a header on, hold nothing but more of its tables
+/// (`deny_unknown_fields`), and appending a table with each header is
+/// what they mean in the whole file. Their spans are relative to their
+/// piece, which is why a scene read this way is used only if it has no
+/// error.
+fn read_in_pieces(src: &str) -> Option<FileScene> {
+    const HEADER: &str = "[[object]]";
+    if src.len() < PIECES_FROM {
+        return None;
+    }
+    // Offsets of the lines that are exactly the header.
+    let is_header = |at: usize| {
+        (at == 0 || src.as_bytes()[at - 1] == b'\n')
+            && matches!(
+                &src.as_bytes()[at + HEADER.len()..],
+                [] | [b'\n', ..] | [b'\r', b'\n', ..]
+            )
+    };
+    let mut headers = src
+        .match_indices(HEADER)
+        .map(|(at, _)| at)
+        .filter(|&at| is_header(at));
+    let first = headers.next()?;
+    let middle = first + (src.len() - first) / 2;
+    let second = headers.find(|&at| at >= middle)?;
+    let (head, objects) = src.split_at(first);
+    let (one, two) = objects.split_at(second - first);
+    let (head, one, two) = std::thread::scope(|s| {
+        let two = s.spawn(|| toml::from_str::<FileObjects>(two).ok());
+        let head = toml::from_str::<FileScene>(head).ok();
+        let one = toml::from_str::<FileObjects>(one).ok();
+        (head, one, two.join().ok().flatten())
+    });
+    let (mut head, one, two) = (head?, one?, two?);
+    if head.object.is_some() {
+        return None;
+    }
+    let mut all = one.object;
+    all.extend(two.object);
+    head.object = Some(all);
+    Some(head)
 }
 
 /// 1-based line and column of byte offset `at` in `src`.
@@ -348,16 +427,15 @@ impl Scene {
     }
 
     /// Parses the text of a scene file; `file` names it in errors.
+    ///
+    /// A long file (32 KiB and more) is read in pieces on two threads,
+    /// which are checked to mean what the whole file means; if that fails,
+    /// or the scene it gives has an error, the whole file is read as one,
+    /// so errors and their positions are always those of the whole file.
     pub fn parse(src: &str, file: &str) -> Result<Scene, SceneError> {
-        let err = |span: Option<Range<usize>>, message: String| {
-            let (line, column) = line_column(src, span.map_or(0, |s| s.start));
-            SceneError::Invalid {
-                file: file.to_string(),
-                line,
-                column,
-                message,
-            }
-        };
+        if let Some(scene) = read_in_pieces(src).and_then(|p| Scene::check(&p, src, file).ok()) {
+            return Ok(scene);
+        }
         let parsed: FileScene = toml::from_str(src).map_err(|e| {
             // One line: toml's messages may carry a second line of detail.
             let mut message = e.message().trim().lines().collect::<Vec<_>>().join(": ");
@@ -373,9 +451,15 @@ impl Scene {
                     message = format!("{message} (`{text}`)");
                 }
             }
-            err(e.span(), message)
+            invalid(src, file, e.span(), message)
         })?;
+        Scene::check(&parsed, src, file)
+    }
 
+    /// The scene `parsed` from `src` describes, after checking its values;
+    /// `file` names it in errors.
+    fn check(parsed: &FileScene, src: &str, file: &str) -> Result<Scene, SceneError> {
+        let err = |span: Option<Range<usize>>, message: String| invalid(src, file, span, message);
         let mut render = RenderSettings::default();
         if let Some(r) = &parsed.render {
             if let Some(m) = &r.mode {
@@ -435,8 +519,9 @@ impl Scene {
             })
             .collect();
 
-        let mut objects = Vec::with_capacity(parsed.object.len());
-        for o in &parsed.object {
+        let file_objects = parsed.object.as_deref().unwrap_or_default();
+        let mut objects = Vec::with_capacity(file_objects.len());
+        for o in file_objects {
             let span = o.span();
             let o = o.get_ref();
             let shape =
@@ -565,6 +650,102 @@ mod tests {
     use super::*;
 
     const FIGURE1: &str = include_str!("../fixtures/ray1/ray1.toml");
+    const MANY_1024: &str = include_str!("../scenes/many-1024.toml");
+
+    /// The whole file read as one, as `Scene::parse` does when the pieces
+    /// fail.
+    fn whole(src: &str) -> Result<Scene, SceneError> {
+        let parsed: FileScene = toml::from_str(src)
+            .map_err(|e| invalid(src, "t.toml", e.span(), e.message().to_string()))?;
+        Scene::check(&parsed, src, "t.toml")
+    }
+
+    /// A long scene: the head, then `n` spheres, each `[[object]]` line
+    /// as `header` writes it.
+    fn long_scene(head: &str, n: usize, header: &str) -> String {
+        let mut src = format!("camera = [0, -100, 0]\nambient = [1, 2, 3]\n{head}");
+        for k in 0..n {
+            src += &format!(
+                "{header}\nkind = \"sphere\"\ncenter = [{k}, 500, 0]\nradius = 2\ncolor = [1, 2, 3]\n\n"
+            );
+        }
+        src
+    }
+
+    #[test]
+    fn a_long_file_read_in_pieces_is_the_whole_file() {
+        let pieces = read_in_pieces(MANY_1024).expect("read in pieces");
+        let scene = Scene::check(&pieces, MANY_1024, "many-1024.toml").unwrap();
+        assert_eq!(scene, whole(MANY_1024).unwrap());
+        assert_eq!(scene.objects.len(), 1025);
+        let crlf = long_scene(
+            "[[light]]\nposition = [0, 0, 0]\ncolor = [9, 9, 9]\n",
+            2000,
+            "[[object]]\r",
+        );
+        assert!(read_in_pieces(&crlf).is_some());
+        assert_eq!(
+            Scene::parse(&crlf, "t.toml").unwrap(),
+            whole(&crlf).unwrap()
+        );
+    }
+
+    #[test]
+    fn pieces_that_do_not_mean_the_whole_file_are_not_used() {
+        // A table after the objects: not in a piece of objects only.
+        let late = long_scene("", 2000, "[[object]]") + "[render]\nspread = 3\n";
+        assert!(read_in_pieces(&late).is_none());
+        assert_eq!(Scene::parse(&late, "t.toml").unwrap().render.spread, 3);
+        // A static array `object` before the headers: the whole file is
+        // an error, and so is the parse.
+        let fixed = long_scene(
+            "object = [{ kind = \"sphere\", center = [0, 9, 0], radius = 1, color = [1, 1, 1] }]\n",
+            2000,
+            "[[object]]",
+        );
+        assert!(read_in_pieces(&fixed).is_none());
+        assert!(whole(&fixed).is_err());
+        assert!(Scene::parse(&fixed, "t.toml").is_err());
+        // Header lines inside a multi-line string (here in the head): the
+        // pieces do not read, the whole file does.
+        let quoted = long_scene(
+            "[render]\nfeatures = [\"\"\"\n[[object]]\n\"\"\"]\n",
+            2000,
+            "[[object]]",
+        );
+        assert!(read_in_pieces(&quoted).is_none());
+        assert_eq!(
+            Scene::parse(&quoted, "t.toml").unwrap_err().to_string(),
+            whole(&quoted).unwrap_err().to_string()
+        );
+    }
+
+    #[test]
+    fn an_error_in_a_piece_is_reported_at_its_place_in_the_whole_file() {
+        let mut src = long_scene("", 2000, "[[object]]");
+        let at = src.rfind("radius = 2").unwrap();
+        src.replace_range(at..at + "radius = 2".len(), "radius = \"x\"");
+        let line = src[..at].matches('\n').count() + 1;
+        assert!(line > 10_000);
+        match Scene::parse(&src, "t.toml").unwrap_err() {
+            SceneError::Invalid { line: l, .. } => assert_eq!(l, line),
+            e => panic!("{e}"),
+        }
+        // A value the checks reject, far into the second piece.
+        let mut src = long_scene("", 2000, "[[object]]");
+        let at = src.rfind("kind = \"sphere\"").unwrap();
+        src.replace_range(at..at + "kind = \"sphere\"".len(), "kind = \"cube\"");
+        let line = src[..at].matches('\n').count() + 1;
+        match Scene::parse(&src, "t.toml").unwrap_err() {
+            SceneError::Invalid {
+                line: l, message, ..
+            } => {
+                assert_eq!(l, line);
+                assert!(message.contains("cube"), "{message}");
+            }
+            e => panic!("{e}"),
+        }
+    }
 
     #[test]
     fn reference_toml_is_figure1() {

@@ -706,8 +706,9 @@ mod tests {
         assert!(read_in_pieces(&fixed).is_none());
         assert!(whole(&fixed).is_err());
         assert!(Scene::parse(&fixed, "t.toml").is_err());
-        // Header lines inside a multi-line string (here in the head): the
-        // pieces do not read, the whole file does.
+        // A header line inside a multi-line string (here in the head):
+        // the pieces do not read, and the error is the whole file's (an
+        // unknown feature).
         let quoted = long_scene(
             "[render]\nfeatures = [\"\"\"\n[[object]]\n\"\"\"]\n",
             2000,

@@ -19,6 +19,11 @@
 //! - Primary rays start at the camera: per object, `OC`, `OC*OC`, `R*R`
 //!   and a plane's numerator are the same bits for every pixel and are
 //!   computed once ([`tracer`]).
+//! - [`packet`]: in `f32`, 32 neighbouring pixels of a row go through the
+//!   light model together, lane by lane the same IEEE operations (no FMA,
+//!   no estimates), compiled for AVX-512 or AVX2 where the CPU has them;
+//!   with a BVH, each lane's rays go through the tree and the pencils on
+//!   their own.
 //! - [`bvh::Bvh`] culls spheres of many-object scenes with boxes inflated
 //!   by a bound on the rounding error of the listing's sphere test, so it
 //!   never culls a sphere the listing would hit; leaves run the listing's
@@ -26,9 +31,10 @@
 //!   declared object, as `Scene::ClosestIntersect` gives. Planes are
 //!   unbounded and tested linearly. A leaf's spheres are tested together,
 //!   lane by lane the listing's operations.
-//! - [`tiles::Tiles`] lists, per block of 32x8 pixels, the objects its
-//!   primary rays can hit (the same rounding bound, turned into a pixel
-//!   rectangle per sphere); a primary ray tests only those.
+//! - [`tiles::Tiles`] lists, per block of pixels (a packet wide, 8 rows
+//!   high), the objects its primary rays can hit (the same rounding bound,
+//!   turned into a pixel rectangle per sphere); a primary ray tests only
+//!   those.
 //! - [`pencil::Pencil`] does the same for rays whose lines pass near one
 //!   point: shadow rays (through their light) and reflections off a plane
 //!   (through the camera's mirror image), with directions as cells of a

@@ -229,6 +229,8 @@ impl FastTracer<f32, Faithful> {
         let objects = &world.objects;
         let offset = splat(0.01f32);
         let candidates = self.tiles.as_ref().and_then(|t| t.candidates(x0, z, LANES));
+        // Per lane, the object the rays of this depth leave (reflection
+        // rays: its mirror pencil, if any, may serve them).
         let mut from = [u32::MAX; LANES];
         loop {
             let (t, hit) = if n == 0 && !self.primary.is_empty() {

@@ -447,7 +447,8 @@ impl FastTracer<f32, Faithful> {
         (tmin, hit)
     }
 
-    /// `ClosestIntersect` of a packet of rays over all objects.
+    /// `ClosestIntersect` of a packet of rays over all objects (with a
+    /// BVH lane by lane, each ray leaving object `from[k]`).
     #[inline(always)]
     fn closest_lanes(&self, v: &Rays, active: &M, from: &[u32; LANES]) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);

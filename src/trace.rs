@@ -340,9 +340,6 @@ pub fn sphere_t<R: Real>(tpp: R, tdc2: R) -> R {
 #[inline(always)]
 pub fn plane_intersect<R: Real>(n: [R; 3], d: R, v: &Vector<R>) -> R {
     let denom = (n[0] * v.dx + n[1] * v.dy) + n[2] * v.dz;
-    if denom == R::ZERO {
-        return R::NO_INTERSECTION;
-    }
     plane_t(-(((n[0] * v.x + n[1] * v.y) + n[2] * v.z) + d), denom)
 }
 

@@ -433,9 +433,14 @@ impl Scene {
     /// or the scene it gives has an error, the whole file is read as one,
     /// so errors and their positions are always those of the whole file.
     pub fn parse(src: &str, file: &str) -> Result<Scene, SceneError> {
-        if let Some(scene) = read_in_pieces(src).and_then(|p| Scene::check(&p, src, file).ok()) {
-            return Ok(scene);
+        match read_in_pieces(src).and_then(|p| Scene::check(&p, src, file).ok()) {
+            Some(scene) => Ok(scene),
+            None => Scene::parse_whole(src, file),
         }
+    }
+
+    /// [`Scene::parse`] of the whole file read as one.
+    fn parse_whole(src: &str, file: &str) -> Result<Scene, SceneError> {
         let parsed: FileScene = toml::from_str(src).map_err(|e| {
             // One line: toml's messages may carry a second line of detail.
             let mut message = e.message().trim().lines().collect::<Vec<_>>().join(": ");
@@ -655,9 +660,7 @@ mod tests {
     /// The whole file read as one, as `Scene::parse` does when the pieces
     /// fail.
     fn whole(src: &str) -> Result<Scene, SceneError> {
-        let parsed: FileScene = toml::from_str(src)
-            .map_err(|e| invalid(src, "t.toml", e.span(), e.message().to_string()))?;
-        Scene::check(&parsed, src, "t.toml")
+        Scene::parse_whole(src, "t.toml")
     }
 
     /// A long scene: the head, then `n` spheres, each `[[object]]` line

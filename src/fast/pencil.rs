@@ -29,6 +29,7 @@
 // `!(a > b)` is true for NaN too, which must give no bound.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::bvh::Ball;
 use super::cells::CellLists;
 use super::tiles::interval;
 
@@ -57,14 +58,9 @@ pub struct Pencil {
 impl Pencil {
     /// The pencil of lines within `delta` of `point` whose origin is at
     /// most `reach` from it and whose direction has `||v|² - 1| <= eta`,
-    /// over `spheres` (centre, radius), for a float type of unit roundoff
+    /// over `spheres`, for a float type of unit roundoff
     /// `u`; `None` when a value is not finite.
-    pub fn new(
-        point: [f64; 3],
-        bounds: PencilBounds,
-        spheres: &[([f64; 3], f64)],
-        u: f64,
-    ) -> Option<Pencil> {
+    pub fn new(point: [f64; 3], bounds: PencilBounds, spheres: &[Ball], u: f64) -> Option<Pencil> {
         let PencilBounds { reach, delta, eta } = bounds;
         let finite = point.iter().all(|x| x.is_finite())
             && reach.is_finite()
@@ -75,16 +71,20 @@ impl Pencil {
         }
         if spheres
             .iter()
-            .any(|(c, r)| !c.iter().all(|x| x.is_finite()) || !r.is_finite())
+            .any(|b| !b.center.iter().all(|x| x.is_finite()) || !b.radius.is_finite())
         {
             return None;
         }
         let side = side(spheres.len());
         let cells = 3 * side * side;
         let mut rects = Vec::with_capacity(spheres.len());
-        for (c, r) in spheres {
+        for &Ball {
+            center: c,
+            radius: r,
+        } in spheres
+        {
             let p = [0, 1, 2].map(|a| c[a] - point[a]);
-            let dc = dist(*c, point);
+            let dc = dist(c, point);
             let d = (reach + dc) * (1.0 + 1e-9);
             let r2 = r * r;
             let err = 32.0 * u * (r2 + d * d) + 4.0 * eta * (d * d + r2);
@@ -126,15 +126,10 @@ impl Pencil {
     /// rounding of `L - p`, of `!us` and of the `0.01` offset, each a few
     /// `u` of the coordinates); `eta` as given. Rays outside these bounds
     /// are not served.
-    pub fn around(
-        point: [f64; 3],
-        spheres: &[([f64; 3], f64)],
-        u: f64,
-        eta: f64,
-    ) -> Option<Pencil> {
+    pub fn around(point: [f64; 3], spheres: &[Ball], u: f64, eta: f64) -> Option<Pencil> {
         let far = spheres
             .iter()
-            .map(|(c, r)| dist(*c, point) + r.abs())
+            .map(|b| dist(b.center, point) + b.radius.abs())
             .fold(0.0f64, f64::max);
         let reach = far + 1.0;
         let delta = 64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0);
@@ -269,15 +264,18 @@ mod tests {
     #[test]
     fn served_shadow_rays_list_every_sphere_they_hit() {
         let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
-        let spheres: Vec<([f64; 3], f64)> = (0..300)
-            .map(|_| (point(&mut rng, -2000.0, 2000.0), 5.0 + 150.0 * rng.unit()))
+        let spheres: Vec<Ball> = (0..300)
+            .map(|_| Ball {
+                center: point(&mut rng, -2000.0, 2000.0),
+                radius: 5.0 + 150.0 * rng.unit(),
+            })
             .collect();
         let light = [700.0, -400.0, 800.0];
         let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
         let pencil = Pencil::around(light, &spheres, u, 8.0 * u).unwrap();
         let s32: Vec<([f32; 3], f32)> = spheres
             .iter()
-            .map(|(c, r)| (c.map(|x| x as f32), *r as f32))
+            .map(|b| (b.center.map(|x| x as f32), b.radius as f32))
             .collect();
         let (mut served, mut listed, mut hits) = (0usize, 0usize, 0usize);
         let rays = 40_000;
@@ -319,7 +317,10 @@ mod tests {
     /// direction is not unit are not served.
     #[test]
     fn other_rays_are_not_served() {
-        let spheres = [([0.0, 1000.0, 0.0], 50.0)];
+        let spheres = [Ball {
+            center: [0.0, 1000.0, 0.0],
+            radius: 50.0,
+        }];
         let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
         let pencil = Pencil::around([0.0; 3], &spheres, u, 8.0 * u).unwrap();
         assert!(pencil

@@ -93,7 +93,14 @@ impl<R: FastReal> LeafSpheres<R> {
 }
 
 impl<R: FastReal> Accel<R> {
-    fn new(world: &World<R>, keep: impl Fn(usize) -> bool, bvh_threshold: usize) -> Self {
+    /// The objects `keep` selects; `balls` are their spheres in `f64`
+    /// ([`sphere_balls`] of the same selection), for the BVH.
+    fn new(
+        world: &World<R>,
+        keep: impl Fn(usize) -> bool,
+        balls: &[Ball],
+        bvh_threshold: usize,
+    ) -> Self {
         let mut linear = Vec::new();
         let mut spheres = Vec::new();
         let mut planes = Vec::new();
@@ -107,14 +114,8 @@ impl<R: FastReal> Accel<R> {
                 Shape::Plane { normal, d } => planes.push((i as u32, normal, d)),
             }
         }
+        debug_assert_eq!(balls.len(), spheres.len());
         let bvh = (spheres.len() >= bvh_threshold).then(|| {
-            let balls: Vec<Ball> = spheres
-                .iter()
-                .map(|&(_, c, r)| Ball {
-                    center: c.map(|x: R| x.to_f64()),
-                    radius: r.to_f64(),
-                })
-                .collect();
             let mut points = vec![world.camera.map(|x: R| x.to_f64())];
             points.extend(
                 world
@@ -122,7 +123,7 @@ impl<R: FastReal> Accel<R> {
                     .iter()
                     .map(|l| l.position.map(|x: R| x.to_f64())),
             );
-            Bvh::new(&balls, R::UNIT_ROUNDOFF, &points)
+            Bvh::new(balls, R::UNIT_ROUNDOFF, &points)
         });
         let leaves = bvh
             .as_ref()
@@ -308,17 +309,19 @@ impl<R: FastReal> Accel<R> {
     }
 }
 
-/// The spheres among the objects `keep` selects, as `(centre, radius)` in
-/// `f64`, in declaration order (the spheres of `Accel::new` for the same
-/// set).
-fn sphere_balls<R: Real>(world: &World<R>, keep: impl Fn(usize) -> bool) -> Vec<([f64; 3], f64)> {
+/// The spheres among the objects `keep` selects, in `f64`, in
+/// declaration order (the spheres of `Accel::new` for the same set).
+fn sphere_balls<R: Real>(world: &World<R>, keep: impl Fn(usize) -> bool) -> Vec<Ball> {
     world
         .objects
         .iter()
         .enumerate()
         .filter(|&(i, _)| keep(i))
         .filter_map(|(_, o)| match o.shape {
-            Shape::Sphere { center, radius } => Some((center.map(|x| x.to_f64()), radius.to_f64())),
+            Shape::Sphere { center, radius } => Some(Ball {
+                center: center.map(|x| x.to_f64()),
+                radius: radius.to_f64(),
+            }),
             Shape::Plane { .. } => None,
         })
         .collect()
@@ -372,9 +375,11 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         let plan = Plan::new(world);
         let is_caster = |i: usize| world.objects[i].make_shadow;
         let every_caster = world.objects.iter().all(|o| o.make_shadow);
-        // Pencils, with the listing's kernel, over sets that get a BVH.
-        let casters_balls = sphere_balls(world, is_caster);
+        // The spheres of both sets in `f64`, for their trees and pencils
+        // (pencils with the listing's kernel, over sets that get a BVH).
         let all_balls = sphere_balls(world, |_| true);
+        let some_casters = (!every_caster).then(|| sphere_balls(world, is_caster));
+        let casters_balls = some_casters.as_deref().unwrap_or(&all_balls);
         let light_pencils =
             K::LISTING_SPHERE && plan.diffuse && plan.shadow && casters_balls.len() >= threshold;
         let mirror_pencils =
@@ -383,16 +388,16 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         // pencils are built on threads of their own meanwhile.
         let (all, casters, pencils, mirrors) = std::thread::scope(|s| {
             let pencils =
-                light_pencils.then(|| s.spawn(|| Self::light_pencils(world, &casters_balls)));
+                light_pencils.then(|| s.spawn(|| Self::light_pencils(world, casters_balls)));
             let mirrors =
                 mirror_pencils.then(|| s.spawn(|| Self::mirror_pencils(world, &all_balls)));
-            let all = Accel::new(world, |_| true, threshold);
+            let all = Accel::new(world, |_| true, &all_balls, threshold);
             // Every object casting shadows (the usual case): the same
             // set, the same tree.
             let casters = if every_caster {
                 all.clone()
             } else {
-                Accel::new(world, is_caster, threshold)
+                Accel::new(world, is_caster, casters_balls, threshold)
             };
             let join = |h: Option<std::thread::ScopedJoinHandle<'_, Vec<Option<Pencil>>>>| {
                 h.map_or_else(Vec::new, |h| {
@@ -446,7 +451,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
 
     /// Per light, the casters each direction of its shadow rays can meet
     /// (`balls`: the casters' spheres).
-    fn light_pencils(world: &World<R>, balls: &[([f64; 3], f64)]) -> Vec<Option<Pencil>> {
+    fn light_pencils(world: &World<R>, balls: &[Ball]) -> Vec<Option<Pencil>> {
         let u = R::UNIT_ROUNDOFF;
         world
             .lights
@@ -459,7 +464,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// Per object, for reflective planes: the objects (`balls`: all the
     /// spheres) that reflections of primary rays, whose lines pass near
     /// the camera's mirror image, can meet.
-    fn mirror_pencils(world: &World<R>, balls: &[([f64; 3], f64)]) -> Vec<Option<Pencil>> {
+    fn mirror_pencils(world: &World<R>, balls: &[Ball]) -> Vec<Option<Pencil>> {
         let u = R::UNIT_ROUNDOFF;
         let camera = world.camera.map(|x| x.to_f64());
         world
@@ -507,11 +512,6 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// The world traced.
     pub fn world(&self) -> &World<R> {
         &self.world
-    }
-
-    /// `true` when the objects are in a BVH.
-    pub fn uses_bvh(&self) -> bool {
-        self.all.bvh.is_some()
     }
 
     /// `Scene::ClosestIntersect(V, shadow)` with this tracer's kernel.
@@ -598,18 +598,8 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         }
     }
 
-    /// Port of `Scene::Ray(N, V, f, I)`, organised for speed (`N = 0`:
-    /// `V` starts at the camera).
-    pub fn ray(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>) {
-        let (t, hit) = if n == 0 && !self.primary.is_empty() {
-            self.primary_closest(&v, 0..self.primary.len())
-        } else {
-            self.all.closest::<K>(&v)
-        };
-        self.shade(n, v, f, i, t, hit);
-    }
-
-    /// The rest of `Scene::Ray` once `ClosestIntersect` gave `(t, hit)`.
+    /// Port of `Scene::Ray(N, V, f, I)`, organised for speed, once
+    /// `ClosestIntersect` gave `(t, hit)`.
     #[inline]
     fn shade(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>, t: R, hit: Option<usize>) {
         let Some(index) = hit else { return };

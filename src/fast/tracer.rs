@@ -13,7 +13,7 @@ use super::pencil::Pencil;
 use super::tiles::{Tiles, SCALAR_WIDTH};
 use super::{FastReal, Kernel};
 use crate::real::{c_max, c_min, Real};
-use crate::trace::{plane_intersect, plane_t, sphere_t, Color, Shape, Vector, World};
+use crate::trace::{plane_intersect, plane_t, sphere_t, Color, Object, Shape, Vector, World};
 
 /// Scenes with at least this many spheres (in a set: all objects, or the
 /// shadow casters) get a BVH; below it, the linear loop over packets of
@@ -382,8 +382,11 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         let casters_balls = some_casters.as_deref().unwrap_or(&all_balls);
         let light_pencils =
             K::LISTING_SPHERE && plan.diffuse && plan.shadow && casters_balls.len() >= threshold;
-        let mirror_pencils =
-            K::LISTING_SPHERE && plan.diffuse && plan.reflections && all_balls.len() >= threshold;
+        let mirror_pencils = K::LISTING_SPHERE
+            && plan.diffuse
+            && plan.reflections
+            && all_balls.len() >= threshold
+            && world.objects.iter().any(is_mirror);
         // The trees and the pencils do not depend on each other: the
         // pencils are built on threads of their own meanwhile.
         let (all, casters, pencils, mirrors) = std::thread::scope(|s| {
@@ -471,7 +474,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             .objects
             .iter()
             .map(|o| match o.shape {
-                Shape::Plane { normal, d } if o.max_ref > 0 && o.rr > R::ZERO => {
+                Shape::Plane { normal, d } if is_mirror(o) => {
                     let n = normal.map(|x| x.to_f64());
                     let n2 = (n[0] * n[0] + n[1] * n[1]) + n[2] * n[2];
                     let s =
@@ -697,6 +700,11 @@ fn better<R: Real>(best: &mut (R, u32), t: R, i: u32) -> bool {
     } else {
         false
     }
+}
+
+/// A reflective plane: one whose reflection rays a mirror pencil serves.
+fn is_mirror<R: Real>(o: &Object<R>) -> bool {
+    matches!(o.shape, Shape::Plane { .. }) && o.max_ref > 0 && o.rr > R::ZERO
 }
 
 /// A ray's origin and direction in `f64`.

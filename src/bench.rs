@@ -5,7 +5,6 @@
 //! A run is what `vesaray render` does without writing files: `RayTrace`
 //! on the card model, palette and screen writes included.
 
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
@@ -359,16 +358,6 @@ pub fn sweep(
     Ok(rows)
 }
 
-/// Why a plot could not be written.
-#[derive(Debug, thiserror::Error)]
-#[error("{path}: {message}")]
-pub struct PlotError {
-    /// The file.
-    pub path: String,
-    /// What went wrong.
-    pub message: String,
-}
-
 /// Colours of the paths in the plot (faithful, fast, robust, f64).
 pub const PLOT_COLORS: [[u8; 3]; 4] =
     [[220, 40, 40], [40, 110, 230], [30, 160, 60], [130, 60, 200]];
@@ -377,8 +366,8 @@ pub const PLOT_COLORS: [[u8; 3]; 4] =
 /// (y: mean absolute channel difference against `f64`, `log10(1e-4 + e)`
 /// scale), one colour per path (see [`PLOT_COLORS`]), the points of one
 /// scene joined by a grey line, with a legend and axis labels drawn in a
-/// small built-in font.
-pub fn plot(ms: &[Measurement], path: &Path) -> Result<(), PlotError> {
+/// small built-in font. (`vesaray bench --plot` encodes it as PNG.)
+pub fn plot(ms: &[Measurement]) -> image::RgbImage {
     let (w, h) = (900u32, 600u32);
     let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
     let (x0, x1, y0, y1) = (80i64, 860i64, 40i64, 540i64);
@@ -467,11 +456,7 @@ pub fn plot(ms: &[Measurement], path: &Path) -> Result<(), PlotError> {
         }
         text(&mut img, x + 16, y + 1, p.name(), [0, 0, 0]);
     }
-    img.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| PlotError {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+    img
 }
 
 fn bounds(v: &[f64]) -> (f64, f64) {

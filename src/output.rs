@@ -1,20 +1,41 @@
-//! Output files that appear whole or not at all: each is written to a
-//! temporary file beside its destination and renamed into place only when
-//! the run succeeds, so a failed run never leaves a truncated file where a
-//! good one was.
+//! Output files that appear whole or not at all, and never over an input.
+//!
+//! A run names its inputs and outputs in a [`Plan`]. [`Plan::open`]
+//! refuses, before anything is written, an output that is the same file as
+//! an input or as another output: existing files are compared by device
+//! and inode (symbolic links followed), names that do not exist yet by
+//! their canonical directory and file name.
+//!
+//! Each output is then written to a temporary file in its destination's
+//! directory (created with `O_EXCL` under an unpredictable name of fixed
+//! length, so no planted symbolic link can redirect it and any name the
+//! file system accepts works), and [`commit_all`] renames them into place
+//! together once every one of them is complete: a failed run leaves every
+//! destination as it was. An existing file that is not a regular file (a
+//! character device such as `/dev/null`, a FIFO, `/dev/stdout` on a pipe)
+//! is written in place instead, never replaced. A replaced file keeps its
+//! permission bits; a new one gets `0666` less the umask.
+//!
+//! The temporary files are removed on every error and, through a signal
+//! thread started with the first of them, on SIGINT, SIGTERM, SIGHUP and
+//! SIGQUIT, after which the process exits with status 128 + the signal.
 
-use std::fs::{self, File};
+use std::collections::BTreeMap;
+use std::ffi::OsString;
+use std::fs::{self, File, OpenOptions, Permissions};
 use std::io::{self, BufWriter, Write};
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, MutexGuard, Once};
 
-/// An output file being written.
-#[derive(Debug)]
-pub struct PendingFile {
-    path: PathBuf,
-    temp: PathBuf,
-    file: Option<BufWriter<File>>,
-}
+use tempfile::{NamedTempFile, TempPath};
+
+/// The size of each output's write buffer.
+const BUFFER: usize = 1 << 16;
+
+/// Symbolic links followed to find where a name that does not exist yet
+/// leads (as the kernel's `ELOOP` limit).
+const MAX_LINKS: usize = 40;
 
 /// An I/O failure on an output file, naming it.
 #[derive(Debug, thiserror::Error)]
@@ -27,41 +48,340 @@ pub struct OutputError {
     pub source: io::Error,
 }
 
+/// Why a [`Plan`] could not be opened.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// An output is the same file as an input or as another output.
+    #[error("{}", alias_message(.first, .first_path, .second, .second_path))]
+    Alias {
+        /// The output's option (`--tga`).
+        first: String,
+        /// The path it was given.
+        first_path: PathBuf,
+        /// The other output's option, or what the input is (`the scene
+        /// file`).
+        second: String,
+        /// The path that was given for it.
+        second_path: PathBuf,
+    },
+    /// An output could not be created.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+fn alias_message(first: &str, first_path: &Path, second: &str, second_path: &Path) -> String {
+    if first_path == second_path {
+        format!("{first} and {second} both name {}", first_path.display())
+    } else {
+        format!(
+            "{first} and {second} name the same file ({} and {})",
+            first_path.display(),
+            second_path.display()
+        )
+    }
+}
+
+impl PlanError {
+    /// 2 for an alias (bad command line), 1 for an I/O failure.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            PlanError::Alias { .. } => 2,
+            PlanError::Output(_) => 1,
+        }
+    }
+}
+
+/// What a file name stands for, to tell whether two names are one file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Identity {
+    /// An existing file: device and inode.
+    Inode(u64, u64),
+    /// A name that does not exist yet: its canonical directory joined
+    /// with its file name.
+    Name(PathBuf),
+}
+
+/// Where an output's bytes go, as found when the plan is opened.
+#[derive(Debug)]
+enum Destination {
+    /// An existing regular file, replaced by a rename: its real path
+    /// (symbolic links followed) and permission bits.
+    Replace {
+        target: PathBuf,
+        mode: u32,
+        id: Identity,
+    },
+    /// A name that does not exist yet (the end of any symbolic links).
+    Create { target: PathBuf },
+    /// An existing file that is not a regular file, written in place.
+    InPlace { id: Identity },
+}
+
+impl Destination {
+    fn identity(&self) -> Identity {
+        match self {
+            Destination::Replace { id, .. } | Destination::InPlace { id } => id.clone(),
+            Destination::Create { target } => Identity::Name(target.clone()),
+        }
+    }
+}
+
+fn invalid(message: &str) -> io::Error {
+    io::Error::new(io::ErrorKind::InvalidInput, message.to_string())
+}
+
+/// Finds what `path` names.
+fn resolve(path: &Path) -> io::Result<Destination> {
+    match fs::metadata(path) {
+        Ok(meta) => {
+            let id = Identity::Inode(meta.dev(), meta.ino());
+            if meta.is_dir() {
+                Err(io::Error::new(
+                    io::ErrorKind::IsADirectory,
+                    "is a directory",
+                ))
+            } else if meta.is_file() {
+                Ok(Destination::Replace {
+                    target: fs::canonicalize(path)?,
+                    mode: meta.permissions().mode() & 0o7777,
+                    id,
+                })
+            } else {
+                Ok(Destination::InPlace { id })
+            }
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(Destination::Create {
+            target: new_name(path)?,
+        }),
+        Err(e) => Err(e),
+    }
+}
+
+/// Where a name that does not exist leads: its canonical directory and
+/// file name, through any dangling symbolic links.
+fn new_name(path: &Path) -> io::Result<PathBuf> {
+    let mut path = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        let name: OsString = path
+            .file_name()
+            .ok_or_else(|| invalid("not a file name"))?
+            .to_owned();
+        let parent = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let dir = fs::canonicalize(parent)?;
+        let full = dir.join(&name);
+        match fs::symlink_metadata(&full) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                // A dangling link: the file is created where it points.
+                path = dir.join(fs::read_link(&full)?);
+            }
+            Ok(_) => return Err(io::Error::other("appeared while being looked at")),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(full),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(io::Error::other("too many levels of symbolic links"))
+}
+
+/// The inputs and outputs of a run, checked against each other before
+/// any output is created.
+#[derive(Debug, Default, Clone)]
+pub struct Plan {
+    inputs: Vec<(String, PathBuf)>,
+    outputs: Vec<(String, PathBuf)>,
+}
+
+impl Plan {
+    /// An empty plan.
+    pub fn new() -> Plan {
+        Plan::default()
+    }
+
+    /// A file the run reads, described for messages (`the scene file`).
+    pub fn input(&mut self, what: impl Into<String>, path: impl AsRef<Path>) -> &mut Plan {
+        self.inputs.push((what.into(), path.as_ref().to_path_buf()));
+        self
+    }
+
+    /// A file the run writes, by the option that names it (`--tga`).
+    pub fn output(&mut self, option: impl Into<String>, path: impl AsRef<Path>) -> &mut Plan {
+        self.outputs
+            .push((option.into(), path.as_ref().to_path_buf()));
+        self
+    }
+
+    /// Checks that no output is an input or another output, then creates
+    /// every output (temporary files, or the file itself if it is not a
+    /// regular file). Nothing has been written when this fails.
+    pub fn open(&self) -> Result<OutputFiles, PlanError> {
+        let mut resolved: Vec<Destination> = Vec::with_capacity(self.outputs.len());
+        for (option, path) in &self.outputs {
+            let dest = resolve(path).map_err(|source| OutputError {
+                path: path.clone(),
+                source,
+            })?;
+            let id = dest.identity();
+            // An input that cannot be looked at cannot be overwritten
+            // either (and was reported when it was read).
+            for (what, input) in &self.inputs {
+                if resolve(input).is_ok_and(|d| d.identity() == id) {
+                    return Err(PlanError::Alias {
+                        first: option.clone(),
+                        first_path: path.clone(),
+                        second: what.clone(),
+                        second_path: input.clone(),
+                    });
+                }
+            }
+            if let Some(k) = resolved.iter().position(|d| d.identity() == id) {
+                let (earlier, earlier_path) = &self.outputs[k];
+                return Err(PlanError::Alias {
+                    first: earlier.clone(),
+                    first_path: earlier_path.clone(),
+                    second: option.clone(),
+                    second_path: path.clone(),
+                });
+            }
+            resolved.push(dest);
+        }
+        let mut files = Vec::with_capacity(resolved.len());
+        for ((option, path), dest) in self.outputs.iter().zip(resolved) {
+            files.push((option.clone(), Some(PendingFile::open(path, dest)?)));
+        }
+        Ok(OutputFiles { files })
+    }
+}
+
+/// The outputs of an opened [`Plan`], each taken by its option.
+#[derive(Debug)]
+pub struct OutputFiles {
+    files: Vec<(String, Option<PendingFile>)>,
+}
+
+impl OutputFiles {
+    /// The file for `option` (once; `None` if the plan had no such
+    /// output).
+    pub fn take(&mut self, option: &str) -> Option<PendingFile> {
+        self.files
+            .iter_mut()
+            .find(|(o, _)| o == option)
+            .and_then(|(_, f)| f.take())
+    }
+}
+
+/// The temporary files in existence, for the signal thread: a number
+/// for each, and its path. Held while files are created and while a set
+/// is renamed into place, so that a signal waits for either to finish.
+static LIVE: Mutex<BTreeMap<u64, PathBuf>> = Mutex::new(BTreeMap::new());
+/// The number of the next temporary file.
+static NEXT: Mutex<u64> = Mutex::new(0);
+
+fn live() -> MutexGuard<'static, BTreeMap<u64, PathBuf>> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Starts (once) the thread that removes the temporary files on SIGINT,
+/// SIGTERM, SIGHUP and SIGQUIT and exits with 128 + the signal.
+fn watch_signals() {
+    static STARTED: Once = Once::new();
+    STARTED.call_once(|| {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+        // Without the handlers the signals keep their default action:
+        // the run still dies, only its temporary files stay behind.
+        let Ok(mut signals) =
+            signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP, SIGQUIT])
+        else {
+            return;
+        };
+        let _ = std::thread::Builder::new()
+            .name("vesaray-signals".into())
+            .spawn(move || {
+                if let Some(signal) = signals.forever().next() {
+                    // The lock is kept until the process ends: no file
+                    // is created or renamed after this.
+                    let files = live();
+                    for path in files.values() {
+                        let _ = fs::remove_file(path);
+                    }
+                    std::process::exit(128 + signal);
+                }
+            });
+    });
+}
+
+/// A temporary file being written, registered for the signal thread.
+#[derive(Debug)]
+struct Temp {
+    file: BufWriter<NamedTempFile>,
+    /// Where it goes (the real path of the destination).
+    target: PathBuf,
+    /// Its number in [`LIVE`].
+    id: u64,
+}
+
+#[derive(Debug)]
+enum Sink {
+    /// Written to a temporary file and renamed into place.
+    Temp(Temp),
+    /// Written to the destination itself (not a regular file).
+    InPlace(BufWriter<File>),
+}
+
+/// An output file being written.
+#[derive(Debug)]
+pub struct PendingFile {
+    path: PathBuf,
+    sink: Option<Sink>,
+}
+
 impl PendingFile {
-    /// Creates the temporary file for `path` (in the same directory, so
-    /// the final rename cannot cross file systems).
+    /// Creates the output file `path` on its own (a [`Plan`] with that
+    /// one output and no input).
     pub fn create(path: &Path) -> Result<PendingFile, OutputError> {
+        let dest = resolve(path).map_err(|source| OutputError {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        PendingFile::open(path, dest)
+    }
+
+    fn open(path: &Path, dest: Destination) -> Result<PendingFile, OutputError> {
         let fail = |source| OutputError {
             path: path.to_path_buf(),
             source,
         };
-        if path.is_dir() {
-            return Err(fail(io::Error::new(
-                io::ErrorKind::IsADirectory,
-                "is a directory",
-            )));
-        }
-        let name = path.file_name().ok_or_else(|| {
-            fail(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                "not a file name",
-            ))
-        })?;
-        let mut temp_name = std::ffi::OsString::from(".");
-        temp_name.push(name);
-        static NEXT: AtomicU64 = AtomicU64::new(0);
-        let serial = NEXT.fetch_add(1, Ordering::Relaxed);
-        temp_name.push(format!(".vesaray-{}-{serial}.tmp", std::process::id()));
-        let temp = path.with_file_name(temp_name);
-        let file = File::create(&temp).map_err(fail)?;
+        let sink = match dest {
+            Destination::InPlace { .. } => {
+                let file = OpenOptions::new().write(true).open(path).map_err(fail)?;
+                Sink::InPlace(BufWriter::with_capacity(BUFFER, file))
+            }
+            Destination::Replace { target, mode, .. } => {
+                let temp = create_temp(&target, None).map_err(fail)?;
+                if let Err(e) = temp
+                    .file
+                    .get_ref()
+                    .as_file()
+                    .set_permissions(Permissions::from_mode(mode))
+                {
+                    drop(temp);
+                    return Err(fail(e));
+                }
+                Sink::Temp(temp)
+            }
+            Destination::Create { target } => {
+                // As `File::create`: 0666, less the umask.
+                Sink::Temp(create_temp(&target, Some(0o666)).map_err(fail)?)
+            }
+        };
         Ok(PendingFile {
             path: path.to_path_buf(),
-            temp,
-            file: Some(BufWriter::with_capacity(1 << 16, file)),
+            sink: Some(sink),
         })
     }
 
-    /// The destination path.
+    /// The destination path, as it was given.
     pub fn path(&self) -> &Path {
         &self.path
     }
@@ -74,21 +394,9 @@ impl PendingFile {
         }
     }
 
-    /// Flushes the file and renames it into place. The rename is what
-    /// keeps a failed run from replacing a good file; there is no `fsync`
-    /// (the original's `fclose` had none either, and it costs a run of
-    /// Figure 1 about 3 ms). If anything fails the temporary file is
-    /// removed.
-    pub fn commit(mut self) -> Result<(), OutputError> {
-        let mut w = self.file.take().expect("file present until commit");
-        let result = w.flush().and_then(|_| {
-            drop(w);
-            fs::rename(&self.temp, &self.path)
-        });
-        if result.is_err() {
-            let _ = fs::remove_file(&self.temp);
-        }
-        result.map_err(|e| self.error(e))
+    /// Writes the rest and puts the file into place (see [`commit_all`]).
+    pub fn commit(self) -> Result<(), OutputError> {
+        commit_all([self])
     }
 
     /// Writes all of `bytes` and commits.
@@ -98,28 +406,144 @@ impl PendingFile {
         }
         self.commit()
     }
+
+    fn sink(&mut self) -> &mut dyn Write {
+        match self.sink.as_mut().expect("file present until commit") {
+            Sink::Temp(t) => &mut t.file,
+            Sink::InPlace(f) => f,
+        }
+    }
+}
+
+/// Creates a temporary file for `target` in its directory, registered in
+/// [`LIVE`] (under its lock, so that no signal comes between the two).
+fn create_temp(target: &Path, mode: Option<u32>) -> io::Result<Temp> {
+    watch_signals();
+    let dir = target.parent().unwrap_or(Path::new("."));
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".vesaray-").suffix(".tmp");
+    if let Some(mode) = mode {
+        builder.permissions(Permissions::from_mode(mode));
+    }
+    let mut files = live();
+    let file = builder.tempfile_in(dir)?;
+    let id = {
+        let mut next = NEXT.lock().unwrap_or_else(|e| e.into_inner());
+        *next += 1;
+        *next
+    };
+    files.insert(id, file.path().to_path_buf());
+    Ok(Temp {
+        file: BufWriter::with_capacity(BUFFER, file),
+        target: target.to_path_buf(),
+        id,
+    })
+}
+
+/// Completes every file of a run and only then puts them into place,
+/// together: each is flushed and closed first (a file written in place
+/// is complete then), and if any of that fails, no file is renamed and
+/// every temporary file is removed. The renames are done holding the lock
+/// the signal thread takes, so a signal during them waits for them all.
+///
+/// There is no `fsync` (the original's `fclose` had none either, and it
+/// costs a run of Figure 1 about 3 ms).
+pub fn commit_all(files: impl IntoIterator<Item = PendingFile>) -> Result<(), OutputError> {
+    let mut files: Vec<PendingFile> = files.into_iter().collect();
+    let mut closed: Vec<Closed> = Vec::with_capacity(files.len());
+    let mut failure = None;
+    for file in files.iter_mut() {
+        if let Err(e) = file.close(&mut closed) {
+            failure = Some(e);
+            break;
+        }
+    }
+    // The files not reached are removed here, if there was a failure.
+    drop(files);
+    let mut live = live();
+    for c in closed {
+        live.remove(&c.id);
+        if failure.is_none() {
+            if let Err(e) = c.temp.persist(&c.target) {
+                // `e.path` is dropped here, which removes the temporary
+                // file, as the rest are removed unrenamed.
+                failure = Some(OutputError {
+                    path: c.path,
+                    source: e.error,
+                });
+            }
+        }
+    }
+    drop(live);
+    failure.map_or(Ok(()), Err)
+}
+
+/// A complete temporary file, closed, waiting to be renamed.
+struct Closed {
+    /// The destination as it was given.
+    path: PathBuf,
+    /// Its number in [`LIVE`].
+    id: u64,
+    /// The file (removed when dropped).
+    temp: TempPath,
+    /// Where it goes.
+    target: PathBuf,
+}
+
+impl PendingFile {
+    /// Flushes and closes the file: a temporary file joins `closed`, a
+    /// file written in place is complete.
+    fn close(&mut self, closed: &mut Vec<Closed>) -> Result<(), OutputError> {
+        match self.sink.take() {
+            Some(Sink::InPlace(mut f)) => f.flush().map_err(|e| self.error(e)),
+            Some(Sink::Temp(Temp { file, target, id })) => match file.into_inner() {
+                Ok(named) => {
+                    closed.push(Closed {
+                        path: self.path.clone(),
+                        id,
+                        temp: named.into_temp_path(),
+                        target,
+                    });
+                    Ok(())
+                }
+                Err(e) => {
+                    let (source, w) = e.into_parts();
+                    unregister(id, w.into_parts().0);
+                    Err(self.error(source))
+                }
+            },
+            None => Ok(()),
+        }
+    }
+}
+
+/// Removes a temporary file and forgets it.
+fn unregister(id: u64, file: NamedTempFile) {
+    let mut files = live();
+    files.remove(&id);
+    drop(file);
 }
 
 impl Write for PendingFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.file
-            .as_mut()
-            .expect("file present until commit")
-            .write(buf)
+        self.sink().write(buf)
     }
     fn flush(&mut self) -> io::Result<()> {
-        self.file
-            .as_mut()
-            .expect("file present until commit")
-            .flush()
+        self.sink().flush()
     }
 }
 
 impl Drop for PendingFile {
-    /// An uncommitted file is removed: the destination stays as it was.
+    /// An uncommitted file is removed (what is still buffered is dropped,
+    /// not written): the destination stays as it was.
     fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = fs::remove_file(&self.temp);
+        match self.sink.take() {
+            Some(Sink::Temp(t)) => {
+                let (named, _) = t.file.into_parts();
+                unregister(t.id, named);
+            }
+            Some(Sink::InPlace(f)) => drop(f.into_parts()),
+            None => {}
         }
     }
 }
@@ -127,12 +551,23 @@ impl Drop for PendingFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::os::unix::fs::symlink;
 
     fn scratch(name: &str) -> PathBuf {
         let dir =
             std::env::temp_dir().join(format!("vesaray-output-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).unwrap();
         dir
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
     }
 
     #[test]
@@ -167,5 +602,189 @@ mod tests {
     fn missing_directory_is_an_error() {
         let e = PendingFile::create(Path::new("/nonexistent-dir-vesaray/x.tga")).unwrap_err();
         assert!(e.to_string().contains("/nonexistent-dir-vesaray/x.tga"));
+    }
+
+    /// A failure of the second file (ENOSPC from /dev/full, written in
+    /// place, when it is flushed) leaves the first destination as it was
+    /// and no temporary file.
+    #[test]
+    fn a_failing_file_keeps_the_whole_set_out() {
+        let dir = scratch("set");
+        let first = dir.join("first.bin");
+        let third = dir.join("third.bin");
+        fs::write(&first, b"old").unwrap();
+        let mut plan = Plan::new();
+        plan.output("--a", &first)
+            .output("--b", "/dev/full")
+            .output("--c", &third);
+        let mut files = plan.open().unwrap();
+        let mut a = files.take("--a").unwrap();
+        let mut b = files.take("--b").unwrap();
+        let mut c = files.take("--c").unwrap();
+        a.write_all(b"new").unwrap();
+        b.write_all(b"buffered, fails on flush").unwrap();
+        c.write_all(b"third").unwrap();
+        let e = commit_all([a, b, c]).unwrap_err();
+        assert_eq!(e.path, Path::new("/dev/full"));
+        assert_eq!(e.source.raw_os_error(), Some(28), "{e}");
+        assert_eq!(fs::read(&first).unwrap(), b"old");
+        assert_eq!(names(&dir), ["first.bin"]);
+        let real = fs::canonicalize(&dir).unwrap();
+        assert!(!live().values().any(|p| p.starts_with(&real)));
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn a_whole_set_is_committed() {
+        let dir = scratch("whole");
+        let mut plan = Plan::new();
+        plan.output("--a", dir.join("a"))
+            .output("--b", dir.join("b"));
+        let mut files = plan.open().unwrap();
+        let (mut a, mut b) = (files.take("--a").unwrap(), files.take("--b").unwrap());
+        assert!(files.take("--a").is_none());
+        a.write_all(b"A").unwrap();
+        b.write_all(b"B").unwrap();
+        assert_eq!(names(&dir).len(), 2, "two temporary files");
+        commit_all([a, b]).unwrap();
+        assert_eq!(names(&dir), ["a", "b"]);
+        assert_eq!(fs::read(dir.join("b")).unwrap(), b"B");
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    /// Symbolic links planted at every name the old scheme would have
+    /// used (`.NAME.vesaray-PID-N.tmp`) redirect nothing.
+    #[test]
+    fn planted_symlinks_redirect_nothing() {
+        let dir = scratch("planted");
+        let victim = dir.join("victim");
+        fs::write(&victim, b"precious").unwrap();
+        let dest = dir.join("out.bin");
+        for n in 0..256 {
+            let name = format!(".out.bin.vesaray-{}-{n}.tmp", std::process::id());
+            symlink(&victim, dir.join(name)).unwrap();
+        }
+        PendingFile::create(&dest)
+            .unwrap()
+            .write_all_and_commit(b"output")
+            .unwrap();
+        assert_eq!(fs::read(&victim).unwrap(), b"precious");
+        assert_eq!(fs::read(&dest).unwrap(), b"output");
+        assert!(!fs::symlink_metadata(&dest)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    /// The temporary name does not grow with the output's: a 255-byte
+    /// name works.
+    #[test]
+    fn longest_names_work() {
+        let dir = scratch("long");
+        let dest = dir.join("n".repeat(251) + ".tga");
+        PendingFile::create(&dest)
+            .unwrap()
+            .write_all_and_commit(b"x")
+            .unwrap();
+        assert_eq!(fs::read(&dest).unwrap(), b"x");
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn aliases_are_found_by_file_not_by_string() {
+        let dir = scratch("alias");
+        fs::create_dir(dir.join("sub")).unwrap();
+        let scene = dir.join("s.toml");
+        fs::write(&scene, b"scene").unwrap();
+        fs::hard_link(&scene, dir.join("hard.toml")).unwrap();
+        symlink(&scene, dir.join("soft.toml")).unwrap();
+        symlink("new.tga", dir.join("dangling.tga")).unwrap();
+        let alias = |outputs: &[&str]| {
+            let mut plan = Plan::new();
+            plan.input("the scene file", &scene);
+            for (k, o) in outputs.iter().enumerate() {
+                plan.output(format!("--o{k}"), dir.join(o));
+            }
+            match plan.open() {
+                Err(PlanError::Alias { first, second, .. }) => Some(format!("{first} {second}")),
+                Err(e) => panic!("{e}"),
+                Ok(_) => None,
+            }
+        };
+        assert_eq!(alias(&["s.toml"]).unwrap(), "--o0 the scene file");
+        assert_eq!(alias(&["hard.toml"]).unwrap(), "--o0 the scene file");
+        assert_eq!(alias(&["soft.toml"]).unwrap(), "--o0 the scene file");
+        assert_eq!(alias(&["sub/../s.toml"]).unwrap(), "--o0 the scene file");
+        assert_eq!(alias(&["new.tga", "sub/../new.tga"]).unwrap(), "--o0 --o1");
+        assert_eq!(alias(&["x.tga", "./x.tga"]).unwrap(), "--o0 --o1");
+        assert_eq!(alias(&["dangling.tga", "new.tga"]).unwrap(), "--o0 --o1");
+        assert_eq!(alias(&["a.tga", "sub/a.tga"]), None);
+        assert_eq!(
+            names(&dir),
+            ["dangling.tga", "hard.toml", "s.toml", "soft.toml", "sub"]
+        );
+        assert_eq!(fs::read(&scene).unwrap(), b"scene");
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    /// Writing through a symbolic link replaces the file it points to, not
+    /// the link; a dangling link's target is created.
+    #[test]
+    fn symlinks_are_followed() {
+        let dir = scratch("follow");
+        fs::write(dir.join("real"), b"old").unwrap();
+        symlink("real", dir.join("link")).unwrap();
+        symlink("made", dir.join("dangling")).unwrap();
+        for (name, bytes) in [("link", b"new"), ("dangling", b"abc")] {
+            PendingFile::create(&dir.join(name))
+                .unwrap()
+                .write_all_and_commit(bytes)
+                .unwrap();
+        }
+        assert_eq!(fs::read(dir.join("real")).unwrap(), b"new");
+        assert_eq!(fs::read(dir.join("made")).unwrap(), b"abc");
+        for link in ["link", "dangling"] {
+            assert!(fs::symlink_metadata(dir.join(link))
+                .unwrap()
+                .file_type()
+                .is_symlink());
+        }
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn replaced_files_keep_their_permission_bits() {
+        let dir = scratch("mode");
+        let dest = dir.join("secret.bin");
+        fs::write(&dest, b"old").unwrap();
+        fs::set_permissions(&dest, Permissions::from_mode(0o640)).unwrap();
+        let mut p = PendingFile::create(&dest).unwrap();
+        p.write_all(b"new").unwrap();
+        p.commit().unwrap();
+        let mode = fs::metadata(&dest).unwrap().permissions().mode() & 0o7777;
+        assert_eq!(mode, 0o640);
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn devices_are_written_in_place() {
+        let before = fs::metadata("/dev/null").unwrap();
+        let mut p = PendingFile::create(Path::new("/dev/null")).unwrap();
+        p.write_all(&[0; 100_000]).unwrap();
+        p.commit().unwrap();
+        let after = fs::metadata("/dev/null").unwrap();
+        assert_eq!((before.dev(), before.ino()), (after.dev(), after.ino()));
+        assert!(std::os::unix::fs::FileTypeExt::is_char_device(
+            &after.file_type()
+        ));
+    }
+
+    #[test]
+    fn a_directory_is_an_error() {
+        let dir = scratch("isdir");
+        let e = PendingFile::create(&dir).unwrap_err();
+        assert_eq!(e.source.kind(), io::ErrorKind::IsADirectory);
+        fs::remove_dir_all(dir).unwrap();
     }
 }

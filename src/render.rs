@@ -2,16 +2,18 @@
 //!
 //! The run is `RayTrace` as the original runs it when given a file name
 //! (no key wait, no palette display), on RAYSVGA over the card model.
-//! Every output file is created before tracing starts and renamed into
-//! place only when the whole run has succeeded.
+//! Every output file is created before tracing starts (after checking
+//! that none of them is an input or another output) and they are renamed
+//! into place together, only when the whole run has succeeded.
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 
 use crate::engine::Engine;
-use crate::output::{OutputError, PendingFile};
+use crate::output::{commit_all, OutputError, PendingFile, Plan, PlanError};
 use crate::raytrace::{ray_trace, Ending, KeepTrueColor, RayTraceError, RunSummary, TgaRows};
 use crate::real::Real;
 use crate::scene::Scene;
@@ -50,17 +52,17 @@ impl Outputs {
         .collect()
     }
 
-    /// An error message if two outputs name the same file.
-    pub fn check_distinct(&self) -> Result<(), String> {
-        let named = self.named();
-        for (i, (a, pa)) in named.iter().enumerate() {
-            for (b, pb) in &named[i + 1..] {
-                if pa == pb {
-                    return Err(format!("{a} and {b} both name {}", pa.display()));
-                }
-            }
+    /// The plan of a run writing these files and reading `inputs` (what
+    /// each is, its path).
+    pub fn plan(&self, inputs: &[(&str, &Path)]) -> Plan {
+        let mut plan = Plan::new();
+        for (what, path) in inputs {
+            plan.input(*what, path);
         }
-        Ok(())
+        for (option, path) in self.named() {
+            plan.output(option, path);
+        }
+        plan
     }
 }
 
@@ -74,6 +76,9 @@ pub enum RenderError {
     /// An output file could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// An output is an input or another output, or cannot be created.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
     /// Encoding a PNG failed.
     #[error("{path}: {message}")]
     Png {
@@ -92,6 +97,7 @@ impl RenderError {
             RenderError::Run(RayTraceError::Tga(_)) => 1,
             RenderError::Run(_) => 2,
             RenderError::Output(_) | RenderError::Png { .. } => 1,
+            RenderError::Plan(e) => i32::from(e.exit_code()),
         }
     }
 }
@@ -139,14 +145,27 @@ pub fn render_with(
     outputs: &Outputs,
     engine: &Engine,
 ) -> Result<Rendered, RenderError> {
-    let open = |p: &Option<PathBuf>| p.as_deref().map(PendingFile::create).transpose();
+    render_reading(scene, card, &[], outputs, engine)
+}
+
+/// [`render_with`] for a run that read `inputs` (what each is, its path:
+/// `("the scene file", path)`): no output may be one of them or another
+/// output, which is checked before anything is written.
+pub fn render_reading(
+    scene: &Scene,
+    card: CardConfig,
+    inputs: &[(&str, &Path)],
+    outputs: &Outputs,
+    engine: &Engine,
+) -> Result<Rendered, RenderError> {
     // Every output is opened before the run starts: an unwritable path
     // fails at once, and nothing is renamed into place unless all succeed.
-    let tga_file = open(&outputs.tga)?;
-    let png_file = open(&outputs.png)?;
-    let screen_file = open(&outputs.screen_png)?;
-    let vram_file = open(&outputs.vram)?;
-    let dac_file = open(&outputs.dac)?;
+    let mut files = outputs.plan(inputs).open()?;
+    let tga_file = files.take("--tga");
+    let mut png_file = files.take("--png");
+    let mut screen_file = files.take("--screen-png");
+    let mut vram_file = files.take("--vram");
+    let mut dac_file = files.take("--dac");
 
     let mut svga = RaySvga::new(card);
     let (width, height) = scene.render.resolution();
@@ -194,28 +213,31 @@ pub fn render_with(
         .take_capture()
         .expect("RayTrace always closes the screen");
 
-    if let Some(file) = tga_file {
-        file.commit()?;
+    // Every file is written in full before any is put into place.
+    if let (Some(file), Some(rgb)) = (png_file.as_mut(), &true_color) {
+        encode_png(file, rgb, width as u32, height as u32)?;
     }
-    if let (Some(file), Some(rgb)) = (png_file, &true_color) {
-        write_png(file, rgb, width as u32, height as u32)?;
-    }
-    if let Some(file) = screen_file {
+    if let Some(file) = screen_file.as_mut() {
         let frame = capture_frame(&capture);
-        write_png(
+        encode_png(
             file,
             &frame.to_rgb(),
             frame.width as u32,
             frame.height as u32,
         )?;
     }
-    if let Some(file) = vram_file {
-        file.write_all_and_commit(&capture.vram)?;
+    if let Some(file) = vram_file.as_mut() {
+        file.write_all(&capture.vram).map_err(|e| file.error(e))?;
     }
-    if let Some(file) = dac_file {
+    if let Some(file) = dac_file.as_mut() {
         let bytes: Vec<u8> = capture.dac.iter().flatten().copied().collect();
-        file.write_all_and_commit(&bytes)?;
+        file.write_all(&bytes).map_err(|e| file.error(e))?;
     }
+    commit_all(
+        [tga_file, png_file, screen_file, vram_file, dac_file]
+            .into_iter()
+            .flatten(),
+    )?;
     Ok(Rendered {
         summary,
         capture,
@@ -230,13 +252,24 @@ pub fn write_png(
     width: u32,
     height: u32,
 ) -> Result<(), RenderError> {
+    encode_png(&mut file, rgb, width, height)?;
+    file.commit()?;
+    Ok(())
+}
+
+/// Encodes R,G,B bytes as a PNG into `file` (not committed: see
+/// [`commit_all`]).
+pub fn encode_png(
+    file: &mut PendingFile,
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+) -> Result<(), RenderError> {
     let path = file.path().to_path_buf();
-    PngEncoder::new(&mut file)
+    PngEncoder::new(file)
         .write_image(rgb, width, height, ExtendedColorType::Rgb8)
         .map_err(|e| RenderError::Png {
             path,
             message: e.to_string(),
-        })?;
-    file.commit()?;
-    Ok(())
+        })
 }

@@ -84,7 +84,27 @@ impl Failure {
     }
 }
 
+impl From<vesaray::output::PlanError> for Failure {
+    /// An output that is an input or another output (exit status 2), or
+    /// that cannot be created (1).
+    fn from(e: vesaray::output::PlanError) -> Failure {
+        Failure {
+            code: e.exit_code(),
+            message: e.to_string(),
+        }
+    }
+}
+
 impl SceneArgs {
+    /// The plan of a run that reads this scene file (if one is named).
+    pub fn plan(&self) -> vesaray::output::Plan {
+        let mut plan = vesaray::output::Plan::new();
+        if let Some(path) = &self.scene {
+            plan.input("the scene file", path);
+        }
+        plan
+    }
+
     /// The scene with the command-line overrides applied.
     pub fn load(&self) -> Result<Scene, Failure> {
         let mut scene = match &self.scene {

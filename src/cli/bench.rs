@@ -7,6 +7,8 @@ use clap::Args;
 
 use super::args::Failure;
 use vesaray::bench::{self, BenchPath, BenchScene, Repeats};
+use vesaray::output::Plan;
+use vesaray::render::write_png;
 use vesaray::scene::Scene;
 
 #[derive(Args, Debug)]
@@ -41,8 +43,9 @@ pub struct BenchArgs {
 }
 
 /// The default scenes: Figure 1, then `scenes/many-*.toml` (in the
-/// current directory, else in the source tree), by object count.
-fn default_scenes() -> Result<Vec<BenchScene>, Failure> {
+/// current directory, else in the source tree), by object count; and
+/// the files read.
+fn default_scenes() -> Result<(Vec<BenchScene>, Vec<PathBuf>), Failure> {
     let mut out = vec![BenchScene {
         name: "figure1".into(),
         scene: Scene::figure1(),
@@ -75,10 +78,10 @@ fn default_scenes() -> Result<Vec<BenchScene>, Failure> {
             .unwrap_or(u64::MAX);
         (n, stem.to_string())
     });
-    for f in files {
-        out.push(load(&f)?);
+    for f in &files {
+        out.push(load(f)?);
     }
-    Ok(out)
+    Ok((out, files))
 }
 
 fn load(path: &Path) -> Result<BenchScene, Failure> {
@@ -120,14 +123,26 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             "--budget must be a non-negative number of seconds",
         ));
     }
-    let scenes = if args.scenes.is_empty() {
+    let (scenes, read) = if args.scenes.is_empty() {
         default_scenes()?
     } else {
-        args.scenes
+        let scenes = args
+            .scenes
             .iter()
             .map(|p| load(p))
-            .collect::<Result<_, _>>()?
+            .collect::<Result<_, _>>()?;
+        (scenes, args.scenes.clone())
     };
+    // The plot's file before the work: an unwritable path (or a scene
+    // file) fails at once.
+    let mut plan = Plan::new();
+    for path in &read {
+        plan.input("the scene file", path);
+    }
+    if let Some(path) = &args.plot {
+        plan.output("--plot", path);
+    }
+    let plot_file = plan.open()?.take("--plot");
     let threads = args.threads.map(usize::from);
     if args.sweep {
         let scene = &scenes[0];
@@ -177,8 +192,9 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     if args.json {
         println!("{}", bench::to_json(&ms));
     }
-    if let Some(plot) = &args.plot {
-        bench::plot(&ms, plot).map_err(Failure::io)?;
+    if let Some(file) = plot_file {
+        let img = bench::plot(&ms);
+        write_png(file, img.as_raw(), img.width(), img.height()).map_err(Failure::io)?;
     }
     Ok(())
 }

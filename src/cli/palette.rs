@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::args::{Failure, SceneArgs};
-use vesaray::output::PendingFile;
 use vesaray::quantize::sheet::sheet;
 use vesaray::quantize::study::{self, Sweep};
 use vesaray::render::write_png;
@@ -50,12 +49,11 @@ pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
         visibilities: args.visibilities.iter().map(|&v| v as usize).collect(),
     };
     // Open the sheet first: an unwritable path fails before the work.
-    let sheet_file = args
-        .sheet
-        .as_deref()
-        .map(PendingFile::create)
-        .transpose()
-        .map_err(Failure::io)?;
+    let mut plan = args.scene.plan();
+    if let Some(path) = &args.sheet {
+        plan.output("--sheet", path);
+    }
+    let sheet_file = plan.open()?.take("--sheet");
     let (result, pictures) = study::run(&scene, &sweep).map_err(Failure::input)?;
     if let Some(file) = sheet_file {
         let (rgb, w, h) = sheet(&pictures);

@@ -122,13 +122,13 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
             scene.render.mode
         )));
     }
-    // The recording's file first: a bad path fails before a window opens.
-    let file = args
-        .record
-        .as_deref()
-        .map(PendingFile::create)
-        .transpose()
-        .map_err(Failure::io)?;
+    // The recording's file first: a bad path (or the scene file) fails
+    // before a window opens.
+    let mut plan = args.scene.plan();
+    if let Some(path) = &args.record {
+        plan.output("--record", path);
+    }
+    let file = plan.open()?.take("--record");
     let (w, h) = scene.render.resolution();
     let display = open_display(w, h, &format!("vesaray {label}"))
         .map_err(|reason| no_display("vesaray play", &reason))?;

@@ -6,7 +6,7 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use vesaray::engine::{Engine, Precision};
-use vesaray::render::{render, render_with, Outputs};
+use vesaray::render::{render, render_reading, Outputs};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
@@ -82,11 +82,18 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         vram: args.vram.clone(),
         dac: args.dac.clone(),
     };
-    outputs.check_distinct().map_err(Failure::input)?;
+    let inputs: Vec<(&str, &std::path::Path)> = args
+        .scene
+        .scene
+        .iter()
+        .map(|p| ("the scene file", p.as_path()))
+        .collect();
     let rendered =
-        render_with(&scene, card, &outputs, &args.engine.engine()).map_err(|e| Failure {
-            code: e.exit_code() as u8,
-            message: e.to_string(),
+        render_reading(&scene, card, &inputs, &outputs, &args.engine.engine()).map_err(|e| {
+            Failure {
+                code: e.exit_code() as u8,
+                message: e.to_string(),
+            }
         })?;
     println!("{}", rendered.summary.colors_line());
     Ok(())

@@ -7,7 +7,7 @@ use clap::Args;
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
 use vesaray::cost::Work;
-use vesaray::output::PendingFile;
+use vesaray::output::Plan;
 use vesaray::play::{Live, TotalWork};
 use vesaray::record::{replay, Event, Recording};
 use vesaray::render::write_png;
@@ -41,7 +41,10 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         failure(code)(e.to_string())
     })?;
     if let Some(png) = &args.screen_png {
-        let file = PendingFile::create(png).map_err(|e| failure(1)(e.to_string()))?;
+        let mut plan = Plan::new();
+        plan.input("the recording", &args.file)
+            .output("--screen-png", png);
+        let file = plan.open()?.take("--screen-png").expect("planned");
         let mut svga = RaySvga::new(recording.card);
         let colors = replay(&recording, &mut svga, |_, _| {}, |_| false)
             .map_err(|e| failure(2)(e.to_string()))?;

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::args::{CardArgs, Failure};
-use vesaray::output::PendingFile;
+use vesaray::output::Plan;
 use vesaray::render::write_png;
 use vesaray::screen::frame;
 use vesaray::testcard::draw;
@@ -41,12 +41,11 @@ fn parse_any_mode(s: &str) -> Result<u16, String> {
 /// Runs `vesaray testcard`.
 pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     let config = args.card.config()?;
-    let png = args
-        .screen_png
-        .as_deref()
-        .map(PendingFile::create)
-        .transpose()
-        .map_err(Failure::io)?;
+    let mut plan = Plan::new();
+    if let Some(path) = &args.screen_png {
+        plan.output("--screen-png", path);
+    }
+    let png = plan.open()?.take("--screen-png");
     let mut machine = Machine::new(config);
     let drawn = draw(&mut machine, args.mode).map_err(Failure::input)?;
     let m = drawn.mode;

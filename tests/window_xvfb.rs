@@ -31,6 +31,10 @@ impl Drop for Server {
     }
 }
 
+/// One X server at a time: two tests starting theirs at once would pick
+/// the same display number.
+static ONE_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn start_xvfb(xvfb: &Path) -> (Server, String) {
     let base = 60 + (std::process::id() % 200);
     for n in base..base + 50 {
@@ -97,6 +101,7 @@ fn play_shows_figure1_exactly_during_the_hold() {
         eprintln!();
         return;
     };
+    let _one = ONE_SERVER.lock().unwrap_or_else(|e| e.into_inner());
     let (_server, display) = start_xvfb(&xvfb);
     let dir = std::env::temp_dir().join(format!("vesaray-xvfb-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -160,6 +165,69 @@ fn play_shows_figure1_exactly_during_the_hold() {
                 dump.differences(&expected, 640, 480, cx, cy)
             );
         }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `play --record` stopped by a signal in the middle of the run leaves
+/// neither the recording nor its temporary file, and exits with status
+/// 128 + the signal.
+#[test]
+fn play_record_stopped_by_a_signal_leaves_no_file() {
+    let Some(xvfb) = which("Xvfb") else {
+        if std::env::var_os("VESARAY_REQUIRE_XVFB").is_some() {
+            panic!("Xvfb is required (VESARAY_REQUIRE_XVFB is set)");
+        }
+        eprintln!("!!!!!!!! SKIPPED: the window test needs Xvfb !!!!!!!!");
+        return;
+    };
+    let _one = ONE_SERVER.lock().unwrap_or_else(|e| e.into_inner());
+    let (_server, display) = start_xvfb(&xvfb);
+    let dir = std::env::temp_dir().join(format!("vesaray-xvfb-rec-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (signal, number) in [("TERM", 15), ("INT", 2)] {
+        // At the 486DX-33's pace Figure 1 takes minutes.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_vesaray"))
+            .args(["play", "--speed", "486dx33", "--record", "run.rec"])
+            .env("DISPLAY", &display)
+            .current_dir(&dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("run vesaray play");
+        let began = Instant::now();
+        while std::fs::read_dir(&dir).unwrap().count() == 0 {
+            assert!(
+                began.elapsed() < Duration::from_secs(20),
+                "no temporary file"
+            );
+            if let Ok(Some(status)) = child.try_wait() {
+                panic!("vesaray play ended early: {status}");
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        // Into the run, with the window open.
+        std::thread::sleep(Duration::from_millis(1500));
+        assert!(child.try_wait().unwrap().is_none(), "play ended early");
+        let sent = Command::new("kill")
+            .args(["-s", signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(128 + number),
+            "SIG{signal}: {:?}, stderr:\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(left.is_empty(), "SIG{signal} left {left:?}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -28,7 +28,7 @@ use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, Once};
 
-use tempfile::{NamedTempFile, TempPath};
+use tempfile::TempPath;
 
 /// The size of each output's write buffer.
 const BUFFER: usize = 1 << 16;
@@ -314,7 +314,9 @@ fn watch_signals() {
 /// A temporary file being written, registered for the signal thread.
 #[derive(Debug)]
 struct Temp {
-    file: BufWriter<NamedTempFile>,
+    file: BufWriter<File>,
+    /// Its path (the file is removed when this is dropped).
+    temp: TempPath,
     /// Where it goes (the real path of the destination).
     target: PathBuf,
     /// Its number in [`LIVE`].
@@ -362,7 +364,6 @@ impl PendingFile {
                 if let Err(e) = temp
                     .file
                     .get_ref()
-                    .as_file()
                     .set_permissions(Permissions::from_mode(mode))
                 {
                     drop(temp);
@@ -426,18 +427,36 @@ fn create_temp(target: &Path, mode: Option<u32>) -> io::Result<Temp> {
         builder.permissions(Permissions::from_mode(mode));
     }
     let mut files = live();
-    let file = builder.tempfile_in(dir)?;
+    let (file, temp) = builder.tempfile_in(dir).map_err(plain)?.into_parts();
     let id = {
         let mut next = NEXT.lock().unwrap_or_else(|e| e.into_inner());
         *next += 1;
         *next
     };
-    files.insert(id, file.path().to_path_buf());
+    files.insert(id, temp.to_path_buf());
     Ok(Temp {
         file: BufWriter::with_capacity(BUFFER, file),
+        temp,
         target: target.to_path_buf(),
         id,
     })
+}
+
+/// The operating system's error without the temporary file's path that
+/// `tempfile` adds to it (the message names the destination instead).
+fn plain(e: io::Error) -> io::Error {
+    if e.raw_os_error().is_some() {
+        return e;
+    }
+    let os = e
+        .get_ref()
+        .and_then(|inner| inner.source())
+        .and_then(|source| source.downcast_ref::<io::Error>())
+        .and_then(io::Error::raw_os_error);
+    match os {
+        Some(code) => io::Error::from_raw_os_error(code),
+        None => e,
+    }
 }
 
 /// Completes every file of a run and only then puts them into place,
@@ -496,19 +515,28 @@ impl PendingFile {
     fn close(&mut self, closed: &mut Vec<Closed>) -> Result<(), OutputError> {
         match self.sink.take() {
             Some(Sink::InPlace(mut f)) => f.flush().map_err(|e| self.error(e)),
-            Some(Sink::Temp(Temp { file, target, id })) => match file.into_inner() {
-                Ok(named) => {
+            Some(Sink::Temp(Temp {
+                file,
+                temp,
+                target,
+                id,
+            })) => match file.into_inner() {
+                Ok(file) => {
+                    // Closed here (a close error is not reported, as
+                    // with `fclose`'s in the original).
+                    drop(file);
                     closed.push(Closed {
                         path: self.path.clone(),
                         id,
-                        temp: named.into_temp_path(),
+                        temp,
                         target,
                     });
                     Ok(())
                 }
                 Err(e) => {
                     let (source, w) = e.into_parts();
-                    unregister(id, w.into_parts().0);
+                    drop(w.into_parts());
+                    unregister(id, temp);
                     Err(self.error(source))
                 }
             },
@@ -518,10 +546,10 @@ impl PendingFile {
 }
 
 /// Removes a temporary file and forgets it.
-fn unregister(id: u64, file: NamedTempFile) {
+fn unregister(id: u64, temp: TempPath) {
     let mut files = live();
     files.remove(&id);
-    drop(file);
+    drop(temp);
 }
 
 impl Write for PendingFile {
@@ -539,8 +567,8 @@ impl Drop for PendingFile {
     fn drop(&mut self) {
         match self.sink.take() {
             Some(Sink::Temp(t)) => {
-                let (named, _) = t.file.into_parts();
-                unregister(t.id, named);
+                drop(t.file.into_parts());
+                unregister(t.id, t.temp);
             }
             Some(Sink::InPlace(f)) => drop(f.into_parts()),
             None => {}

@@ -60,6 +60,8 @@ enum Command {
     /// Run time against error: each path (faithful, fast, robust, f64) on
     /// each scene, timed in-process, its image compared with the f64 image.
     Bench(cli::bench::BenchArgs),
+    /// Run a BIOS script (docs/bios-script.md) on the card model.
+    BiosScript(cli::bios_script::BiosScriptArgs),
 }
 
 fn main() -> ExitCode {
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Some(Command::Inspect(args)) => cli::inspect::run(args),
         Some(Command::Palette(args)) => cli::palette::run(args),
         Some(Command::Bench(args)) => cli::bench::run(args),
+        Some(Command::BiosScript(args)) => cli::bios_script::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod bios_script;
 pub mod inspect;
 pub mod modes;
 pub mod palette;

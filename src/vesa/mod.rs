@@ -12,6 +12,7 @@
 //! - [`probe`]: what a program learns from 4F00h and 4F01h.
 //! - [`bios`]: INT 10h and the VBE functions, on a [`Machine`] with
 //!   real-mode memory for ES:DI buffers.
+//! - [`script`]: BIOS scripts, the same on the model, DOSBox and a real PC.
 //!
 //! A program drives it as a DOS program would:
 //!
@@ -45,6 +46,7 @@ mod indexed;
 pub mod info;
 pub mod modes;
 pub mod probe;
+pub mod script;
 pub mod sequencer;
 
 pub use bios::{Machine, Regs, VBE_FAILED, VBE_OK};

@@ -1,0 +1,627 @@
+//! BIOS scripts: a small binary program of BIOS calls, port accesses and
+//! memory accesses that runs the same way on the card model
+//! ([`Script::run`]), on DOSBox and on a real PC with a VESA BIOS
+//! (`tools/dos/vbescrpt.asm`), so that their results can be compared byte
+//! for byte. `docs/bios-script.md` documents the same format.
+//!
+//! # Format
+//!
+//! A script is a sequence of 12-byte records, all fields little-endian:
+//!
+//! ```text
+//! op: u8, flags: u8, a: u16, b: u16, c: u16, d: u16, e: u16
+//! ```
+//!
+//! A record with op 0 ends the script; bytes after it are ignored. A
+//! script that ends before such a record, a record shorter than 12 bytes,
+//! an unknown op and flags other than those below are errors, named by
+//! the record's number (the first record is 1).
+//!
+//! | op | what | flags | result |
+//! |---|---|---|---|
+//! | 0 | end of the script | ignored | none |
+//! | 1 | INT 10h with AX=a, BX=b, CX=c, DX=d, ES:DI = a 4096-byte buffer zero-filled before the call, DI = e (added to the buffer's start) | 0, 1 or 2 | AX, BX, CX, DX after the call (4 x u16); then with flags 1 the first 256 bytes of the buffer, with flags 2 the first 512 |
+//! | 2 | `out a, al` with the low byte of b | 0 | none |
+//! | 3 | `in al, a` | 0 | 1 byte |
+//! | 4 | `out a, ax` with b (the low byte to port a, the high byte to a+1) | 0 | none |
+//! | 5 | byte write: segment a, offset b, the low byte of c | 0 | none |
+//! | 6 | byte read: segment a, offset b | 0 | 1 byte |
+//! | 7 | fill: c byte writes of the low byte of d from a:b (`rep stosb`; the offset wraps at 64 KiB) | 0 | none |
+//! | 8 | sum: c byte reads from a:b, in order (`lodsb`; the offset wraps) | 0 | the sum as u32 |
+//!
+//! Fields an op does not use are ignored. The result file is the
+//! concatenation of the records' results, in order. "The buffer" is the
+//! 4096 bytes at ES:0000 (the dump starts there, not at ES:DI, so that a
+//! block written at DI = e shows where it landed); its segment is the
+//! runner's choice ([`BUFFER_SEGMENT`] on the model), so a script cannot
+//! address it by segment.
+//!
+//! ```
+//! use vesaray::vesa::script::{Op, Script};
+//! use vesaray::vesa::{CardConfig, Machine};
+//!
+//! let script = Script {
+//!     ops: vec![
+//!         Op::Int10 { ax: 0x4F02, bx: 0x101, cx: 0, dx: 0, di: 0, dump: 0 },
+//!         Op::WriteByte { segment: 0xA000, offset: 5, value: 0x77 },
+//!         Op::ReadByte { segment: 0xA000, offset: 5 },
+//!     ],
+//! };
+//! let bytes = script.to_bytes();
+//! assert_eq!(Script::parse(&bytes).unwrap(), script);
+//! let mut pc = Machine::new(CardConfig::default());
+//! // AX=004Fh, BX, CX, DX as passed; then the byte read back.
+//! assert_eq!(script.run(&mut pc), [0x4F, 0, 1, 1, 0, 0, 0, 0, 0x77]);
+//! ```
+
+use std::fmt;
+use std::ops::Range;
+
+use super::bios::{Machine, Regs};
+
+/// Bytes in one record.
+pub const RECORD_BYTES: usize = 12;
+
+/// Bytes of the INT 10h buffer at ES:0000.
+pub const BUFFER_BYTES: usize = 4096;
+
+/// The segment of the INT 10h buffer on the card model (conventional
+/// memory, away from everything the BIOS uses).
+pub const BUFFER_SEGMENT: u16 = 0x2000;
+
+/// One operation of a script.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    /// Op 1: INT 10h with these registers and ES:DI in the buffer.
+    Int10 {
+        /// AX (a).
+        ax: u16,
+        /// BX (b).
+        bx: u16,
+        /// CX (c).
+        cx: u16,
+        /// DX (d).
+        dx: u16,
+        /// DI (e): the offset in the buffer ES:DI points to.
+        di: u16,
+        /// The flags: 0 no dump, 1 the first 256 bytes of the buffer, 2
+        /// the first 512.
+        dump: u8,
+    },
+    /// Op 2: `out port, al`.
+    OutByte {
+        /// Port (a).
+        port: u16,
+        /// Value (low byte of b).
+        value: u8,
+    },
+    /// Op 3: `in al, port`.
+    InByte {
+        /// Port (a).
+        port: u16,
+    },
+    /// Op 4: `out port, ax`.
+    OutWord {
+        /// Port (a).
+        port: u16,
+        /// Value (b).
+        value: u16,
+    },
+    /// Op 5: a byte write to memory.
+    WriteByte {
+        /// Segment (a).
+        segment: u16,
+        /// Offset (b).
+        offset: u16,
+        /// Value (low byte of c).
+        value: u8,
+    },
+    /// Op 6: a byte read of memory.
+    ReadByte {
+        /// Segment (a).
+        segment: u16,
+        /// Offset (b).
+        offset: u16,
+    },
+    /// Op 7: `rep stosb`.
+    Fill {
+        /// Segment (a).
+        segment: u16,
+        /// First offset (b).
+        offset: u16,
+        /// Number of bytes (c).
+        count: u16,
+        /// Value (low byte of d).
+        value: u8,
+    },
+    /// Op 8: the sum of `count` byte reads.
+    Sum {
+        /// Segment (a).
+        segment: u16,
+        /// First offset (b).
+        offset: u16,
+        /// Number of bytes (c).
+        count: u16,
+    },
+}
+
+/// Why a script cannot be read. Records are numbered from 1.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ScriptError {
+    /// The data ends inside a record.
+    #[error("record {record}: truncated ({bytes} of 12 bytes)")]
+    Truncated {
+        /// The record's number.
+        record: usize,
+        /// The bytes present.
+        bytes: usize,
+    },
+    /// An op other than 0-8.
+    #[error("record {record}: unknown op {op}")]
+    UnknownOp {
+        /// The record's number.
+        record: usize,
+        /// The op byte.
+        op: u8,
+    },
+    /// Flags the op does not take.
+    #[error("record {record}: flags {flags} not allowed for op {op} (op 1 takes 0, 1 or 2, the others 0)")]
+    BadFlags {
+        /// The record's number.
+        record: usize,
+        /// The op byte.
+        op: u8,
+        /// The flags byte.
+        flags: u8,
+    },
+    /// The data ends without a record with op 0.
+    #[error("record {record}: the script ends without an end record (op 0)")]
+    NoEnd {
+        /// The number the missing end record would have.
+        record: usize,
+    },
+}
+
+fn le(bytes: &[u8], at: usize) -> u16 {
+    u16::from_le_bytes([bytes[at], bytes[at + 1]])
+}
+
+impl Op {
+    /// The op number of the record.
+    pub fn code(&self) -> u8 {
+        match self {
+            Op::Int10 { .. } => 1,
+            Op::OutByte { .. } => 2,
+            Op::InByte { .. } => 3,
+            Op::OutWord { .. } => 4,
+            Op::WriteByte { .. } => 5,
+            Op::ReadByte { .. } => 6,
+            Op::Fill { .. } => 7,
+            Op::Sum { .. } => 8,
+        }
+    }
+
+    /// Bytes of this op's result.
+    pub fn result_len(&self) -> usize {
+        match self {
+            Op::Int10 { dump, .. } => 8 + dump_len(*dump),
+            Op::InByte { .. } | Op::ReadByte { .. } => 1,
+            Op::Sum { .. } => 4,
+            _ => 0,
+        }
+    }
+
+    /// The op of one record (not op 0), or why not; `record` numbers it
+    /// in the error.
+    pub fn decode(record: usize, r: &[u8; RECORD_BYTES]) -> Result<Op, ScriptError> {
+        let (op, flags) = (r[0], r[1]);
+        let [a, b, c, d, e] = [2, 4, 6, 8, 10].map(|at| le(r, at));
+        let allowed = if op == 1 { flags <= 2 } else { flags == 0 };
+        if (1..=8).contains(&op) && !allowed {
+            return Err(ScriptError::BadFlags { record, op, flags });
+        }
+        Ok(match op {
+            1 => Op::Int10 {
+                ax: a,
+                bx: b,
+                cx: c,
+                dx: d,
+                di: e,
+                dump: flags,
+            },
+            2 => Op::OutByte {
+                port: a,
+                value: b as u8,
+            },
+            3 => Op::InByte { port: a },
+            4 => Op::OutWord { port: a, value: b },
+            5 => Op::WriteByte {
+                segment: a,
+                offset: b,
+                value: c as u8,
+            },
+            6 => Op::ReadByte {
+                segment: a,
+                offset: b,
+            },
+            7 => Op::Fill {
+                segment: a,
+                offset: b,
+                count: c,
+                value: d as u8,
+            },
+            8 => Op::Sum {
+                segment: a,
+                offset: b,
+                count: c,
+            },
+            _ => return Err(ScriptError::UnknownOp { record, op }),
+        })
+    }
+
+    /// The 12-byte record of this op (unused fields 0).
+    pub fn encode(&self) -> [u8; RECORD_BYTES] {
+        let (flags, fields) = match *self {
+            Op::Int10 {
+                ax,
+                bx,
+                cx,
+                dx,
+                di,
+                dump,
+            } => (dump, [ax, bx, cx, dx, di]),
+            Op::OutByte { port, value } => (0, [port, value.into(), 0, 0, 0]),
+            Op::InByte { port } => (0, [port, 0, 0, 0, 0]),
+            Op::OutWord { port, value } => (0, [port, value, 0, 0, 0]),
+            Op::WriteByte {
+                segment,
+                offset,
+                value,
+            } => (0, [segment, offset, value.into(), 0, 0]),
+            Op::ReadByte { segment, offset } => (0, [segment, offset, 0, 0, 0]),
+            Op::Fill {
+                segment,
+                offset,
+                count,
+                value,
+            } => (0, [segment, offset, count, value.into(), 0]),
+            Op::Sum {
+                segment,
+                offset,
+                count,
+            } => (0, [segment, offset, count, 0, 0]),
+        };
+        let mut r = [0u8; RECORD_BYTES];
+        r[0] = self.code();
+        r[1] = flags;
+        for (i, f) in fields.iter().enumerate() {
+            r[2 + 2 * i..4 + 2 * i].copy_from_slice(&f.to_le_bytes());
+        }
+        r
+    }
+
+    /// Runs this op on `machine`, appending its result to `out`.
+    pub fn run(&self, machine: &mut Machine, out: &mut Vec<u8>) {
+        match *self {
+            Op::Int10 {
+                ax,
+                bx,
+                cx,
+                dx,
+                di,
+                dump,
+            } => {
+                machine.write_block(BUFFER_SEGMENT, 0, &[0; BUFFER_BYTES]);
+                let mut r = Regs {
+                    ax,
+                    bx,
+                    cx,
+                    dx,
+                    es: BUFFER_SEGMENT,
+                    di,
+                };
+                machine.int10(&mut r);
+                for v in [r.ax, r.bx, r.cx, r.dx] {
+                    out.extend_from_slice(&v.to_le_bytes());
+                }
+                machine.read_block_into(BUFFER_SEGMENT, 0, dump_len(dump), out);
+            }
+            Op::OutByte { port, value } => machine.out_u8(port, value),
+            Op::InByte { port } => out.push(machine.in_u8(port)),
+            Op::OutWord { port, value } => {
+                let [low, high] = value.to_le_bytes();
+                machine.out_u8(port, low);
+                machine.out_u8(port.wrapping_add(1), high);
+            }
+            Op::WriteByte {
+                segment,
+                offset,
+                value,
+            } => machine.write_u8(segment, offset, value),
+            Op::ReadByte { segment, offset } => out.push(machine.read_u8(segment, offset)),
+            Op::Fill {
+                segment,
+                offset,
+                count,
+                value,
+            } => {
+                for i in 0..count {
+                    machine.write_u8(segment, offset.wrapping_add(i), value);
+                }
+            }
+            Op::Sum {
+                segment,
+                offset,
+                count,
+            } => {
+                let sum: u32 = (0..count)
+                    .map(|i| u32::from(machine.read_u8(segment, offset.wrapping_add(i))))
+                    .sum();
+                out.extend_from_slice(&sum.to_le_bytes());
+            }
+        }
+    }
+}
+
+/// Bytes of buffer a flags value of op 1 dumps.
+fn dump_len(flags: u8) -> usize {
+    match flags {
+        1 => 256,
+        2 => 512,
+        _ => 0,
+    }
+}
+
+impl fmt::Display for Op {
+    /// One line: the op and its operands, in hex.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Op::Int10 {
+                ax,
+                bx,
+                cx,
+                dx,
+                di,
+                dump,
+            } => {
+                write!(
+                    f,
+                    "int10 ax={ax:04X} bx={bx:04X} cx={cx:04X} dx={dx:04X} di={di:04X}"
+                )?;
+                match dump_len(dump) {
+                    0 => Ok(()),
+                    n => write!(f, " dump={n}"),
+                }
+            }
+            Op::OutByte { port, value } => write!(f, "out {port:04X} {value:02X}"),
+            Op::InByte { port } => write!(f, "in {port:04X}"),
+            Op::OutWord { port, value } => write!(f, "outw {port:04X} {value:04X}"),
+            Op::WriteByte {
+                segment,
+                offset,
+                value,
+            } => write!(f, "write {segment:04X}:{offset:04X} {value:02X}"),
+            Op::ReadByte { segment, offset } => write!(f, "read {segment:04X}:{offset:04X}"),
+            Op::Fill {
+                segment,
+                offset,
+                count,
+                value,
+            } => write!(f, "fill {segment:04X}:{offset:04X} count={count} {value:02X}"),
+            Op::Sum {
+                segment,
+                offset,
+                count,
+            } => write!(f, "sum {segment:04X}:{offset:04X} count={count}"),
+        }
+    }
+}
+
+/// A script: its ops, without the end record.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Script {
+    /// The ops in order.
+    pub ops: Vec<Op>,
+}
+
+/// One op's place in a result file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Step {
+    /// The record's number (from 1).
+    pub record: usize,
+    /// The op.
+    pub op: Op,
+    /// Its bytes in the result file.
+    pub range: Range<usize>,
+}
+
+impl Script {
+    /// Reads a script; the error names the record.
+    pub fn parse(bytes: &[u8]) -> Result<Script, ScriptError> {
+        let mut ops = Vec::new();
+        let mut chunks = bytes.chunks(RECORD_BYTES);
+        for record in 1.. {
+            let Some(chunk) = chunks.next() else {
+                return Err(ScriptError::NoEnd { record });
+            };
+            let Ok(r) = <&[u8; RECORD_BYTES]>::try_from(chunk) else {
+                return Err(ScriptError::Truncated {
+                    record,
+                    bytes: chunk.len(),
+                });
+            };
+            if r[0] == 0 {
+                break;
+            }
+            ops.push(Op::decode(record, r)?);
+        }
+        Ok(Script { ops })
+    }
+
+    /// The script's bytes, with the end record.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut v: Vec<u8> = self.ops.iter().flat_map(|op| op.encode()).collect();
+        v.extend_from_slice(&[0; RECORD_BYTES]);
+        v
+    }
+
+    /// Runs the script on `machine` and returns the result file's bytes.
+    pub fn run(&self, machine: &mut Machine) -> Vec<u8> {
+        let mut out = Vec::new();
+        for op in &self.ops {
+            op.run(machine, &mut out);
+        }
+        out
+    }
+
+    /// Where each op's result lies in the result file (ops without a
+    /// result have an empty range).
+    pub fn steps(&self) -> Vec<Step> {
+        let mut at = 0;
+        self.ops
+            .iter()
+            .enumerate()
+            .map(|(i, &op)| {
+                let range = at..at + op.result_len();
+                at = range.end;
+                Step {
+                    record: i + 1,
+                    op,
+                    range,
+                }
+            })
+            .collect()
+    }
+
+    /// Bytes of the result file.
+    pub fn result_len(&self) -> usize {
+        self.ops.iter().map(Op::result_len).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vesa::CardConfig;
+
+    fn record(op: u8, flags: u8) -> [u8; RECORD_BYTES] {
+        let mut r = [0; RECORD_BYTES];
+        r[0] = op;
+        r[1] = flags;
+        r
+    }
+
+    #[test]
+    fn errors_name_the_record() {
+        let mut bytes = record(3, 0).to_vec();
+        bytes.extend_from_slice(&[1, 0, 0]);
+        assert_eq!(
+            Script::parse(&bytes),
+            Err(ScriptError::Truncated {
+                record: 2,
+                bytes: 3
+            })
+        );
+        let bytes: Vec<u8> = [record(2, 0), record(2, 0), record(9, 0)].concat();
+        assert_eq!(
+            Script::parse(&bytes),
+            Err(ScriptError::UnknownOp { record: 3, op: 9 })
+        );
+        assert_eq!(
+            Script::parse(&record(1, 3)),
+            Err(ScriptError::BadFlags {
+                record: 1,
+                op: 1,
+                flags: 3
+            })
+        );
+        assert_eq!(
+            Script::parse(&record(6, 1)),
+            Err(ScriptError::BadFlags {
+                record: 1,
+                op: 6,
+                flags: 1
+            })
+        );
+        assert_eq!(
+            Script::parse(&record(6, 0)),
+            Err(ScriptError::NoEnd { record: 2 })
+        );
+        assert_eq!(Script::parse(&[]), Err(ScriptError::NoEnd { record: 1 }));
+        // Bytes after the end record are ignored.
+        let bytes = [record(3, 0).to_vec(), record(0, 7).to_vec(), vec![1, 2]].concat();
+        assert_eq!(Script::parse(&bytes).unwrap().ops, [Op::InByte { port: 0 }]);
+    }
+
+    #[test]
+    fn every_op_round_trips_and_results_have_their_lengths() {
+        let ops = vec![
+            Op::Int10 {
+                ax: 0x4F01,
+                bx: 1,
+                cx: 0x105,
+                dx: 3,
+                di: 0x10,
+                dump: 1,
+            },
+            Op::Int10 {
+                ax: 0x4F00,
+                bx: 0,
+                cx: 0,
+                dx: 0,
+                di: 0,
+                dump: 2,
+            },
+            Op::OutByte {
+                port: 0x3C8,
+                value: 7,
+            },
+            Op::InByte { port: 0x3C8 },
+            Op::OutWord {
+                port: 0x3C4,
+                value: 0x0502,
+            },
+            Op::WriteByte {
+                segment: 0x5000,
+                offset: 0xFFFF,
+                value: 9,
+            },
+            Op::ReadByte {
+                segment: 0x5000,
+                offset: 0xFFFF,
+            },
+            Op::Fill {
+                segment: 0x5000,
+                offset: 0xFFFE,
+                count: 4,
+                value: 0x80,
+            },
+            Op::Sum {
+                segment: 0x5000,
+                offset: 0xFFFE,
+                count: 4,
+            },
+        ];
+        let script = Script { ops };
+        assert_eq!(Script::parse(&script.to_bytes()).unwrap(), script);
+        let mut pc = Machine::new(CardConfig::default());
+        let out = script.run(&mut pc);
+        assert_eq!(out.len(), script.result_len());
+        let steps = script.steps();
+        assert_eq!(steps[0].range, 0..264);
+        assert_eq!(steps[1].range, 264..784);
+        // The block of 4F01h landed at DI = 10h.
+        assert_eq!(&out[8 + 0x10..8 + 0x12], &[0x1B, 0x00]);
+        // 4F00h at DI = 0: "VESA".
+        assert_eq!(&out[272..276], b"VESA");
+        // in 3C8h: the write index set just before.
+        assert_eq!(out[steps[3].range.start], 7);
+        // The sequencer got index 2, value 5 through one word out.
+        assert_eq!(pc.card.sequencer.map_mask(), 5);
+        assert_eq!(out[steps[6].range.start], 9);
+        // The fill wrapped in the segment: 5000:FFFE, FFFF, 0000, 0001.
+        assert_eq!(&out[steps[8].range.clone()], &(4 * 0x80u32).to_le_bytes());
+        assert_eq!(pc.read_u8(0x5000, 0x0001), 0x80);
+        assert_eq!(pc.read_u8(0x5000, 0x0002), 0x00);
+    }
+}

@@ -57,6 +57,19 @@ impl Attribute {
         Attribute::with_mode(0x01, 0x00)
     }
 
+    /// The registers as the BIOS sets them for the 256-colour modes: the
+    /// VGA's mode 13h values (palette registers 00h-0Fh the identity, mode
+    /// control 41h: graphics, 8-bit colour), as DOSBox loads them for its
+    /// 8-bit VESA modes. The SVGA modes bypass the controller, so they
+    /// change nothing on screen; a program reads them back.
+    pub fn graphics256() -> Attribute {
+        let mut a = Attribute::with_mode(0x41, 0x00);
+        for (i, r) in a.regs[..16].iter_mut().enumerate() {
+            *r = i as u8;
+        }
+        a
+    }
+
     /// The registers as the BIOS sets them for text mode 03h (mode
     /// control 0Ch: line graphics, blink; panning 08h).
     pub fn text() -> Attribute {
@@ -93,13 +106,20 @@ impl Attribute {
         self.regs.get(index as usize).copied().unwrap_or(0)
     }
 
-    /// `out 3C0h, value`: index and data alternate.
+    /// `out 3C0h, value`: index and data alternate. The palette
+    /// registers 00h-0Fh take data only while the palette address source
+    /// is clear: the VGA loads them with bit 5 of the index at 0 ("set to
+    /// 0 to load color values to the registers in the internal palette",
+    /// FreeVGA's Attribute Address Register); with the screen on, a write
+    /// to them is dropped, as on DOSBox.
     pub fn write_port(&mut self, port: u16, value: u8) {
         if port != port::INDEX_DATA {
             return;
         }
         if self.data_next {
-            self.set(self.index, value);
+            if !(self.pas && self.index < 0x10) {
+                self.set(self.index, value);
+            }
         } else {
             self.index = value & 0x1F;
             self.pas = value & 0x20 != 0;
@@ -147,6 +167,23 @@ impl Default for Attribute {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn palette_registers_take_data_only_with_the_screen_off() {
+        let mut a = Attribute::graphics16();
+        // Index 07h with the palette address source set: dropped.
+        a.write_port(port::INDEX_DATA, 0x27);
+        a.write_port(port::INDEX_DATA, 0x11);
+        assert_eq!(a.get(7), 0x07);
+        // The same with bit 5 clear: loaded.
+        a.write_port(port::INDEX_DATA, 0x07);
+        a.write_port(port::INDEX_DATA, 0x11);
+        assert_eq!(a.get(7), 0x11);
+        // Registers 10h-14h take data either way.
+        a.write_port(port::INDEX_DATA, 0x31);
+        a.write_port(port::INDEX_DATA, 0x05);
+        assert_eq!(a.get(0x11), 0x05);
+    }
 
     #[test]
     fn flip_flop_and_palette_path() {

@@ -238,6 +238,14 @@ impl Card {
         self.sequencer = Sequencer::default();
         self.graphics = Graphics::default();
         self.attribute = Attribute::graphics16();
+        if mode.model == MemoryModel::Packed {
+            // The VGA's mode 13h values (IBM's register table, and what
+            // DOSBox loads): chain 4, 256-colour shift mode, identity
+            // palette. Reads of them are all they change here.
+            self.sequencer.regs[4] = 0x0E;
+            self.graphics.regs[super::graphics::reg::MODE as usize] = 0x40;
+            self.attribute = Attribute::graphics256();
+        }
         self.line_bytes = mode.bytes_per_scan_line() as u32;
         self.display_start = [0, 0];
         self.dac.reset_ports();
@@ -461,5 +469,30 @@ impl Card {
     /// The address (linear or plane address) where the screen starts.
     pub fn display_start_address(&self) -> u32 {
         self.start_address(self.display_start[0], self.display_start[1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vesa::attribute::reg as ac;
+    use crate::vesa::graphics::reg as gc;
+
+    #[test]
+    fn mode_sets_load_the_vga_register_tables() {
+        let mut card = Card::new(CardConfig::default());
+        card.set_vesa_mode(VesaMode::find(0x101).unwrap(), false);
+        assert_eq!(
+            card.attribute.regs[..16],
+            std::array::from_fn::<u8, 16, _>(|i| i as u8)
+        );
+        assert_eq!(card.attribute.get(ac::MODE), 0x41);
+        assert_eq!(card.graphics.regs[gc::MODE as usize], 0x40);
+        assert_eq!(card.sequencer.regs[4], 0x0E);
+        card.set_vesa_mode(VesaMode::find(0x102).unwrap(), false);
+        assert_eq!(card.attribute.get(6), 0x14);
+        assert_eq!(card.attribute.get(ac::MODE), 0x01);
+        assert_eq!(card.graphics.regs[gc::MODE as usize], 0x00);
+        assert_eq!(card.sequencer.regs[4], 0x06);
     }
 }

@@ -407,7 +407,10 @@ impl fmt::Display for Op {
                 offset,
                 count,
                 value,
-            } => write!(f, "fill {segment:04X}:{offset:04X} count={count} {value:02X}"),
+            } => write!(
+                f,
+                "fill {segment:04X}:{offset:04X} count={count} {value:02X}"
+            ),
             Op::Sum {
                 segment,
                 offset,

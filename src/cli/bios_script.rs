@@ -3,6 +3,7 @@
 //! result.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -81,7 +82,17 @@ pub fn run(args: &BiosScriptArgs) -> Result<(), Failure> {
             text.push_str(&text_line(step.record, &step.op, &result[step.range]));
             text.push('\n');
         }
-        print!("{text}");
+        let mut stdout = std::io::stdout().lock();
+        match stdout
+            .write_all(text.as_bytes())
+            .and_then(|()| stdout.flush())
+        {
+            // A reader that stopped early (`| head`) is not a failure.
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                return Err(Failure::io(format!("standard output: {e}")));
+            }
+            _ => {}
+        }
     }
     if let Some(file) = out {
         file.write_all_and_commit(&result).map_err(Failure::io)?;

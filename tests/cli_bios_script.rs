@@ -1,0 +1,133 @@
+//! `vesaray bios-script`: the result file, `--text`, and errors that name
+//! the file and the record.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use vesaray::vesa::script::{Op, Script};
+use vesaray::vesa::{CardConfig, Machine};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("vesaray-bios-script-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn vesaray(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vesaray"))
+        .arg("bios-script")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn sample() -> Script {
+    Script {
+        ops: vec![
+            Op::Int10 {
+                ax: 0x4F02,
+                bx: 0x102,
+                cx: 0,
+                dx: 0,
+                di: 0,
+                dump: 0,
+            },
+            Op::OutWord {
+                port: 0x3C4,
+                value: 0x0402,
+            },
+            Op::WriteByte {
+                segment: 0xA000,
+                offset: 3,
+                value: 0xF0,
+            },
+            Op::OutWord {
+                port: 0x3CE,
+                value: 0x0204,
+            },
+            Op::ReadByte {
+                segment: 0xA000,
+                offset: 3,
+            },
+            Op::Sum {
+                segment: 0xA000,
+                offset: 0,
+                count: 8,
+            },
+            Op::Int10 {
+                ax: 0x4F01,
+                bx: 0,
+                cx: 0x105,
+                dx: 0,
+                di: 0,
+                dump: 1,
+            },
+        ],
+    }
+}
+
+#[test]
+fn writes_the_result_the_library_computes_and_prints_each_op() {
+    let dir = scratch("ok");
+    let script = dir.join("s.bin");
+    std::fs::write(&script, sample().to_bytes()).unwrap();
+    let result = dir.join("r.bin");
+    let out = vesaray(&[script.as_os_str(), "--out".as_ref(), result.as_os_str()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let expected = sample().run(&mut Machine::new(CardConfig::default()));
+    let written = std::fs::read(&result).unwrap();
+    assert_eq!(written, expected);
+    // Plane 2 got F0h through the map mask, read back with read map 2.
+    assert_eq!(written[8], 0xF0);
+    let text = vesaray(&[script.as_os_str(), "--text".as_ref()]);
+    assert!(text.status.success());
+    let text = String::from_utf8(text.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 7);
+    assert_eq!(lines[4], "5: read A000:0003 -> F0");
+    assert_eq!(lines[5], "6: sum A000:0000 count=8 -> 240");
+    assert!(lines[6]
+        .starts_with("7: int10 ax=4F01 bx=0000 cx=0105 dx=0000 di=0000 dump=256 -> ax=004F"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_scripts_name_the_file_and_record_and_leave_no_result() {
+    let dir = scratch("bad");
+    let result = dir.join("r.bin");
+    let mut unknown = sample().to_bytes();
+    unknown[12 * 3] = 9;
+    let mut truncated = sample().to_bytes();
+    truncated.truncate(12 * 2 + 5);
+    for (name, bytes, message) in [
+        (
+            "unknown.bin",
+            unknown,
+            "unknown.bin: record 4: unknown op 9",
+        ),
+        (
+            "truncated.bin",
+            truncated,
+            "truncated.bin: record 3: truncated (5 of 12 bytes)",
+        ),
+    ] {
+        let script = dir.join(name);
+        std::fs::write(&script, bytes).unwrap();
+        let out = vesaray(&[script.as_os_str(), "--out".as_ref(), result.as_os_str()]);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{err}");
+        assert!(!result.exists());
+    }
+    let missing = dir.join("missing.bin");
+    let out = vesaray(&[missing.as_os_str(), "--text".as_ref()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.bin"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

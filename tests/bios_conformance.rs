@@ -8,8 +8,9 @@
 //! absence a failure instead of a skip.
 //!
 //! The bytes allowed to differ are exactly the rows of the table in
-//! docs/bios-conformance.md, plus 3DAh's timing bits; [`allowed`] is that
-//! table in code.
+//! docs/bios-conformance.md (3DAh's timing bits among them): [`Row`] is
+//! that table in code, and [`Context::masks`] says which bytes each row
+//! covers, following the state the rows depend on.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -274,8 +275,8 @@ impl Context {
                     0x3C4 => Some((0xF8, Row::RegisterBits)),
                     0x3C5 => match m.card.sequencer.index {
                         0 => Some((0xFF, Row::RegisterBits)),
-                        4 => Some((0x04, Row::RegisterBits)),
-                        0..=4 => None,
+                        4 if planar => Some((0x04, Row::RegisterBits)),
+                        1..=4 => None,
                         _ => Some((0xFF, Row::RegisterBits)),
                     },
                     0x3CF => match GC_BITS.get(usize::from(m.card.graphics.index)) {

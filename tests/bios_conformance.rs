@@ -447,7 +447,7 @@ fn dosbox_today_gives_the_stored_results() {
         args.push(dir.join(format!("{name}.dosbox.bin")));
     }
     let runner = Path::new(env!("CARGO_MANIFEST_DIR")).join("tools/dos/run-dosbox.sh");
-    let out = Command::new(runner).args(&args).output().unwrap();
+    let out = Command::new(&runner).args(&args).output().unwrap();
     assert!(
         out.status.success(),
         "run-dosbox.sh failed: {}",
@@ -488,6 +488,29 @@ fn dosbox_today_gives_the_stored_results() {
         "DOSBox's results differ from fixtures/bios/:\n{}",
         bad.join("\n")
     );
+    // VBESCRPT rejects what Script::parse rejects, naming the record, and
+    // leaves no result.
+    let bad = dir.join("bad.bin");
+    let mut bytes = Script {
+        ops: vec![Op::InByte { port: 0x3C8 }; 2],
+    }
+    .to_bytes();
+    bytes[24] = 9;
+    std::fs::write(&bad, &bytes).unwrap();
+    assert_eq!(
+        Script::parse(&bytes).unwrap_err().to_string(),
+        "record 3: unknown op 9"
+    );
+    let result = dir.join("bad.result");
+    let out = Command::new(&runner)
+        .arg(&bad)
+        .arg(&result)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("VBESCRPT: record 3: unknown op"), "{err}");
+    assert!(!result.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

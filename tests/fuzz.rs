@@ -1,0 +1,471 @@
+//! The fuzz suite (issue 11, item 13): seeded mutations of scene files and
+//! recordings, most through the library in-process, some hundreds through
+//! the `vesaray` binary, and every input of `tests/regressions/`.
+//!
+//! Each case must: not panic; be refused with exit status 2 and a short
+//! one-line message naming the file (and line and column, or byte
+//! offset) when it is bad input; leave nothing in the output directory
+//! when it fails (no output, no temporary file), all its outputs when it
+//! succeeds; stay within a memory bound (peak RSS, under an address-space
+//! cap). See `fuzz/contract.rs`.
+//!
+//! The seed is fixed and printed; `VESARAY_FUZZ_SEED=N` runs another, and
+//! `VESARAY_FUZZ_SCALE=X` multiplies the number of cases. A failing case's
+//! bytes are saved under `target/tmp/fuzz-failures/` and their path printed.
+
+#[path = "fuzz/child.rs"]
+mod child;
+#[path = "fuzz/contract.rs"]
+mod contract;
+#[path = "fuzz/mutate.rs"]
+mod mutate;
+#[path = "fuzz/recording.rs"]
+mod recording;
+
+use std::cell::Cell;
+use std::ffi::OsStr;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::{Once, OnceLock};
+use std::time::Duration;
+
+use contract::{check_run, names_offset, one_short_line, scene_message, Expect, Tally};
+use mutate::Mutation;
+
+use vesaray::cost::{MeteredRows, WorkSlot};
+use vesaray::output::PendingFile;
+use vesaray::raytrace::{ray_trace, Ending};
+use vesaray::record::{replay, Recorder, Recording};
+use vesaray::scene::Scene;
+use vesaray::screen::capture_frame;
+use vesaray::trace::World;
+use vesaray::vesa::{CardConfig, RaySvga};
+
+/// The seed when `VESARAY_FUZZ_SEED` is not set.
+const DEFAULT_SEED: u64 = 0x1994_0011;
+
+/// Peak resident memory allowed to any run: a small scene or recording,
+/// or the far-sphere scene (the issue's target for it: under 64 MiB).
+const MEMORY_BOUND: u64 = 64 << 20;
+
+/// Time a run of the binary may take before it counts as hung.
+const TIMEOUT: Duration = Duration::from_secs(20);
+
+/// The outputs of a `render` case, written into its output directory.
+const RENDER_OUTPUTS: [&str; 5] = ["o.tga", "o.png", "s.png", "o.vram", "o.dac"];
+
+/// Not a test: the spawner of one `vesaray` run when the suite re-runs
+/// its own binary to start a child (see `fuzz/child.rs`); otherwise
+/// nothing.
+#[test]
+fn vesaray_child_spawner() {
+    if let Some(job) = std::env::var_os(child::SPAWNER_ENV) {
+        child::spawner(Path::new(&job));
+    }
+}
+
+fn seed() -> u64 {
+    match std::env::var("VESARAY_FUZZ_SEED") {
+        Ok(s) => {
+            let s = s.trim();
+            match s.strip_prefix("0x") {
+                Some(h) => u64::from_str_radix(h, 16),
+                None => s.parse(),
+            }
+            .unwrap_or_else(|_| panic!("VESARAY_FUZZ_SEED={s:?} is not a number"))
+        }
+        Err(_) => DEFAULT_SEED,
+    }
+}
+
+/// `n` scaled by `VESARAY_FUZZ_SCALE`.
+fn cases(n: usize) -> usize {
+    let scale: f64 = std::env::var("VESARAY_FUZZ_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0);
+    ((n as f64 * scale).round() as usize).max(1)
+}
+
+/// The generator of one test: the seed mixed with the test's own salt.
+fn rng(salt: u64) -> fastrand::Rng {
+    fastrand::Rng::with_seed(seed() ^ salt.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+thread_local! {
+    static QUIET: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Runs `f`, catching a panic (its message as the error) without the
+/// panic hook printing it; panics elsewhere print as usual.
+fn no_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    static HOOK: Once = Once::new();
+    HOOK.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(Cell::get) {
+                default(info);
+            }
+        }));
+    });
+    QUIET.with(|q| q.set(true));
+    let r = catch_unwind(AssertUnwindSafe(f));
+    QUIET.with(|q| q.set(false));
+    r.map_err(|p| {
+        let msg = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(no message)".into());
+        format!("panicked: {}", contract::clip(&msg, 300))
+    })
+}
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("fuzz-{name}-"))
+        .tempdir_in(env!("CARGO_TARGET_TMPDIR"))
+        .expect("scratch directory")
+}
+
+/// The scenes mutations start from: Figure 1, the fixtures' scenes and
+/// `scenes/many-16.toml`.
+fn scene_bases() -> &'static [(String, Vec<u8>)] {
+    static BASES: OnceLock<Vec<(String, Vec<u8>)>> = OnceLock::new();
+    BASES.get_or_init(|| {
+        let mut paths = vec![repo("fixtures/ray1/ray1.toml"), repo("scenes/many-16.toml")];
+        let mut fixtures: Vec<PathBuf> = std::fs::read_dir(repo("fixtures/scenes"))
+            .expect("fixtures/scenes")
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension() == Some(OsStr::new("toml")))
+            .collect();
+        fixtures.sort();
+        paths.extend(fixtures);
+        paths
+            .into_iter()
+            .map(|p| {
+                let bytes = std::fs::read(&p).unwrap();
+                (p.file_name().unwrap().to_string_lossy().into_owned(), bytes)
+            })
+            .collect()
+    })
+}
+
+/// Records `scene` with the library's `Recorder` (metered, as `play
+/// --record` does) and returns the file's bytes.
+fn record(scene: &Scene, card: CardConfig, ending: Ending) -> Vec<u8> {
+    let dir = scratch("record");
+    let path = dir.path().join("run.rec");
+    let world: World<f32> = scene.world();
+    let slot = WorkSlot::default();
+    let file = PendingFile::create(&path).unwrap();
+    let mut rec = Recorder::new(RaySvga::new(card), Some(file), card).with_work(slot.clone());
+    let mut rows = MeteredRows::new(scene, &world, move |w| slot.set(Some(w)));
+    let summary = ray_trace(&scene.render, &mut rows, &mut rec, &mut (), ending).unwrap();
+    rec.finish(summary.colors_used).unwrap();
+    std::fs::read(&path).unwrap()
+}
+
+/// The recordings mutations start from: three small ones made from the
+/// format's description, and two real runs (Figure 1 to a file; Figure 1
+/// interactive, grey, in mode 0x100 on a 512 KiB card).
+fn recording_bases() -> &'static [(String, Vec<u8>)] {
+    static BASES: OnceLock<Vec<(String, Vec<u8>)>> = OnceLock::new();
+    BASES.get_or_init(|| {
+        let mut v: Vec<(String, Vec<u8>)> = recording::synthetic()
+            .into_iter()
+            .map(|(n, b)| (n.to_string(), b))
+            .collect();
+        v.push((
+            "fig1.rec".into(),
+            record(&Scene::figure1(), CardConfig::default(), Ending::File),
+        ));
+        let mut grey = Scene::figure1();
+        grey.render.mode = 0x100;
+        grey.render.bw = true;
+        v.push((
+            "fig1-0x100-bw.rec".into(),
+            record(&grey, CardConfig::new(512, 4).unwrap(), Ending::Interactive),
+        ));
+        v
+    })
+}
+
+// ---------------------------------------------------------------------
+// In-process checks.
+
+/// A scene mutation through the library: `Scene::parse` (or
+/// `Scene::load` of a file, for bytes that are not UTF-8); an error must
+/// be one short line `FILE:LINE:COLUMN: ...`; an accepted scene must turn
+/// into worlds without panicking.
+fn scene_in_process(m: &Mutation, dir: &Path, case: usize) -> Result<(), String> {
+    let lines = m.bytes.iter().filter(|&&b| b == b'\n').count() + 1;
+    let (result, file) = match std::str::from_utf8(&m.bytes) {
+        Ok(src) => {
+            let file = format!("fuzz/case-{case}.toml");
+            (no_panic(|| Scene::parse(src, &file))?, file)
+        }
+        Err(_) => {
+            let path = dir.join(format!("case-{case}.toml"));
+            std::fs::write(&path, &m.bytes).unwrap();
+            let r = no_panic(|| Scene::load(&path))?;
+            let _ = std::fs::remove_file(&path);
+            (r, path.display().to_string())
+        }
+    };
+    match result {
+        Ok(scene) => {
+            if m.must_reject {
+                return Err("accepted a scene that is not UTF-8".into());
+            }
+            no_panic(|| {
+                let _ = scene.world::<f32>();
+                let _ = scene.world::<f64>();
+                let _ = scene.render.resolution();
+            })
+        }
+        Err(e) => scene_message(&e.to_string(), &file, lines),
+    }
+}
+
+/// How the library took a recording.
+enum Replayed {
+    /// Read and played to the end.
+    Accepted,
+    /// Refused when read.
+    ReadError(String),
+    /// Refused while played.
+    ReplayError(String),
+}
+
+/// A recording through the library as `replay --screen-png` takes it:
+/// read, played on an emulated card, the last screen captured.
+fn replay_in_process(bytes: &[u8], path: &Path) -> Replayed {
+    let recording = match Recording::parse(bytes, path) {
+        Ok(r) => r,
+        Err(e) => return Replayed::ReadError(e.to_string()),
+    };
+    let mut svga = RaySvga::new(recording.card);
+    if let Err(e) = replay(&recording, &mut svga, |_, _| {}, |_| false) {
+        return Replayed::ReplayError(e.to_string());
+    }
+    if let Some(capture) = svga.capture() {
+        let frame = capture_frame(capture);
+        let _ = frame.to_rgb();
+    }
+    Replayed::Accepted
+}
+
+/// A recording mutation through the library: no panic; impossible
+/// records refused; a read error names the file and (past an intact
+/// header) the byte offset, on one short line.
+fn recording_in_process(m: &Mutation, case: usize) -> Result<(), String> {
+    let path = PathBuf::from(format!("fuzz/case-{case}.rec"));
+    let file = path.display().to_string();
+    match no_panic(|| replay_in_process(&m.bytes, &path))? {
+        Replayed::Accepted if m.must_reject => Err("accepted a recording that must be refused".into()),
+        Replayed::Accepted => Ok(()),
+        Replayed::ReadError(msg) => {
+            one_short_line(&msg, &file)?;
+            if !msg.contains(&file) {
+                return Err(format!("the error does not name the file: {msg:?}"));
+            }
+            if m.bytes.starts_with(&recording::MAGIC_AND_VERSION) && !names_offset(&msg) {
+                return Err(format!("the error names no byte offset: {msg:?}"));
+            }
+            Ok(())
+        }
+        Replayed::ReplayError(msg) => one_short_line(&msg, &file),
+    }
+}
+
+#[test]
+fn scene_mutations_in_process() {
+    let mut rng = rng(1);
+    let dir = scratch("scene-lib");
+    let bases = scene_bases();
+    let mut tally = Tally::new("scene_mutations_in_process", seed(), &mutate::SCENE_CATEGORIES);
+    for case in 0..cases(3000) {
+        let (name, base) = &bases[rng.usize(..bases.len())];
+        let m = mutate::scene(&mut rng, base);
+        let r = scene_in_process(&m, dir.path(), case);
+        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "toml", r);
+    }
+    tally.finish();
+}
+
+#[test]
+fn recording_mutations_in_process() {
+    let mut rng = rng(2);
+    let bases = recording_bases();
+    let mut tally = Tally::new("recording_mutations_in_process", seed(), &mutate::RECORDING_CATEGORIES);
+    for case in 0..cases(1500) {
+        // The small recordings four times as often as the real runs.
+        let i = if rng.u8(0..5) == 0 { 3 + rng.usize(..bases.len() - 3) } else { rng.usize(..3) };
+        let (name, base) = &bases[i];
+        let m = mutate::recording(&mut rng, base);
+        let r = recording_in_process(&m, case);
+        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "rec", r);
+    }
+    tally.finish();
+}
+
+// ---------------------------------------------------------------------
+// Through the binary.
+
+/// How one input goes through the binary.
+enum Command {
+    /// `vesaray render FILE` with every output.
+    Render,
+    /// `vesaray replay FILE --screen-png`.
+    Replay,
+}
+
+/// Runs the binary on `bytes` (saved as `name` in a fresh directory under
+/// `scratch`) and checks the run against the contract.
+fn through_binary(
+    scratch: &Path,
+    name: &str,
+    bytes: &[u8],
+    command: Command,
+    must_reject: bool,
+    must_accept: bool,
+    timeout: Duration,
+) -> Result<(), String> {
+    let case_dir = scratch.join(name.replace('.', "-"));
+    let (in_dir, out_dir) = (case_dir.join("in"), case_dir.join("out"));
+    std::fs::create_dir_all(&in_dir).unwrap();
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let input = in_dir.join(name);
+    std::fs::write(&input, bytes).unwrap();
+    let (args, outputs): (Vec<&OsStr>, &[&str]) = match command {
+        Command::Render => (
+            vec![
+                "render".as_ref(),
+                input.as_os_str(),
+                "--tga".as_ref(),
+                "o.tga".as_ref(),
+                "--png".as_ref(),
+                "o.png".as_ref(),
+                "--screen-png".as_ref(),
+                "s.png".as_ref(),
+                "--vram".as_ref(),
+                "o.vram".as_ref(),
+                "--dac".as_ref(),
+                "o.dac".as_ref(),
+            ],
+            &RENDER_OUTPUTS,
+        ),
+        Command::Replay => (
+            vec!["replay".as_ref(), input.as_os_str(), "--screen-png".as_ref(), "s.png".as_ref()],
+            &["s.png"],
+        ),
+    };
+    let outcome = child::run_vesaray(&args, &out_dir, &case_dir, timeout);
+    let needs_offset = matches!(command, Command::Replay) && bytes.starts_with(&recording::MAGIC_AND_VERSION);
+    let r = check_run(
+        &outcome,
+        &Expect {
+            input: &input,
+            out_dir: &out_dir,
+            outputs,
+            must_reject,
+            must_accept,
+            needs_offset,
+            max_rss: MEMORY_BOUND,
+        },
+    );
+    let _ = std::fs::remove_dir_all(&case_dir);
+    r
+}
+
+#[test]
+fn scene_mutations_through_the_binary() {
+    let mut rng = rng(3);
+    let dir = scratch("scene-bin");
+    let bases = scene_bases();
+    let mut tally = Tally::new("scene_mutations_through_the_binary", seed(), &mutate::SCENE_CATEGORIES);
+    for case in 0..cases(240) {
+        let (name, base) = &bases[rng.usize(..bases.len())];
+        let m = mutate::scene(&mut rng, base);
+        let file = format!("case-{case}.toml");
+        let r = through_binary(dir.path(), &file, &m.bytes, Command::Render, m.must_reject, false, TIMEOUT);
+        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "toml", r);
+    }
+    tally.finish();
+}
+
+#[test]
+fn recording_mutations_through_the_binary() {
+    let mut rng = rng(4);
+    let dir = scratch("rec-bin");
+    let bases = recording_bases();
+    let mut tally = Tally::new("recording_mutations_through_the_binary", seed(), &mutate::RECORDING_CATEGORIES);
+    for case in 0..cases(120) {
+        let (name, base) = &bases[rng.usize(..bases.len())];
+        let m = mutate::recording(&mut rng, base);
+        let file = format!("case-{case}.rec");
+        let r = through_binary(dir.path(), &file, &m.bytes, Command::Replay, m.must_reject, false, TIMEOUT);
+        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "rec", r);
+    }
+    tally.finish();
+}
+
+// ---------------------------------------------------------------------
+// tests/regressions/.
+
+/// The files of `dir` with extension `toml` or `rec`, sorted.
+fn inputs_in(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file() && matches!(p.extension().and_then(OsStr::to_str), Some("toml" | "rec")))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Every input that once broke something fails cleanly through the
+/// binary: exit 2, the file named, nothing written, memory bounded.
+#[test]
+fn regressions_fail_cleanly() {
+    let dir = scratch("regressions");
+    let files = inputs_in(&repo("tests/regressions"));
+    assert!(files.len() >= 8, "tests/regressions/ holds {} inputs", files.len());
+    let readme = std::fs::read_to_string(repo("tests/regressions/README.md")).unwrap();
+    let mut tally = Tally::new("regressions_fail_cleanly", seed(), &[]);
+    for (i, path) in files.iter().enumerate() {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(readme.contains(&name), "tests/regressions/README.md does not say what {name} broke");
+        let bytes = std::fs::read(path).unwrap();
+        let command = if name.ends_with(".rec") { Command::Replay } else { Command::Render };
+        let r = through_binary(dir.path(), &name, &bytes, command, true, false, TIMEOUT);
+        let category: &'static str = Box::leak(format!("regression: {name}").into_boxed_str());
+        tally.record(category, i, &path.display().to_string(), &bytes, "bin", r);
+    }
+    tally.finish();
+}
+
+/// Valid scenes that once made the fast path's memory explode render,
+/// within the memory bound.
+#[test]
+fn valid_regressions_render_in_bounded_memory() {
+    let dir = scratch("valid-regressions");
+    let files = inputs_in(&repo("tests/regressions/valid"));
+    assert!(!files.is_empty());
+    let readme = std::fs::read_to_string(repo("tests/regressions/README.md")).unwrap();
+    let mut tally = Tally::new("valid_regressions_render_in_bounded_memory", seed(), &[]);
+    for (i, path) in files.iter().enumerate() {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(readme.contains(&name), "tests/regressions/README.md does not say what {name} broke");
+        let bytes = std::fs::read(path).unwrap();
+        let r = through_binary(dir.path(), &name, &bytes, Command::Render, false, true, Duration::from_secs(60));
+        let category: &'static str = Box::leak(format!("valid regression: {name}").into_boxed_str());
+        tally.record(category, i, &path.display().to_string(), &bytes, "toml", r);
+    }
+    tally.finish();
+}

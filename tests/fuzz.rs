@@ -48,6 +48,19 @@ const DEFAULT_SEED: u64 = 0x1994_0011;
 /// or the far-sphere scene (the target for it: under 64 MiB).
 const MEMORY_BOUND: u64 = 64 << 20;
 
+/// The engines a `render` case runs with, the default (fast path) most
+/// often.
+const ENGINES: &[&[&str]] = &[
+    &[],
+    &[],
+    &[],
+    &[],
+    &[],
+    &["--faithful"],
+    &["--precision", "robust"],
+    &["--precision", "f64"],
+];
+
 /// Time a run of the binary may take before it counts as hung.
 const TIMEOUT: Duration = Duration::from_secs(20);
 
@@ -267,7 +280,9 @@ fn recording_in_process(m: &Mutation, case: usize) -> Result<(), String> {
     let path = PathBuf::from(format!("fuzz/case-{case}.rec"));
     let file = path.display().to_string();
     match no_panic(|| replay_in_process(&m.bytes, &path))? {
-        Replayed::Accepted if m.must_reject => Err("accepted a recording that must be refused".into()),
+        Replayed::Accepted if m.must_reject => {
+            Err("accepted a recording that must be refused".into())
+        }
         Replayed::Accepted => Ok(()),
         Replayed::ReadError(msg) => {
             one_short_line(&msg, &file)?;
@@ -288,12 +303,23 @@ fn scene_mutations_in_process() {
     let mut rng = rng(1);
     let dir = scratch("scene-lib");
     let bases = scene_bases();
-    let mut tally = Tally::new("scene_mutations_in_process", seed(), &mutate::SCENE_CATEGORIES);
-    for case in 0..cases(3000) {
+    let mut tally = Tally::new(
+        "scene_mutations_in_process",
+        seed(),
+        &mutate::SCENE_CATEGORIES,
+    );
+    for case in 0..cases(4000) {
         let (name, base) = &bases[rng.usize(..bases.len())];
         let m = mutate::scene(&mut rng, base);
         let r = scene_in_process(&m, dir.path(), case);
-        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "toml", r);
+        tally.record(
+            m.category,
+            case,
+            &format!("{name}: {}", m.what),
+            &m.bytes,
+            "toml",
+            r,
+        );
     }
     tally.finish();
 }
@@ -302,14 +328,29 @@ fn scene_mutations_in_process() {
 fn recording_mutations_in_process() {
     let mut rng = rng(2);
     let bases = recording_bases();
-    let mut tally = Tally::new("recording_mutations_in_process", seed(), &mutate::RECORDING_CATEGORIES);
-    for case in 0..cases(1500) {
+    let mut tally = Tally::new(
+        "recording_mutations_in_process",
+        seed(),
+        &mutate::RECORDING_CATEGORIES,
+    );
+    for case in 0..cases(2000) {
         // The small recordings four times as often as the real runs.
-        let i = if rng.u8(0..5) == 0 { 3 + rng.usize(..bases.len() - 3) } else { rng.usize(..3) };
+        let i = if rng.u8(0..5) == 0 {
+            3 + rng.usize(..bases.len() - 3)
+        } else {
+            rng.usize(..3)
+        };
         let (name, base) = &bases[i];
         let m = mutate::recording(&mut rng, base);
         let r = recording_in_process(&m, case);
-        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "rec", r);
+        tally.record(
+            m.category,
+            case,
+            &format!("{name}: {}", m.what),
+            &m.bytes,
+            "rec",
+            r,
+        );
     }
     tally.finish();
 }
@@ -319,8 +360,8 @@ fn recording_mutations_in_process() {
 
 /// How one input goes through the binary.
 enum Command {
-    /// `vesaray render FILE` with every output.
-    Render,
+    /// `vesaray render FILE` with every output, and these options.
+    Render(&'static [&'static str]),
     /// `vesaray replay FILE --screen-png`.
     Replay,
 }
@@ -343,7 +384,7 @@ fn through_binary(
     let input = in_dir.join(name);
     std::fs::write(&input, bytes).unwrap();
     let (args, outputs): (Vec<&OsStr>, &[&str]) = match command {
-        Command::Render => (
+        Command::Render(extra) => (
             vec![
                 "render".as_ref(),
                 input.as_os_str(),
@@ -357,16 +398,25 @@ fn through_binary(
                 "o.vram".as_ref(),
                 "--dac".as_ref(),
                 "o.dac".as_ref(),
-            ],
+            ]
+            .into_iter()
+            .chain(extra.iter().map(OsStr::new))
+            .collect(),
             &RENDER_OUTPUTS,
         ),
         Command::Replay => (
-            vec!["replay".as_ref(), input.as_os_str(), "--screen-png".as_ref(), "s.png".as_ref()],
+            vec![
+                "replay".as_ref(),
+                input.as_os_str(),
+                "--screen-png".as_ref(),
+                "s.png".as_ref(),
+            ],
             &["s.png"],
         ),
     };
     let outcome = child::run_vesaray(&args, &out_dir, &case_dir, timeout);
-    let needs_offset = matches!(command, Command::Replay) && bytes.starts_with(&recording::MAGIC_AND_VERSION);
+    let needs_offset =
+        matches!(command, Command::Replay) && bytes.starts_with(&recording::MAGIC_AND_VERSION);
     let r = check_run(
         &outcome,
         &Expect {
@@ -388,13 +438,33 @@ fn scene_mutations_through_the_binary() {
     let mut rng = rng(3);
     let dir = scratch("scene-bin");
     let bases = scene_bases();
-    let mut tally = Tally::new("scene_mutations_through_the_binary", seed(), &mutate::SCENE_CATEGORIES);
-    for case in 0..cases(240) {
+    let mut tally = Tally::new(
+        "scene_mutations_through_the_binary",
+        seed(),
+        &mutate::SCENE_CATEGORIES,
+    );
+    for case in 0..cases(400) {
         let (name, base) = &bases[rng.usize(..bases.len())];
         let m = mutate::scene(&mut rng, base);
         let file = format!("case-{case}.toml");
-        let r = through_binary(dir.path(), &file, &m.bytes, Command::Render, m.must_reject, false, TIMEOUT);
-        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "toml", r);
+        let engine = *rng.choice(ENGINES).unwrap();
+        let r = through_binary(
+            dir.path(),
+            &file,
+            &m.bytes,
+            Command::Render(engine),
+            m.must_reject,
+            false,
+            TIMEOUT,
+        );
+        tally.record(
+            m.category,
+            case,
+            &format!("{name}: {}", m.what),
+            &m.bytes,
+            "toml",
+            r,
+        );
     }
     tally.finish();
 }
@@ -404,13 +474,32 @@ fn recording_mutations_through_the_binary() {
     let mut rng = rng(4);
     let dir = scratch("rec-bin");
     let bases = recording_bases();
-    let mut tally = Tally::new("recording_mutations_through_the_binary", seed(), &mutate::RECORDING_CATEGORIES);
-    for case in 0..cases(120) {
+    let mut tally = Tally::new(
+        "recording_mutations_through_the_binary",
+        seed(),
+        &mutate::RECORDING_CATEGORIES,
+    );
+    for case in 0..cases(200) {
         let (name, base) = &bases[rng.usize(..bases.len())];
         let m = mutate::recording(&mut rng, base);
         let file = format!("case-{case}.rec");
-        let r = through_binary(dir.path(), &file, &m.bytes, Command::Replay, m.must_reject, false, TIMEOUT);
-        tally.record(m.category, case, &format!("{name}: {}", m.what), &m.bytes, "rec", r);
+        let r = through_binary(
+            dir.path(),
+            &file,
+            &m.bytes,
+            Command::Replay,
+            m.must_reject,
+            false,
+            TIMEOUT,
+        );
+        tally.record(
+            m.category,
+            case,
+            &format!("{name}: {}", m.what),
+            &m.bytes,
+            "rec",
+            r,
+        );
     }
     tally.finish();
 }
@@ -423,7 +512,9 @@ fn inputs_in(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file() && matches!(p.extension().and_then(OsStr::to_str), Some("toml" | "rec")))
+        .filter(|p| {
+            p.is_file() && matches!(p.extension().and_then(OsStr::to_str), Some("toml" | "rec"))
+        })
         .collect();
     v.sort();
     v
@@ -435,14 +526,25 @@ fn inputs_in(dir: &Path) -> Vec<PathBuf> {
 fn regressions_fail_cleanly() {
     let dir = scratch("regressions");
     let files = inputs_in(&repo("tests/regressions"));
-    assert!(files.len() >= 8, "tests/regressions/ holds {} inputs", files.len());
+    assert!(
+        files.len() >= 8,
+        "tests/regressions/ holds {} inputs",
+        files.len()
+    );
     let readme = std::fs::read_to_string(repo("tests/regressions/README.md")).unwrap();
     let mut tally = Tally::new("regressions_fail_cleanly", seed(), &[]);
     for (i, path) in files.iter().enumerate() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(readme.contains(&name), "tests/regressions/README.md does not say what {name} broke");
+        assert!(
+            readme.contains(&name),
+            "tests/regressions/README.md does not say what {name} broke"
+        );
         let bytes = std::fs::read(path).unwrap();
-        let command = if name.ends_with(".rec") { Command::Replay } else { Command::Render };
+        let command = if name.ends_with(".rec") {
+            Command::Replay
+        } else {
+            Command::Render(&[])
+        };
         let r = through_binary(dir.path(), &name, &bytes, command, true, false, TIMEOUT);
         let category: &'static str = Box::leak(format!("regression: {name}").into_boxed_str());
         tally.record(category, i, &path.display().to_string(), &bytes, "bin", r);
@@ -461,10 +563,22 @@ fn valid_regressions_render_in_bounded_memory() {
     let mut tally = Tally::new("valid_regressions_render_in_bounded_memory", seed(), &[]);
     for (i, path) in files.iter().enumerate() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(readme.contains(&name), "tests/regressions/README.md does not say what {name} broke");
+        assert!(
+            readme.contains(&name),
+            "tests/regressions/README.md does not say what {name} broke"
+        );
         let bytes = std::fs::read(path).unwrap();
-        let r = through_binary(dir.path(), &name, &bytes, Command::Render, false, true, Duration::from_secs(60));
-        let category: &'static str = Box::leak(format!("valid regression: {name}").into_boxed_str());
+        let r = through_binary(
+            dir.path(),
+            &name,
+            &bytes,
+            Command::Render(&[]),
+            false,
+            true,
+            Duration::from_secs(60),
+        );
+        let category: &'static str =
+            Box::leak(format!("valid regression: {name}").into_boxed_str());
         tally.record(category, i, &path.display().to_string(), &bytes, "toml", r);
     }
     tally.finish();

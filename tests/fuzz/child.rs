@@ -68,23 +68,38 @@ pub const SPAWNER_TEST: &str = "vesaray_child_spawner";
 /// that forks into the child's `ru_maxrss`, and this process holds the
 /// fuzz cases' inputs, so it would measure itself. A freshly started
 /// test binary is a few MiB.
-pub fn run_vesaray(args: &[&std::ffi::OsStr], cwd: &Path, logs: &Path, timeout: Duration) -> Outcome {
+pub fn run_vesaray(
+    args: &[&std::ffi::OsStr],
+    cwd: &Path,
+    logs: &Path,
+    timeout: Duration,
+) -> Outcome {
     use std::os::unix::ffi::OsStrExt;
     let out_path = logs.join("stdout");
     let err_path = logs.join("stderr");
     let result_path = logs.join("result");
     let job_path = logs.join("job");
     let mut job = Vec::new();
-    for a in [out_path.as_os_str(), err_path.as_os_str(), result_path.as_os_str()]
-        .into_iter()
-        .chain(args.iter().copied())
+    for a in [
+        out_path.as_os_str(),
+        err_path.as_os_str(),
+        result_path.as_os_str(),
+    ]
+    .into_iter()
+    .chain(args.iter().copied())
     {
         job.extend_from_slice(a.as_bytes());
         job.push(0);
     }
     std::fs::write(&job_path, job).expect("job file");
     let helper = Command::new(std::env::current_exe().expect("the test binary"))
-        .args(["--exact", SPAWNER_TEST, "--nocapture", "--test-threads=1", "-q"])
+        .args([
+            "--exact",
+            SPAWNER_TEST,
+            "--nocapture",
+            "--test-threads=1",
+            "-q",
+        ])
         .env(SPAWNER_ENV, &job_path)
         .env("VESARAY_FUZZ_TIMEOUT_MS", timeout.as_millis().to_string())
         .current_dir(cwd)
@@ -98,8 +113,12 @@ pub fn run_vesaray(args: &[&std::ffi::OsStr], cwd: &Path, logs: &Path, timeout: 
             String::from_utf8_lossy(&helper.stderr)
         )
     });
-    let f: Vec<i64> = result.split_whitespace().map(|w| w.parse().unwrap()).collect();
-    let read = |p: &Path| String::from_utf8_lossy(&std::fs::read(p).unwrap_or_default()).into_owned();
+    let f: Vec<i64> = result
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    let read =
+        |p: &Path| String::from_utf8_lossy(&std::fs::read(p).unwrap_or_default()).into_owned();
     Outcome {
         code: (f[0] >= 0).then_some(f[0] as i32),
         signal: (f[1] >= 0).then_some(f[1] as i32),
@@ -123,17 +142,28 @@ pub fn spawner(job_path: &Path) {
         .split(|&b| b == 0)
         .filter(|p| !p.is_empty())
         .map(|p| std::path::PathBuf::from(std::ffi::OsStr::from_bytes(p)));
-    let (out_path, err_path, result_path) = (parts.next().unwrap(), parts.next().unwrap(), parts.next().unwrap());
+    let (out_path, err_path, result_path) = (
+        parts.next().unwrap(),
+        parts.next().unwrap(),
+        parts.next().unwrap(),
+    );
     let args: Vec<_> = parts.collect();
     let timeout = Duration::from_millis(
-        std::env::var("VESARAY_FUZZ_TIMEOUT_MS").unwrap().parse().unwrap(),
+        std::env::var("VESARAY_FUZZ_TIMEOUT_MS")
+            .unwrap()
+            .parse()
+            .unwrap(),
     );
     let cap = libc::rlimit {
         rlim_cur: ADDRESS_SPACE_CAP as libc::rlim_t,
         rlim_max: ADDRESS_SPACE_CAP as libc::rlim_t,
     };
     // SAFETY: setrlimit reads a valid rlimit.
-    assert_eq!(unsafe { libc::setrlimit(libc::RLIMIT_AS, &cap) }, 0, "setrlimit");
+    assert_eq!(
+        unsafe { libc::setrlimit(libc::RLIMIT_AS, &cap) },
+        0,
+        "setrlimit"
+    );
     let start = Instant::now();
     let child = Command::new(env!("CARGO_BIN_EXE_vesaray"))
         .args(&args)

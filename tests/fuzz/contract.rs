@@ -29,11 +29,17 @@ pub fn clip(s: &str, n: usize) -> String {
 /// [`MESSAGE_LIMIT`] characters past `file`.
 pub fn one_short_line(msg: &str, file: &str) -> Result<(), String> {
     if let Some(c) = msg.chars().find(|c| c.is_control()) {
-        return Err(format!("message holds control character {c:?}: {:?}", clip(msg, 200)));
+        return Err(format!(
+            "message holds control character {c:?}: {:?}",
+            clip(msg, 200)
+        ));
     }
     let len = msg.chars().count();
     if len > file.chars().count() + MESSAGE_LIMIT {
-        return Err(format!("message is {len} characters long: {:?}", clip(msg, 200)));
+        return Err(format!(
+            "message is {len} characters long: {:?}",
+            clip(msg, 200)
+        ));
     }
     Ok(())
 }
@@ -45,17 +51,27 @@ pub fn scene_message(msg: &str, file: &str, src_lines: usize) -> Result<(), Stri
     let rest = msg
         .strip_prefix(file)
         .and_then(|r| r.strip_prefix(':'))
-        .ok_or_else(|| format!("message does not start with `{file}:`: {:?}", clip(msg, 200)))?;
+        .ok_or_else(|| {
+            format!(
+                "message does not start with `{file}:`: {:?}",
+                clip(msg, 200)
+            )
+        })?;
     let mut parts = rest.splitn(3, ':');
     let num = |p: Option<&str>| p.and_then(|s| s.parse::<usize>().ok()).filter(|&n| n >= 1);
     match (num(parts.next()), num(parts.next()), parts.next()) {
         (Some(line), Some(_col), Some(what)) if what.starts_with(' ') && what.len() > 1 => {
             if line > src_lines + 1 {
-                return Err(format!("line {line} past the end of a {src_lines}-line file: {msg:?}"));
+                return Err(format!(
+                    "line {line} past the end of a {src_lines}-line file: {msg:?}"
+                ));
             }
             Ok(())
         }
-        _ => Err(format!("message does not name line and column: {:?}", clip(msg, 200))),
+        _ => Err(format!(
+            "message does not name line and column: {:?}",
+            clip(msg, 200)
+        )),
     }
 }
 
@@ -135,7 +151,9 @@ pub fn check_run(o: &Outcome, e: &Expect) -> Result<(), String> {
                 return fail("refused a valid input".into());
             }
             if !left.is_empty() {
-                return fail(format!("a failed run left {left:?} in the output directory"));
+                return fail(format!(
+                    "a failed run left {left:?} in the output directory"
+                ));
             }
             let file = e.input.display().to_string();
             let msg = o.stderr.strip_suffix('\n').unwrap_or(&o.stderr);
@@ -151,7 +169,9 @@ pub fn check_run(o: &Outcome, e: &Expect) -> Result<(), String> {
             }
             Ok(())
         }
-        other => fail(format!("exit status {other:?}, expected 0 or 2 (2 for bad input)")),
+        other => fail(format!(
+            "exit status {other:?}, expected 0 or 2 (2 for bad input)"
+        )),
     }
 }
 
@@ -190,7 +210,15 @@ impl Tally {
 
     /// Records case `case` of `category` (input `bytes`, saved with
     /// extension `ext` if it failed).
-    pub fn record(&mut self, category: &'static str, case: usize, what: &str, bytes: &[u8], ext: &str, result: Result<(), String>) {
+    pub fn record(
+        &mut self,
+        category: &'static str,
+        case: usize,
+        what: &str,
+        bytes: &[u8],
+        ext: &str,
+        result: Result<(), String>,
+    ) {
         if !self.order.contains(&category) {
             self.order.push(category);
         }
@@ -207,11 +235,24 @@ impl Tally {
                         .chars()
                         .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
                         .collect();
-                    let saved = dir.join(format!("{}-seed{}-case{case}-{slug}.{ext}", self.name, self.seed));
+                    let saved = dir.join(format!(
+                        "{}-seed{}-case{case}-{slug}.{ext}",
+                        self.name, self.seed
+                    ));
                     std::fs::write(&saved, bytes).expect("saving a failing case");
-                    kept.push(Failed { case, what: what.to_string(), reason, saved });
+                    kept.push(Failed {
+                        case,
+                        what: what.to_string(),
+                        reason,
+                        saved,
+                    });
                 } else {
-                    kept.push(Failed { case, what: String::new(), reason, saved: PathBuf::new() });
+                    kept.push(Failed {
+                        case,
+                        what: String::new(),
+                        reason,
+                        saved: PathBuf::new(),
+                    });
                 }
             }
         }
@@ -244,10 +285,39 @@ impl Tally {
             self.name, self.seed, self.seed
         );
         for cat in &self.order {
-            let Some(fs) = self.failures.get(cat) else { continue };
+            let Some(fs) = self.failures.get(cat) else {
+                continue;
+            };
             s += &format!("\n{cat}: {} failed\n", fs.len());
+            let mut reasons: BTreeMap<String, usize> = BTreeMap::new();
+            for f in fs {
+                let key = f
+                    .reason
+                    .split([' ', ':', '(', '[', ')'])
+                    .filter(|w| !w.is_empty())
+                    .take(4)
+                    .map(|w| {
+                        if w.starts_with(|c: char| c.is_ascii_digit()) {
+                            "N"
+                        } else {
+                            w
+                        }
+                    })
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                *reasons.entry(key).or_default() += 1;
+            }
+            for (key, n) in reasons {
+                s += &format!("  {n} x {key}\n");
+            }
             for f in fs.iter().filter(|f| !f.saved.as_os_str().is_empty()) {
-                s += &format!("  case {} ({}): {}\n    bytes: {}\n", f.case, clip(&f.what, 120), clip(&f.reason, 400), f.saved.display());
+                s += &format!(
+                    "  case {} ({}): {}\n    bytes: {}\n",
+                    f.case,
+                    clip(&f.what, 120),
+                    clip(&f.reason, 400),
+                    f.saved.display()
+                );
             }
         }
         panic!("{s}");

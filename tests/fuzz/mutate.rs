@@ -22,7 +22,7 @@ pub struct Mutation {
 }
 
 /// The scene mutation categories, in the order of the report.
-pub const SCENE_CATEGORIES: [&str; 8] = [
+pub const SCENE_CATEGORIES: [&str; 9] = [
     "scene: byte flip",
     "scene: truncation",
     "scene: duplicated line",
@@ -31,31 +31,98 @@ pub const SCENE_CATEGORIES: [&str; 8] = [
     "scene: long string",
     "scene: control character",
     "scene: invalid UTF-8",
+    "scene: far/huge/tiny object added",
+];
+
+/// Coordinates and sizes for an added object: far, huge, tiny, at the
+/// edge of f32.
+const EXTREMES: &[&str] = &[
+    "320", "1800", "-150", "1e9", "-1e9", "1e20", "1e30", "3.4e38", "-3.4e38", "1e-30", "1e-45",
+    "0", "-0.0", "1e39", "1e300",
 ];
 
 /// Numbers at and past every limit a scene's values meet: f32 and f64
 /// range, subnormals, negative zero, the integer widths, TOML's other
 /// notations and near-misses of its grammar.
 pub const SPECIAL_NUMBERS: &[&str] = &[
-    "1e39", "-1e39", "-0", "-0.0", "+0", "nan", "-nan", "+nan", "inf", "-inf", "+inf", "1e-45",
-    "-1e-45", "1.4e-45", "4.9e-324", "1e-400", "2147483648", "2147483647", "-2147483648",
-    "-2147483649", "4294967296", "65535", "65536", "-1", "-9223372036854775808",
-    "9223372036854775807", "9223372036854775808", "-9223372036854775809",
-    "18446744073709551616", "1e308", "-1e308", "1.7976931348623157e308", "1e309", "1e400",
-    "3.4028235e38", "3.4028236e38", "340282366920938463463374607431768211456", "0x7fffffff",
-    "0xffffffffffffffff", "0x10000", "0o777", "0b1", "1_000", "1__0", "0", "0.0", "1e", ".5",
-    "5.", "00", "0x", "1e+", "1000", "1001", "0.1", "-1e-300", "123456789012345678901234567890",
+    "1e39",
+    "-1e39",
+    "-0",
+    "-0.0",
+    "+0",
+    "nan",
+    "-nan",
+    "+nan",
+    "inf",
+    "-inf",
+    "+inf",
+    "1e-45",
+    "-1e-45",
+    "1.4e-45",
+    "4.9e-324",
+    "1e-400",
+    "2147483648",
+    "2147483647",
+    "-2147483648",
+    "-2147483649",
+    "4294967296",
+    "65535",
+    "65536",
+    "-1",
+    "-9223372036854775808",
+    "9223372036854775807",
+    "9223372036854775808",
+    "-9223372036854775809",
+    "18446744073709551616",
+    "1e308",
+    "-1e308",
+    "1.7976931348623157e308",
+    "1e309",
+    "1e400",
+    "3.4028235e38",
+    "3.4028236e38",
+    "340282366920938463463374607431768211456",
+    "0x7fffffff",
+    "0xffffffffffffffff",
+    "0x10000",
+    "0o777",
+    "0b1",
+    "1_000",
+    "1__0",
+    "0",
+    "0.0",
+    "1e",
+    ".5",
+    "5.",
+    "00",
+    "0x",
+    "1e+",
+    "1000",
+    "1001",
+    "0.1",
+    "-1e-300",
+    "123456789012345678901234567890",
 ];
 
 const CONTROLS: &[&str] = &[
-    "\0", "\x01", "\x07", "\x08", "\t", "\x0b", "\x0c", "\r", "\x1b", "\x1b[31m", "\x7f",
-    "\u{85}", "\u{9b}", "\u{2028}", "\u{feff}", "\r\n", "\n\n",
+    "\0", "\x01", "\x07", "\x08", "\t", "\x0b", "\x0c", "\r", "\x1b", "\x1b[31m", "\x7f", "\u{85}",
+    "\u{9b}", "\u{2028}", "\u{feff}", "\r\n", "\n\n",
 ];
 
 /// TOML escapes that decode to control characters inside a basic string.
 const ESCAPES: &[&str] = &[
-    "\\n", "\\r", "\\t", "\\b", "\\f", "\\u0000", "\\u001b", "\\u001b[31m", "\\u007f", "\\u009b",
-    "\\u2028", "\\U0000001B",
+    "\\n",
+    "\\r",
+    "\\t",
+    "\\b",
+    "\\f",
+    "\\u0000",
+    "\\u001b",
+    "\\u001b[31m",
+    "\\u007f",
+    "\\u009b",
+    "\\u2028",
+    "\\U0000001B",
 ];
 
 const BAD_UTF8: &[&[u8]] = &[
@@ -98,7 +165,8 @@ fn numbers(src: &[u8]) -> Vec<std::ops::Range<usize>> {
         if starts {
             let s = i;
             i += 1;
-            while i < src.len() && matches!(src[i], b'0'..=b'9' | b'a'..=b'f' | b'A'..=b'F' | b'x' | b'o' | b'.' | b'_' | b'+' | b'-')
+            while i < src.len()
+                && matches!(src[i], b'0'..=b'9' | b'a'..=b'f' | b'A'..=b'F' | b'x' | b'o' | b'.' | b'_' | b'+' | b'-')
             {
                 i += 1;
             }
@@ -187,7 +255,11 @@ pub fn scene(rng: &mut Rng, base: &[u8]) -> Mutation {
             for _ in 0..n {
                 let i = rng.usize(..ls.len());
                 let line = ls[i].clone();
-                let to = if rng.bool() { i + 1 } else { rng.usize(..=ls.len()) };
+                let to = if rng.bool() {
+                    i + 1
+                } else {
+                    rng.usize(..=ls.len())
+                };
                 ls.insert(to, line);
                 what.push(format!("line {} copied to {}", i + 1, to + 1));
             }
@@ -209,7 +281,9 @@ pub fn scene(rng: &mut Rng, base: &[u8]) -> Mutation {
             let mut v = base.to_vec();
             let mut what = Vec::new();
             // Right to left, so earlier ranges stay valid.
-            let mut picked: Vec<_> = (0..rng.usize(1..=3)).map(|_| nums[rng.usize(..nums.len())].clone()).collect();
+            let mut picked: Vec<_> = (0..rng.usize(1..=3))
+                .map(|_| nums[rng.usize(..nums.len())].clone())
+                .collect();
             picked.sort_by_key(|r| std::cmp::Reverse(r.start));
             picked.dedup();
             for r in picked {
@@ -225,24 +299,40 @@ pub fn scene(rng: &mut Rng, base: &[u8]) -> Mutation {
             match rng.u8(0..4) {
                 0 if !strs.is_empty() => {
                     let r = strs[rng.usize(..strs.len())].clone();
-                    (splice(base, r, text.as_bytes()), format!("a string value -> {} chars", text.chars().count()))
+                    (
+                        splice(base, r, text.as_bytes()),
+                        format!("a string value -> {} chars", text.chars().count()),
+                    )
                 }
                 1 => {
                     let key: String = text.chars().filter(char::is_ascii_alphanumeric).collect();
-                    let key = if key.is_empty() { "k".repeat(text.len()) } else { key };
+                    let key = if key.is_empty() {
+                        "k".repeat(text.len())
+                    } else {
+                        key
+                    };
                     let at = line_start(rng, base);
-                    (splice(base, at..at, format!("{key} = 1\n").as_bytes()), format!("a {}-char key", key.len()))
+                    (
+                        splice(base, at..at, format!("{key} = 1\n").as_bytes()),
+                        format!("a {}-char key", key.len()),
+                    )
                 }
                 2 => {
                     let at = line_start(rng, base);
                     let line = format!("\"{}\" = \"{text}\"\n", text.replace('"', ""));
-                    (splice(base, at..at, line.as_bytes()), "a long quoted key and value".into())
+                    (
+                        splice(base, at..at, line.as_bytes()),
+                        "a long quoted key and value".into(),
+                    )
                 }
                 _ => {
                     let nums = numbers(base);
                     let r = nums[rng.usize(..nums.len())].clone();
                     let digits: String = "9".repeat(text.len().min(20_000));
-                    (splice(base, r, digits.as_bytes()), format!("a {}-digit number", digits.len()))
+                    (
+                        splice(base, r, digits.as_bytes()),
+                        format!("a {}-digit number", digits.len()),
+                    )
                 }
             }
         }
@@ -251,13 +341,50 @@ pub fn scene(rng: &mut Rng, base: &[u8]) -> Mutation {
             if rng.bool() && !strs.is_empty() {
                 let r = strs[rng.usize(..strs.len())].clone();
                 let at = rng.usize(r.start..=r.end);
-                let s = if rng.bool() { *rng.choice(ESCAPES).unwrap() } else { *rng.choice(CONTROLS).unwrap() };
-                (splice(base, at..at, s.as_bytes()), format!("{s:?} inside a string at byte {at}"))
+                let s = if rng.bool() {
+                    *rng.choice(ESCAPES).unwrap()
+                } else {
+                    *rng.choice(CONTROLS).unwrap()
+                };
+                (
+                    splice(base, at..at, s.as_bytes()),
+                    format!("{s:?} inside a string at byte {at}"),
+                )
             } else {
                 let at = rng.usize(..=base.len());
                 let s = *rng.choice(CONTROLS).unwrap();
-                (splice(base, at..at, s.as_bytes()), format!("{s:?} at byte {at}"))
+                (
+                    splice(base, at..at, s.as_bytes()),
+                    format!("{s:?} at byte {at}"),
+                )
             }
+        }
+        "scene: far/huge/tiny object added" => {
+            let plane = rng.u8(0..4) == 0;
+            let mut e = || *rng.choice(EXTREMES).unwrap();
+            let block = if plane {
+                format!(
+                    "\n[[object]]\nkind = \"plane\"\nnormal = [{}, {}, {}]\nd = {}\ncolor = [200, 200, 200]\nrr = 0.9\nmax_ref = 1\n",
+                    e(), e(), e(), e()
+                )
+            } else {
+                format!(
+                    "\n[[object]]\nkind = \"sphere\"\ncenter = [{}, {}, {}]\nradius = {}\ncolor = [200, 200, 200]\nrs = 0.6\nrr = 0.5\nmax_ref = 1\n",
+                    e(), e(), e(), e()
+                )
+            };
+            let mut v = base.to_vec();
+            v.extend_from_slice(block.as_bytes());
+            let what = block
+                .lines()
+                .filter(|l| {
+                    l.contains('[') && l.contains(',')
+                        || l.starts_with("radius")
+                        || l.starts_with("d ")
+                })
+                .collect::<Vec<_>>()
+                .join("; ");
+            (v, what)
         }
         _ => {
             let s = *rng.choice(BAD_UTF8).unwrap();
@@ -267,17 +394,31 @@ pub fn scene(rng: &mut Rng, base: &[u8]) -> Mutation {
             } else {
                 rng.usize(..=base.len())
             };
-            let end = if rng.bool() { at } else { (at + 1).min(base.len()) };
+            let end = if rng.bool() {
+                at
+            } else {
+                (at + 1).min(base.len())
+            };
             (splice(base, at..end, s), format!("{s:02x?} at byte {at}"))
         }
     };
     let must_reject = std::str::from_utf8(&bytes).is_err();
-    Mutation { category, what, bytes, must_reject }
+    Mutation {
+        category,
+        what,
+        bytes,
+        must_reject,
+    }
 }
 
 fn line_start(rng: &mut Rng, base: &[u8]) -> usize {
     let starts: Vec<usize> = std::iter::once(0)
-        .chain(base.iter().enumerate().filter(|(_, &b)| b == b'\n').map(|(i, _)| i + 1))
+        .chain(
+            base.iter()
+                .enumerate()
+                .filter(|(_, &b)| b == b'\n')
+                .map(|(i, _)| i + 1),
+        )
         .filter(|&i| i <= base.len())
         .collect();
     starts[rng.usize(..starts.len())]
@@ -300,8 +441,16 @@ fn put(v: &mut [u8], at: usize, bytes: &[u8]) {
     v[at..at + bytes.len()].copy_from_slice(bytes);
 }
 
-fn pick(rng: &mut Rng, recs: &[(u8, std::ops::Range<usize>)], t: u8) -> Option<std::ops::Range<usize>> {
-    let of: Vec<_> = recs.iter().filter(|(x, _)| *x == t).map(|(_, r)| r.clone()).collect();
+fn pick(
+    rng: &mut Rng,
+    recs: &[(u8, std::ops::Range<usize>)],
+    t: u8,
+) -> Option<std::ops::Range<usize>> {
+    let of: Vec<_> = recs
+        .iter()
+        .filter(|(x, _)| *x == t)
+        .map(|(_, r)| r.clone())
+        .collect();
     (!of.is_empty()).then(|| of[rng.usize(..of.len())].clone())
 }
 
@@ -310,7 +459,8 @@ fn pick(rng: &mut Rng, recs: &[(u8, std::ops::Range<usize>)], t: u8) -> Option<s
 pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
     let recs = records(base);
     assert!(
-        recs.last().is_some_and(|(t, r)| *t == tag::END && r.end == base.len()),
+        recs.last()
+            .is_some_and(|(t, r)| *t == tag::END && r.end == base.len()),
         "a base recording must be well-formed"
     );
     let category = RECORDING_CATEGORIES[rng.usize(..RECORDING_CATEGORIES.len())];
@@ -323,9 +473,17 @@ pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
             for _ in 0..n {
                 // Half of the flips in the first records, where the
                 // structure is, not in the pixel bytes.
-                let i = if rng.bool() { rng.usize(..v.len().min(200)) } else { rng.usize(..v.len()) };
+                let i = if rng.bool() {
+                    rng.usize(..v.len().min(200))
+                } else {
+                    rng.usize(..v.len())
+                };
                 let old = v[i];
-                v[i] = if rng.bool() { old ^ (1 << rng.u8(0..8)) } else { rng.u8(..) };
+                v[i] = if rng.bool() {
+                    old ^ (1 << rng.u8(0..8))
+                } else {
+                    rng.u8(..)
+                };
                 what.push(format!("byte {i} {old:02x}->{:02x}", v[i]));
             }
             what.join(", ")
@@ -348,12 +506,18 @@ pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
                 0 => 0,
                 1 => u16::MAX,
                 2 => rng.u16(..),
-                _ => *rng.choice(&[1u16, 23831, 0x100, 0x107, 0x4101, 0x8101, 0x13]).unwrap(),
+                _ => *rng
+                    .choice(&[1u16, 23831, 0x100, 0x107, 0x4101, 0x8101, 0x13])
+                    .unwrap(),
             };
             // A screen of width or height zero is impossible.
             must_reject = field > 0 && value == 0;
             put(&mut v, r.start + 1 + 2 * field, &value.to_le_bytes());
-            format!("mode record at byte {}: {} = {value}", r.start, ["mode", "width", "height"][field])
+            format!(
+                "mode record at byte {}: {} = {value}",
+                r.start,
+                ["mode", "width", "height"][field]
+            )
         }
         "rec: cost record (u64::MAX, count)" => {
             let Some(r) = pick(rng, &recs, tag::COST) else {
@@ -364,7 +528,12 @@ pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
                     cost.extend_from_slice(&u64::MAX.to_le_bytes());
                 }
                 v = splice(base, row.start..row.start, &cost);
-                return Mutation { category, what: format!("a u64::MAX cost record inserted at byte {}", row.start), bytes: v, must_reject: true };
+                return Mutation {
+                    category,
+                    what: format!("a u64::MAX cost record inserted at byte {}", row.start),
+                    bytes: v,
+                    must_reject: true,
+                };
             };
             if rng.u8(0..4) == 0 {
                 let n = *rng.choice(&[0u8, 1, 13, 15, 255]).unwrap();
@@ -438,7 +607,11 @@ pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
                 if field == 0 {
                     v[r.start + 1] = rng.u8(..);
                 } else {
-                    put(&mut v, r.start + 2 + 4 * (field - 1), &rng.choice(extremes).unwrap().to_le_bytes());
+                    put(
+                        &mut v,
+                        r.start + 2 + 4 * (field - 1),
+                        &rng.choice(extremes).unwrap().to_le_bytes(),
+                    );
                 }
                 format!("colour record at byte {}: field {field}", r.start)
             }
@@ -516,18 +689,47 @@ pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
                 _ => {
                     let any = rng.u32(..);
                     let value = *rng
-                        .choice(&[0u32, 1, 3, 4, 16, 32, 64, 128, 192, 256, 320, 512, 1024, 4096, 4160, u32::MAX, any])
+                        .choice(&[
+                            0u32,
+                            1,
+                            3,
+                            4,
+                            16,
+                            32,
+                            64,
+                            128,
+                            192,
+                            256,
+                            320,
+                            512,
+                            1024,
+                            4096,
+                            4160,
+                            u32::MAX,
+                            any,
+                        ])
                         .unwrap();
-                    let (at, name) = if field == 2 { (10, "video memory KiB") } else { (14, "granularity KiB") };
+                    let (at, name) = if field == 2 {
+                        (10, "video memory KiB")
+                    } else {
+                        (14, "granularity KiB")
+                    };
                     put(&mut v, at, &value.to_le_bytes());
                     let vram = u32::from_le_bytes(v[10..14].try_into().unwrap());
                     let gran = u32::from_le_bytes(v[14..18].try_into().unwrap());
-                    must_reject = !((256..=4096).contains(&vram) && vram % 64 == 0 && [4, 16, 32, 64].contains(&gran));
+                    must_reject = !((256..=4096).contains(&vram)
+                        && vram % 64 == 0
+                        && [4, 16, 32, 64].contains(&gran));
                     format!("{name} = {value}")
                 }
             }
         }
     };
     debug_assert!(v.len() >= HEADER_LEN || must_reject);
-    Mutation { category, what, bytes: v, must_reject }
+    Mutation {
+        category,
+        what,
+        bytes: v,
+        must_reject,
+    }
 }

@@ -65,7 +65,8 @@ impl Writer {
         self.tag(tag::ROW);
         self.0.extend_from_slice(&x.to_le_bytes());
         self.0.extend_from_slice(&y.to_le_bytes());
-        self.0.extend_from_slice(&(bytes.len() as u32).to_le_bytes());
+        self.0
+            .extend_from_slice(&(bytes.len() as u32).to_le_bytes());
         self.0.extend_from_slice(bytes);
         self
     }
@@ -97,7 +98,13 @@ pub fn records(bytes: &[u8]) -> Vec<(u8, Range<usize>)> {
         let t = bytes[at];
         let len = match t {
             tag::SET_MODE => 7,
-            tag::BLACK | tag::BW | tag::ACTIVATE | tag::BEEP | tag::WAIT | tag::SHOW | tag::CLOSE => 1,
+            tag::BLACK
+            | tag::BW
+            | tag::ACTIVATE
+            | tag::BEEP
+            | tag::WAIT
+            | tag::SHOW
+            | tag::CLOSE => 1,
             tag::COLOR => 14,
             tag::ROW => match u32_at(at + 5) {
                 Some(n) => 9 + n,
@@ -132,7 +139,9 @@ pub fn synthetic() -> Vec<(&'static str, Vec<u8>)> {
         *c = 1000 * (i as u64 + 1);
     }
     let mut a = Writer::new(2048, 64);
-    a.set_mode(0x101, 640, 480).simple(tag::BLACK).simple(tag::ACTIVATE);
+    a.set_mode(0x101, 640, 480)
+        .simple(tag::BLACK)
+        .simple(tag::ACTIVATE);
     for i in 0..8u8 {
         a.color(i, i as i32 * 8, 63 - i as i32 * 8, 32);
     }
@@ -143,7 +152,9 @@ pub fn synthetic() -> Vec<(&'static str, Vec<u8>)> {
     let colour = a.simple(tag::BEEP).simple(tag::CLOSE).end(8);
 
     let mut b = Writer::new(512, 4);
-    b.set_mode(0x100, 640, 400).simple(tag::BW).simple(tag::ACTIVATE);
+    b.set_mode(0x100, 640, 400)
+        .simple(tag::BW)
+        .simple(tag::ACTIVATE);
     for y in [0u16, 200, 399] {
         b.cost(cost).row(0, y, &ramp);
     }
@@ -163,5 +174,9 @@ pub fn synthetic() -> Vec<(&'static str, Vec<u8>)> {
         c.row(0, y, &wide);
     }
     let big = c.simple(tag::CLOSE).end(1);
-    vec![("colour.rec", colour), ("grey.rec", grey), ("0x107.rec", big)]
+    vec![
+        ("colour.rec", colour),
+        ("grey.rec", grey),
+        ("0x107.rec", big),
+    ]
 }

@@ -334,8 +334,8 @@ fn recording_mutations_in_process() {
         &mutate::RECORDING_CATEGORIES,
     );
     for case in 0..cases(2000) {
-        // The small recordings four times as often as the real runs.
-        let i = if rng.u8(0..5) == 0 {
+        // The small recordings nine times as often as the real runs.
+        let i = if rng.u8(0..10) == 0 {
             3 + rng.usize(..bases.len() - 3)
         } else {
             rng.usize(..3)
@@ -366,23 +366,52 @@ enum Command {
     Replay,
 }
 
-/// Runs the binary on `bytes` (saved as `name` in a fresh directory under
+/// What a case's run may take.
+#[derive(Clone, Copy)]
+struct Limits {
+    /// Wall-clock time before it counts as hung.
+    timeout: Duration,
+    /// Peak resident memory.
+    max_rss: u64,
+}
+
+/// The limits of every fuzz case and regression.
+const LIMITS: Limits = Limits {
+    timeout: TIMEOUT,
+    max_rss: MEMORY_BOUND,
+};
+
+/// The input of a run of the binary.
+enum Input<'a> {
+    /// These bytes, saved as a file in the case's directory.
+    Bytes(&'a [u8]),
+    /// A file that exists (a device, say).
+    Existing(&'a Path),
+}
+
+/// Runs the binary on `input` (named `name`, in a fresh directory under
 /// `scratch`) and checks the run against the contract.
 fn through_binary(
     scratch: &Path,
     name: &str,
-    bytes: &[u8],
+    input: Input,
     command: Command,
     must_reject: bool,
     must_accept: bool,
-    timeout: Duration,
+    limits: Limits,
 ) -> Result<(), String> {
-    let case_dir = scratch.join(name.replace('.', "-"));
+    let case_dir = scratch.join(name.replace(['.', '/'], "-"));
     let (in_dir, out_dir) = (case_dir.join("in"), case_dir.join("out"));
     std::fs::create_dir_all(&in_dir).unwrap();
     std::fs::create_dir_all(&out_dir).unwrap();
-    let input = in_dir.join(name);
-    std::fs::write(&input, bytes).unwrap();
+    let (input, bytes) = match input {
+        Input::Bytes(bytes) => {
+            let path = in_dir.join(name);
+            std::fs::write(&path, bytes).unwrap();
+            (path, bytes)
+        }
+        Input::Existing(path) => (path.to_path_buf(), &[][..]),
+    };
     let (args, outputs): (Vec<&OsStr>, &[&str]) = match command {
         Command::Render(extra) => (
             vec![
@@ -414,7 +443,7 @@ fn through_binary(
             &["s.png"],
         ),
     };
-    let outcome = child::run_vesaray(&args, &out_dir, &case_dir, timeout);
+    let outcome = child::run_vesaray(&args, &out_dir, &case_dir, limits.timeout);
     let needs_offset =
         matches!(command, Command::Replay) && bytes.starts_with(&recording::MAGIC_AND_VERSION);
     let r = check_run(
@@ -426,7 +455,7 @@ fn through_binary(
             must_reject,
             must_accept,
             needs_offset,
-            max_rss: MEMORY_BOUND,
+            max_rss: limits.max_rss,
         },
     );
     let _ = std::fs::remove_dir_all(&case_dir);
@@ -451,11 +480,11 @@ fn scene_mutations_through_the_binary() {
         let r = through_binary(
             dir.path(),
             &file,
-            &m.bytes,
+            Input::Bytes(&m.bytes),
             Command::Render(engine),
             m.must_reject,
             false,
-            TIMEOUT,
+            LIMITS,
         );
         tally.record(
             m.category,
@@ -486,11 +515,11 @@ fn recording_mutations_through_the_binary() {
         let r = through_binary(
             dir.path(),
             &file,
-            &m.bytes,
+            Input::Bytes(&m.bytes),
             Command::Replay,
             m.must_reject,
             false,
-            TIMEOUT,
+            LIMITS,
         );
         tally.record(
             m.category,
@@ -545,7 +574,15 @@ fn regressions_fail_cleanly() {
         } else {
             Command::Render(&[])
         };
-        let r = through_binary(dir.path(), &name, &bytes, command, true, false, TIMEOUT);
+        let r = through_binary(
+            dir.path(),
+            &name,
+            Input::Bytes(&bytes),
+            command,
+            true,
+            false,
+            LIMITS,
+        );
         let category: &'static str = Box::leak(format!("regression: {name}").into_boxed_str());
         tally.record(category, i, &path.display().to_string(), &bytes, "bin", r);
     }
@@ -571,15 +608,56 @@ fn valid_regressions_render_in_bounded_memory() {
         let r = through_binary(
             dir.path(),
             &name,
-            &bytes,
+            Input::Bytes(&bytes),
             Command::Render(&[]),
             false,
             true,
-            Duration::from_secs(60),
+            Limits {
+                timeout: Duration::from_secs(60),
+                ..LIMITS
+            },
         );
         let category: &'static str =
             Box::leak(format!("valid regression: {name}").into_boxed_str());
         tally.record(category, i, &path.display().to_string(), &bytes, "toml", r);
+    }
+    tally.finish();
+}
+
+/// Endless devices as inputs: refused at once (the scene read is bounded,
+/// a recording has no header), named, nothing written, memory bounded by
+/// the scene-size limit rather than the device.
+#[test]
+fn endless_devices_fail_cleanly() {
+    let dir = scratch("devices");
+    let mut tally = Tally::new("endless_devices_fail_cleanly", seed(), &[]);
+    let limits = Limits {
+        // The scene read may hold up to its stated limit (64 MiB) before
+        // it refuses.
+        max_rss: 160 << 20,
+        ..LIMITS
+    };
+    let mut case = 0;
+    for device in ["/dev/zero", "/dev/urandom"] {
+        for (command, what) in [
+            (Command::Render(&[]), "render"),
+            (Command::Replay, "replay"),
+        ] {
+            let path = Path::new(device);
+            let r = through_binary(
+                dir.path(),
+                &format!("{what}{device}"),
+                Input::Existing(path),
+                command,
+                true,
+                false,
+                limits,
+            );
+            let category: &'static str =
+                Box::leak(format!("device: {what} {device}").into_boxed_str());
+            tally.record(category, case, device, &[], "bin", r);
+            case += 1;
+        }
     }
     tally.finish();
 }

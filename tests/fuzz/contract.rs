@@ -190,6 +190,7 @@ pub struct Tally {
     rows: BTreeMap<&'static str, (usize, usize)>,
     order: Vec<&'static str>,
     failures: BTreeMap<&'static str, Vec<Failed>>,
+    start: std::time::Instant,
 }
 
 /// Failures kept per category (the rest are only counted).
@@ -205,6 +206,7 @@ impl Tally {
             rows: categories.iter().map(|c| (*c, (0, 0))).collect(),
             order: categories.to_vec(),
             failures: BTreeMap::new(),
+            start: std::time::Instant::now(),
         }
     }
 
@@ -276,7 +278,12 @@ impl Tally {
     /// failed.
     pub fn finish(self) {
         let table = self.table();
-        println!("{} (seed {}):\n{table}", self.name, self.seed);
+        println!(
+            "{} (seed {}, {:.1} s):\n{table}",
+            self.name,
+            self.seed,
+            self.start.elapsed().as_secs_f64()
+        );
         if self.failures.is_empty() {
             return;
         }

@@ -26,6 +26,7 @@ use std::fs::{self, File, OpenOptions, Permissions};
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard, Once};
 
 use tempfile::TempPath;
@@ -216,6 +217,13 @@ impl Plan {
     /// every output (temporary files, or the file itself if it is not a
     /// regular file). Nothing has been written when this fails.
     pub fn open(&self) -> Result<OutputFiles, PlanError> {
+        // An input that cannot be looked at cannot be overwritten either
+        // (and is reported when it is read).
+        let inputs: Vec<(&String, &PathBuf, Identity)> = self
+            .inputs
+            .iter()
+            .filter_map(|(what, path)| Some((what, path, resolve(path).ok()?.identity())))
+            .collect();
         let mut resolved: Vec<Destination> = Vec::with_capacity(self.outputs.len());
         for (option, path) in &self.outputs {
             let dest = resolve(path).map_err(|source| OutputError {
@@ -223,17 +231,13 @@ impl Plan {
                 source,
             })?;
             let id = dest.identity();
-            // An input that cannot be looked at cannot be overwritten
-            // either (and was reported when it was read).
-            for (what, input) in &self.inputs {
-                if resolve(input).is_ok_and(|d| d.identity() == id) {
-                    return Err(PlanError::Alias {
-                        first: option.clone(),
-                        first_path: path.clone(),
-                        second: what.clone(),
-                        second_path: input.clone(),
-                    });
-                }
+            if let Some((what, input, _)) = inputs.iter().find(|(_, _, i)| *i == id) {
+                return Err(PlanError::Alias {
+                    first: option.clone(),
+                    first_path: path.clone(),
+                    second: (*what).clone(),
+                    second_path: (*input).clone(),
+                });
             }
             if let Some(k) = resolved.iter().position(|d| d.identity() == id) {
                 let (earlier, earlier_path) = &self.outputs[k];
@@ -276,7 +280,7 @@ impl OutputFiles {
 /// is renamed into place, so that a signal waits for either to finish.
 static LIVE: Mutex<BTreeMap<u64, PathBuf>> = Mutex::new(BTreeMap::new());
 /// The number of the next temporary file.
-static NEXT: Mutex<u64> = Mutex::new(0);
+static NEXT: AtomicU64 = AtomicU64::new(0);
 
 fn live() -> MutexGuard<'static, BTreeMap<u64, PathBuf>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
@@ -428,11 +432,7 @@ fn create_temp(target: &Path, mode: Option<u32>) -> io::Result<Temp> {
     }
     let mut files = live();
     let (file, temp) = builder.tempfile_in(dir).map_err(plain)?.into_parts();
-    let id = {
-        let mut next = NEXT.lock().unwrap_or_else(|e| e.into_inner());
-        *next += 1;
-        *next
-    };
+    let id = NEXT.fetch_add(1, Ordering::Relaxed);
     files.insert(id, temp.to_path_buf());
     Ok(Temp {
         file: BufWriter::with_capacity(BUFFER, file),

@@ -40,11 +40,13 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         };
         failure(code)(e.to_string())
     })?;
+    let mut plan = Plan::new();
+    plan.input("the recording", &args.file);
     if let Some(png) = &args.screen_png {
-        let mut plan = Plan::new();
-        plan.input("the recording", &args.file)
-            .output("--screen-png", png);
-        let file = plan.open()?.take("--screen-png").expect("planned");
+        plan.output("--screen-png", png);
+    }
+    if let Some(file) = plan.open()?.take("--screen-png") {
+        let png = file.path().to_path_buf();
         let mut svga = RaySvga::new(recording.card);
         let colors = replay(&recording, &mut svga, |_, _| {}, |_| false)
             .map_err(|e| failure(2)(e.to_string()))?;

@@ -7,7 +7,7 @@ use std::process::Command;
 use vesaray::cost::MeteredRows;
 use vesaray::output::PendingFile;
 use vesaray::raytrace::{ray_trace, Ending};
-use vesaray::record::{replay, Event, Recorder, Recording};
+use vesaray::record::{replay, Event, RecordReader, Recorder, Recording};
 use vesaray::scene::Scene;
 use vesaray::trace::World;
 use vesaray::vesa::{CardConfig, RaySvga};
@@ -45,9 +45,9 @@ fn record(scene: &Scene, card: CardConfig, path: &Path, ending: Ending) -> (Vec<
 }
 
 fn replayed(path: &Path) -> (Vec<u8>, Vec<u8>, Option<u32>) {
-    let recording = Recording::load(path).unwrap();
-    let mut svga = RaySvga::new(recording.card);
-    let colors = replay(&recording, &mut svga, |_, _| {}, |_| false).unwrap();
+    let mut reader = RecordReader::open(path).unwrap();
+    let mut svga = RaySvga::new(reader.card());
+    let colors = replay(&mut reader, &mut svga, |_, _| {}, |_| false).unwrap();
     let cap = svga.capture().unwrap();
     (
         cap.vram.clone(),

@@ -6,10 +6,9 @@ use clap::Args;
 
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
-use vesaray::cost::Work;
 use vesaray::output::PendingFile;
 use vesaray::play::{Live, TotalWork};
-use vesaray::record::{replay, Event, Recording};
+use vesaray::record::{replay, RecordError, RecordReader};
 use vesaray::render::write_png;
 use vesaray::screen::capture_frame;
 use vesaray::vesa::RaySvga;
@@ -30,21 +29,22 @@ fn failure(code: u8) -> impl Fn(String) -> Failure {
     move |message| Failure { message, code }
 }
 
-/// Runs `vesaray replay`.
+/// A recording's error: exit 2 for bad input, 1 for a failed read.
+fn record_failure(e: RecordError) -> Failure {
+    let code = if e.is_bad_input() { 2 } else { 1 };
+    failure(code)(e.to_string())
+}
+
+/// Runs `vesaray replay`: the recording is read as it is played, one
+/// record at a time.
 pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
-    let recording = Recording::load(&args.file).map_err(|e| {
-        let code = if matches!(e, vesaray::record::RecordError::Io { .. }) {
-            1
-        } else {
-            2
-        };
-        failure(code)(e.to_string())
-    })?;
     if let Some(png) = &args.screen_png {
+        let mut reader = RecordReader::open(&args.file).map_err(record_failure)?;
         let file = PendingFile::create(png).map_err(|e| failure(1)(e.to_string()))?;
-        let mut svga = RaySvga::new(recording.card);
-        let colors = replay(&recording, &mut svga, |_, _| {}, |_| false)
-            .map_err(|e| failure(2)(e.to_string()))?;
+        let mut svga = RaySvga::new(reader.card());
+        // Every record is checked before the PNG is written.
+        let colors =
+            replay(&mut reader, &mut svga, |_, _| {}, |_| false).map_err(record_failure)?;
         let Some(capture) = svga.capture() else {
             return Err(failure(2)(format!(
                 "{}: the recording never leaves a graphics mode (no VESA_Close)",
@@ -65,40 +65,29 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         eprintln!("vesaray: wrote {}", png.display());
         return Ok(());
     }
-    let (w, h) = recording
-        .events
-        .iter()
-        .find_map(|e| match e {
-            Event::SetMode { width, height, .. } => Some((*width, *height)),
-            _ => None,
-        })
-        .unwrap_or((640, 400));
+    // A first reading checks the whole file before a window opens, and
+    // finds the window's size, the rows and the total work.
+    let summary = RecordReader::open(&args.file)
+        .and_then(RecordReader::summarize)
+        .map_err(record_failure)?;
     let label = format!("replay {}", args.file.display());
-    let display = open_display(w, h, &format!("vesaray {label}"))
+    let display = open_display(summary.width, summary.height, &format!("vesaray {label}"))
         .map_err(|reason| no_display("vesaray replay", &reason))?;
-    let rows = recording.traced_rows() as u32;
     let total = TotalWork::default();
-    let _ = total.set(
-        recording
-            .events
-            .iter()
-            .fold(Work::default(), |acc, e| match e {
-                Event::Cost(w) => acc.plus(w),
-                _ => acc,
-            }),
-    );
+    let _ = total.set(summary.work);
     let mut live = Live::new(
-        RaySvga::new(recording.card),
+        RaySvga::new(summary.card),
         display,
-        args.show.options(label, rows, total),
+        args.show.options(label, summary.traced_rows, total),
     );
+    let mut reader = RecordReader::open(&args.file).map_err(record_failure)?;
     let colors = replay(
-        &recording,
+        &mut reader,
         &mut live,
         |l, w| l.work_slot().set(Some(*w)),
         |l| l.quit(),
     )
-    .map_err(|e| failure(2)(e.to_string()))?;
+    .map_err(record_failure)?;
     if live.quit() {
         eprintln!("vesaray: stopped");
         return Ok(());

@@ -64,7 +64,7 @@
 //! time.
 
 use std::fs::File;
-use std::io::{self, BufReader, Read, Write};
+use std::io::{self, BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
 use crate::cost::{CostModel, Work, WorkSlot};
@@ -543,10 +543,9 @@ impl RecordReader<BufReader<File>> {
     }
 }
 
-impl<R: Read> RecordReader<R> {
+impl<R: BufRead> RecordReader<R> {
     /// Reads the header of the recording `input` (`path` names it in
-    /// errors). Give it a buffered reader: records are read a few bytes
-    /// at a time.
+    /// errors).
     pub fn new(input: R, path: &Path) -> Result<Self, RecordError> {
         let mut r = RecordReader {
             input,
@@ -606,23 +605,30 @@ impl<R: Read> RecordReader<R> {
     fn fill(&mut self, buf: &mut [u8]) -> Result<usize, RecordError> {
         let mut n = 0;
         while n < buf.len() {
-            match self.input.read(&mut buf[n..]) {
-                Ok(0) => break,
-                Ok(k) => n += k,
-                Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            let available = match self.input.fill_buf() {
+                Ok(b) => b,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
                 Err(source) => {
                     return Err(RecordError::Io {
                         path: self.path.clone(),
                         source,
                     })
                 }
+            };
+            if available.is_empty() {
+                break;
             }
+            let k = available.len().min(buf.len() - n);
+            buf[n..n + k].copy_from_slice(&available[..k]);
+            self.input.consume(k);
+            n += k;
         }
         self.at += n as u64;
         Ok(n)
     }
 
-    /// The next `N` bytes of the record (`what`) that starts at `start`.
+    /// The next `N` bytes of the record (named `what`) that starts at
+    /// `start` (the header: before byte 18).
     fn exact<const N: usize>(&mut self, start: u64, what: &str) -> Result<[u8; N], RecordError> {
         let mut buf = [0u8; N];
         self.bytes(&mut buf, start, what)?;
@@ -631,6 +637,11 @@ impl<R: Read> RecordReader<R> {
 
     fn bytes(&mut self, buf: &mut [u8], start: u64, what: &str) -> Result<(), RecordError> {
         if self.fill(buf)? < buf.len() {
+            let what = if start < 18 {
+                what.to_string()
+            } else {
+                format!("a {what} record")
+            };
             return Err(self.malformed(
                 start,
                 format!(
@@ -661,7 +672,6 @@ impl<R: Read> RecordReader<R> {
         self.rules
             .next(tag)
             .map_err(|what| self.malformed(start, what))?;
-        let what = format!("a {name} record");
         let broken = |r: &Self, b: Broken| match b {
             Broken::What(what) => r.malformed(start, what),
             Broken::SetMode(source) => RecordError::SetMode {
@@ -672,7 +682,7 @@ impl<R: Read> RecordReader<R> {
         };
         let e = match tag {
             0x01 => {
-                let p: [u8; 6] = self.exact(start, &what)?;
+                let p: [u8; 6] = self.exact(start, name)?;
                 let v = |i: usize| u16::from_le_bytes([p[i], p[i + 1]]);
                 let (mode, width, height) = (v(0), v(2), v(4));
                 self.rules
@@ -687,13 +697,13 @@ impl<R: Read> RecordReader<R> {
             0x02 => Event::LoadBlackPalette,
             0x03 => Event::LoadBwPalette,
             0x04 => {
-                let p: [u8; 13] = self.exact(start, &what)?;
+                let p: [u8; 13] = self.exact(start, name)?;
                 let v = |i: usize| i32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
                 Event::LoadColor(p[0], v(1), v(5), v(9))
             }
             0x05 => Event::Activate,
             0x06 => {
-                let p: [u8; 8] = self.exact(start, &what)?;
+                let p: [u8; 8] = self.exact(start, name)?;
                 let x = u16::from_le_bytes([p[0], p[1]]);
                 let y = u16::from_le_bytes([p[2], p[3]]);
                 let count = u32::from_le_bytes([p[4], p[5], p[6], p[7]]);
@@ -702,7 +712,7 @@ impl<R: Read> RecordReader<R> {
                     .map_err(|what| self.malformed(start, what))?;
                 // At most the mode's width: checked above.
                 let mut bytes = vec![0u8; count as usize];
-                self.bytes(&mut bytes, start, &what)?;
+                self.bytes(&mut bytes, start, name)?;
                 Event::Row { x, y, bytes }
             }
             0x07 => Event::Beep,
@@ -713,7 +723,7 @@ impl<R: Read> RecordReader<R> {
                 Event::Close
             }
             0x0B => {
-                let [n] = self.exact(start, &what)?;
+                let [n] = self.exact(start, name)?;
                 if usize::from(n) != Work::FIELDS {
                     return Err(self.malformed(
                         start,
@@ -722,7 +732,7 @@ impl<R: Read> RecordReader<R> {
                 }
                 let mut a = [0u64; Work::FIELDS];
                 for v in a.iter_mut() {
-                    *v = u64::from_le_bytes(self.exact(start, &what)?);
+                    *v = u64::from_le_bytes(self.exact(start, name)?);
                 }
                 let w = Work::from_array(a);
                 self.rules
@@ -731,7 +741,7 @@ impl<R: Read> RecordReader<R> {
                 Event::Cost(w)
             }
             _ => {
-                let n = u32::from_le_bytes(self.exact(start, &what)?);
+                let n = u32::from_le_bytes(self.exact(start, name)?);
                 if !(1..=255).contains(&n) {
                     return Err(self.malformed(
                         start,
@@ -979,7 +989,7 @@ impl<S: RayScreen> RayScreen for Recorder<S> {
 /// load the DAC with the palette it already holds. Returns `Colors used`
 /// (`None` when stopped); a record that is wrong is an error when it is
 /// reached, before it is played.
-pub fn replay<R: Read, S: RayScreen>(
+pub fn replay<R: BufRead, S: RayScreen>(
     reader: &mut RecordReader<R>,
     screen: &mut S,
     mut on_cost: impl FnMut(&mut S, &Work),
@@ -1023,6 +1033,7 @@ pub fn replay<R: Read, S: RayScreen>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io::Read;
 
     fn mode101() -> Event {
         Event::SetMode {

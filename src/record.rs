@@ -221,13 +221,13 @@ pub enum RecordError {
     #[error(transparent)]
     Output(#[from] OutputError),
     /// Not a recording.
-    #[error("{}: not a vesaray recording (no `VESAREC` header)", path.display())]
+    #[error("{}: byte 0: not a vesaray recording (no `VESAREC` header)", path.display())]
     Magic {
         /// The file.
         path: PathBuf,
     },
     /// A version this program does not read.
-    #[error("{}: recording format version {version}; this vesaray reads version {VERSION}", path.display())]
+    #[error("{}: byte 8: recording format version {version}; this vesaray reads version {VERSION}", path.display())]
     Version {
         /// The file.
         path: PathBuf,

@@ -390,3 +390,57 @@ fn impossible_records_fail_naming_file_and_offset_and_write_nothing() {
     assert!(left.is_empty(), "{left:?}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// A display that counts the frames it is shown and presses no key.
+#[derive(Default)]
+struct Counter {
+    frames: usize,
+    last: Option<vesaray::screen::Frame>,
+}
+
+impl vesaray::play::Display for Counter {
+    fn show(&mut self, frame: &vesaray::screen::Frame, _title: &str) -> Vec<vesaray::play::Input> {
+        self.frames += 1;
+        self.last = Some(frame.clone());
+        Vec::new()
+    }
+}
+
+#[test]
+fn a_window_replay_streams_and_shows_a_run_of_activations_once() {
+    use vesaray::play::{Live, PlayOptions, TotalWork};
+    let dir = scratch("live");
+    // 100,000 activations in a row, then the rows.
+    let (bytes, _) = recording_around(&vec![0x05; 100_000]);
+    let path = dir.join("acts.rec");
+    std::fs::write(&path, &bytes).unwrap();
+    let summary = RecordReader::open(&path).unwrap().summarize().unwrap();
+    assert_eq!((summary.width, summary.height), (640, 480));
+    assert_eq!(summary.traced_rows, 480);
+    let options = PlayOptions {
+        speed: vesaray::pace::Speed::Instant,
+        hold: Some(std::time::Duration::ZERO),
+        save_dir: dir.clone(),
+        label: "test".into(),
+        total_rows: summary.traced_rows,
+        total_work: TotalWork::default(),
+        verbose: false,
+    };
+    let mut live = Live::new(RaySvga::new(summary.card), Counter::default(), options);
+    let mut reader = RecordReader::open(&path).unwrap();
+    let colors = replay(
+        &mut reader,
+        &mut live,
+        |l, w| l.work_slot().set(Some(*w)),
+        |l| l.quit(),
+    )
+    .unwrap();
+    assert_eq!(colors, Some(255));
+    // The pacer saw the work of every row the summary counted.
+    assert_eq!(live.pacer().work(), &summary.work);
+    // One frame for the run of activations, not one for each.
+    assert!(live.display().frames < 2_000, "{}", live.display().frames);
+    // It ends on the text screen.
+    assert_eq!(live.display().last.as_ref().unwrap().height, 400);
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -35,7 +35,7 @@ use mutate::Mutation;
 use vesaray::cost::{MeteredRows, WorkSlot};
 use vesaray::output::PendingFile;
 use vesaray::raytrace::{ray_trace, Ending};
-use vesaray::record::{replay, Recorder, Recording};
+use vesaray::record::{replay, RecordReader, Recorder};
 use vesaray::scene::Scene;
 use vesaray::screen::capture_frame;
 use vesaray::trace::World;
@@ -249,22 +249,22 @@ fn scene_in_process(m: &Mutation, dir: &Path, case: usize) -> Result<(), String>
 enum Replayed {
     /// Read and played to the end.
     Accepted,
-    /// Refused when read.
+    /// Refused when read (the reader checks every record as it is
+    /// reached, before it is played).
     ReadError(String),
-    /// Refused while played.
-    ReplayError(String),
 }
 
 /// A recording through the library as `replay --screen-png` takes it:
-/// read, played on an emulated card, the last screen captured.
+/// streamed from the reader, played on an emulated card, the last screen
+/// captured.
 fn replay_in_process(bytes: &[u8], path: &Path) -> Replayed {
-    let recording = match Recording::parse(bytes, path) {
+    let mut reader = match RecordReader::new(bytes, path) {
         Ok(r) => r,
         Err(e) => return Replayed::ReadError(e.to_string()),
     };
-    let mut svga = RaySvga::new(recording.card);
-    if let Err(e) = replay(&recording, &mut svga, |_, _| {}, |_| false) {
-        return Replayed::ReplayError(e.to_string());
+    let mut svga = RaySvga::new(reader.card());
+    if let Err(e) = replay(&mut reader, &mut svga, |_, _| {}, |_| false) {
+        return Replayed::ReadError(e.to_string());
     }
     if let Some(capture) = svga.capture() {
         let frame = capture_frame(capture);
@@ -294,7 +294,6 @@ fn recording_in_process(m: &Mutation, case: usize) -> Result<(), String> {
             }
             Ok(())
         }
-        Replayed::ReplayError(msg) => one_short_line(&msg, &file),
     }
 }
 

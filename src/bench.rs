@@ -5,6 +5,7 @@
 //! A run is what `vesaray render` does without writing files: `RayTrace`
 //! on the card model, palette and screen writes included.
 
+use std::ops::ControlFlow;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -205,12 +206,13 @@ fn median(times: &mut [Duration]) -> Duration {
 }
 
 /// Measures `paths` on `scenes`; errors are against the `f64` image.
-/// `progress` is told about each measurement as it is made.
+/// `progress` is told about each measurement as it is made; when it
+/// returns [`ControlFlow::Break`], the measurements so far are returned.
 pub fn measure(
     scenes: &[BenchScene],
     paths: &[BenchPath],
     repeats: &Repeats,
-    mut progress: impl FnMut(&Measurement),
+    mut progress: impl FnMut(&Measurement) -> ControlFlow<()>,
 ) -> Result<Vec<Measurement>, RayTraceError> {
     let mut out = Vec::new();
     for s in scenes {
@@ -232,8 +234,11 @@ pub fn measure(
                 differing_pixels: e.differing_pixels,
                 psnr_db: e.psnr_db,
             };
-            progress(&m);
+            let flow = progress(&m);
             out.push(m);
+            if flow.is_break() {
+                return Ok(out);
+            }
         }
     }
     Ok(out)
@@ -331,13 +336,15 @@ pub struct SweepRow {
     pub paths: Vec<(String, f64, u8)>,
 }
 
-/// The scale sweep of `scene` over `scales` for `paths`.
+/// The scale sweep of `scene` over `scales` for `paths`; `progress` is
+/// told about each row, and when it returns [`ControlFlow::Break`], the
+/// rows so far are returned.
 pub fn sweep(
     scene: &Scene,
     scales: &[f64],
     paths: &[BenchPath],
     threads: Option<usize>,
-    mut progress: impl FnMut(&SweepRow),
+    mut progress: impl FnMut(&SweepRow) -> ControlFlow<()>,
 ) -> Result<Vec<SweepRow>, RayTraceError> {
     let mut rows = Vec::new();
     for &s in scales {
@@ -353,8 +360,11 @@ pub fn sweep(
             row.paths
                 .push((p.name().to_string(), e.differing_pixels, e.max_diff));
         }
-        progress(&row);
+        let flow = progress(&row);
         rows.push(row);
+        if flow.is_break() {
+            return Ok(rows);
+        }
     }
     Ok(rows)
 }

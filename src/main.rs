@@ -78,7 +78,9 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("vesaray: {}", f.message);
+            if !f.is_quiet() {
+                eprintln!("vesaray: {}", f.message);
+            }
             ExitCode::from(f.code)
         }
     }

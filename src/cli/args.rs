@@ -58,6 +58,20 @@ pub fn parse_mode(s: &str) -> Result<u16, String> {
     check_mode(value)
 }
 
+/// The longest time an option may give, in seconds (a day).
+pub const MAX_SECONDS: f64 = 86_400.0;
+
+/// Parses a number of seconds, 0 to [`MAX_SECONDS`] (so never infinite,
+/// NaN, negative or beyond what a `Duration` holds).
+pub fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=MAX_SECONDS).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a number of seconds between 0 and {MAX_SECONDS}"
+        )),
+    }
+}
+
 /// A failure: the message for stderr and the exit status.
 pub struct Failure {
     /// The message, printed after `vesaray: `.
@@ -81,6 +95,21 @@ impl Failure {
             message: message.to_string(),
             code: 2,
         }
+    }
+
+    /// The end of a command that has nothing more to say and is not an
+    /// error (its standard output was closed by the reader): no message,
+    /// exit status 0.
+    pub fn quiet() -> Failure {
+        Failure {
+            message: String::new(),
+            code: 0,
+        }
+    }
+
+    /// Whether this is [`Failure::quiet`]: nothing to print.
+    pub fn is_quiet(&self) -> bool {
+        self.message.is_empty()
     }
 }
 

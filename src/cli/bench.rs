@@ -1,17 +1,20 @@
 //! `vesaray bench`: run time against error, as a table, JSON and a plot.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::Args;
 
-use super::args::Failure;
+use super::args::{parse_seconds, Failure};
+use super::stdout::print_line;
 use vesaray::bench::{self, BenchPath, BenchScene, Repeats};
 use vesaray::scene::Scene;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Scene files (TOML); default: Figure 1 and scenes/many-*.toml.
+    /// Scene files (TOML, at most 64 MiB each); default: Figure 1 and
+    /// scenes/many-*.toml.
     scenes: Vec<PathBuf>,
     /// Print JSON (one object per path and scene) instead of the table.
     #[arg(long)]
@@ -30,8 +33,9 @@ pub struct BenchArgs {
     /// At most this many runs per path and scene (the median is reported).
     #[arg(long, value_name = "N", default_value_t = 7, value_parser = clap::value_parser!(u32).range(1..=1000))]
     runs: u32,
-    /// No new run of a path on a scene starts after this many seconds.
-    #[arg(long, value_name = "S", default_value_t = 3.0)]
+    /// No new run of a path on a scene starts after this many seconds (0
+    /// to 86400).
+    #[arg(long, value_name = "S", default_value_t = 3.0, value_parser = parse_seconds)]
     budget: f64,
     /// Tracing threads of the fast path, besides the thread that runs the
     /// palette, screen and TGA writes in raster order (default: one per
@@ -115,11 +119,6 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             })
         })
         .collect::<Result<_, _>>()?;
-    if !(args.budget.is_finite() && args.budget >= 0.0) {
-        return Err(Failure::input(
-            "--budget must be a non-negative number of seconds",
-        ));
-    }
     let scenes = if args.scenes.is_empty() {
         default_scenes()?
     } else {
@@ -129,34 +128,40 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             .collect::<Result<_, _>>()?
     };
     let threads = args.threads.map(usize::from);
+    let mut out = Printer {
+        keep_going: args.plot.is_some(),
+        closed: false,
+    };
     if args.sweep {
         let scene = &scenes[0];
-        println!(
+        out.line(&format!(
             "scale sweep of {} (share of pixels differing from f64, max channel difference)",
             scene.name
-        );
+        ))?;
         let names: Vec<&str> = paths.iter().map(|p| p.name()).collect();
-        println!(
+        out.line(&format!(
             "{:>8}  {}",
             "scale",
             names.iter().map(|n| format!("{n:>20}")).collect::<String>()
-        );
+        ))?;
+        let mut failed = None;
         let rows = bench::sweep(&scene.scene, &bench::SWEEP_SCALES, &paths, threads, |row| {
-            if !args.json {
-                let cells: String = row
-                    .paths
-                    .iter()
-                    .map(|(_, share, max)| format!("{:>14.4}% {:>4}", share * 100.0, max))
-                    .collect();
-                println!("{:>8}  {cells}", row.scale);
+            if args.json {
+                return ControlFlow::Continue(());
             }
+            let cells: String = row
+                .paths
+                .iter()
+                .map(|(_, share, max)| format!("{:>14.4}% {:>4}", share * 100.0, max))
+                .collect();
+            stop_on(out.line(&format!("{:>8}  {cells}", row.scale)), &mut failed)
         })
         .map_err(run_failure)?;
+        if let Some(f) = failed {
+            return Err(f);
+        }
         if args.json {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&rows).unwrap_or_default()
-            );
+            out.line(&serde_json::to_string_pretty(&rows).unwrap_or_default())?;
         }
         return Ok(());
     }
@@ -166,19 +171,59 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         threads,
     };
     if !args.json {
-        println!("{}", bench::table_header());
+        out.line(&bench::table_header())?;
     }
+    let mut failed = None;
     let ms = bench::measure(&scenes, &paths, &repeats, |m| {
-        if !args.json {
-            println!("{}", bench::table_row(m));
+        if args.json {
+            return ControlFlow::Continue(());
         }
+        stop_on(out.line(&bench::table_row(m)), &mut failed)
     })
     .map_err(run_failure)?;
+    if let Some(f) = failed {
+        return Err(f);
+    }
     if args.json {
-        println!("{}", bench::to_json(&ms));
+        out.line(&bench::to_json(&ms))?;
     }
     if let Some(plot) = &args.plot {
         bench::plot(&ms, plot).map_err(Failure::io)?;
     }
     Ok(())
+}
+
+/// Goes on after `printed`, or keeps its failure in `failed` and stops.
+fn stop_on(printed: Result<(), Failure>, failed: &mut Option<Failure>) -> ControlFlow<()> {
+    match printed {
+        Ok(()) => ControlFlow::Continue(()),
+        Err(f) => {
+            *failed = Some(f);
+            ControlFlow::Break(())
+        }
+    }
+}
+
+/// Standard output of a bench run. A closed pipe ends the run at once,
+/// quietly, unless a plot is asked for (`keep_going`): then the run goes
+/// on without printing, and the plot is written.
+struct Printer {
+    keep_going: bool,
+    closed: bool,
+}
+
+impl Printer {
+    /// Prints `line`, or says why the run must end.
+    fn line(&mut self, line: &str) -> Result<(), Failure> {
+        if self.closed {
+            return Ok(());
+        }
+        match print_line(line) {
+            Err(f) if f.is_quiet() && self.keep_going => {
+                self.closed = true;
+                Ok(())
+            }
+            other => other,
+        }
+    }
 }

@@ -3,6 +3,7 @@
 use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
+use super::stdout::print;
 use vesaray::inspect::Run;
 
 #[derive(Args, Debug)]
@@ -69,22 +70,8 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
     let inspection = run.inspect(x, y).map_err(fail)?;
     if args.json {
         let text = serde_json::to_string_pretty(&inspection).map_err(Failure::io)?;
-        emit(&format!("{text}\n"))
+        print(&format!("{text}\n"))
     } else {
-        emit(&inspection.to_text(&run.world))
-    }
-}
-
-/// Writes `text` to standard output; a closed pipe (`| head`) is not an
-/// error, any other failure is exit status 1.
-pub fn emit(text: &str) -> Result<(), Failure> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure {
-            code: 1,
-            message: format!("writing to standard output: {e}"),
-        }),
-        _ => Ok(()),
+        print(&inspection.to_text(&run.world))
     }
 }

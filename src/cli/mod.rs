@@ -8,4 +8,5 @@ pub mod palette;
 pub mod play;
 pub mod render;
 pub mod replay;
+pub mod stdout;
 pub mod testcard;

@@ -4,6 +4,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::args::{CardArgs, Failure};
+use super::stdout::{print, print_line};
 use vesaray::vesa::probe::probe;
 use vesaray::vesa::{Machine, ModeInfo};
 
@@ -46,10 +47,9 @@ pub fn run(args: &ModesArgs) -> Result<(), Failure> {
             .map(|&(mode, info)| Row { mode, info })
             .collect();
         let text = serde_json::to_string_pretty(&rows).map_err(Failure::io)?;
-        println!("{text}");
-        return Ok(());
+        return print_line(&text);
     }
-    println!(
+    let mut text = format!(
         "VESA {}.{} BIOS \"{}\": {} KiB of video memory ({} blocks of 64 KiB), capabilities {:#x}",
         p.info.version >> 8,
         p.info.version & 0xFF,
@@ -58,12 +58,12 @@ pub fn run(args: &ModesArgs) -> Result<(), Failure> {
         p.info.total_memory,
         p.info.capabilities,
     );
-    println!(
-        "mode   resolution  colours  model   attr  window A      gran  size  bytes/line  planes  pages  supported"
+    text.push_str(
+        "\nmode   resolution  colours  model   attr  window A      gran  size  bytes/line  planes  pages  supported\n",
     );
     for (mode, m) in &p.modes {
-        println!(
-            "{:#05x}  {:>4}x{:<5}  {:>7}  {:<6}  {:02X}h   {:02X}h at {:04X}h  {:>4}  {:>4}  {:>10}  {:>6}  {:>5}  {}",
+        text.push_str(&format!(
+            "{:#05x}  {:>4}x{:<5}  {:>7}  {:<6}  {:02X}h   {:02X}h at {:04X}h  {:>4}  {:>4}  {:>10}  {:>6}  {:>5}  {}\n",
             mode,
             m.x_resolution,
             m.y_resolution,
@@ -78,7 +78,7 @@ pub fn run(args: &ModesArgs) -> Result<(), Failure> {
             m.number_of_planes,
             m.number_of_image_pages,
             if m.supported() { "yes" } else { "no (memory)" },
-        );
+        ));
     }
-    Ok(())
+    print(&text)
 }

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::args::{Failure, SceneArgs};
+use super::stdout::print;
 use vesaray::output::PendingFile;
 use vesaray::quantize::sheet::sheet;
 use vesaray::quantize::study::{self, Sweep};
@@ -79,6 +80,5 @@ pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
             names.join("; ")
         ));
     }
-    super::inspect::emit(&text)?;
-    Ok(())
+    print(&text)
 }

@@ -5,7 +5,8 @@ use std::time::Duration;
 
 use clap::Args;
 
-use super::args::{CardArgs, Failure, SceneArgs};
+use super::args::{parse_seconds, CardArgs, Failure, SceneArgs};
+use super::stdout::print_line;
 use vesaray::cost::MeteredRows;
 use vesaray::output::PendingFile;
 use vesaray::pace::Speed;
@@ -24,7 +25,7 @@ pub struct ShowArgs {
     #[arg(long, default_value = "486dx33", value_parser = parse_speed)]
     pub speed: Speed,
     /// Replace each key wait at the end by a pause of this many seconds.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_hold)]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub hold: Option<f64>,
 }
 
@@ -46,14 +47,6 @@ fn parse_speed(s: &str) -> Result<Speed, String> {
     s.parse::<Speed>().map_err(|e| e.to_string())
 }
 
-fn parse_hold(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && (0.0..=86_400.0).contains(&v) => Ok(v),
-        _ => Err(format!(
-            "`{s}` is not a number of seconds between 0 and 86400"
-        )),
-    }
-}
 
 impl ShowArgs {
     /// The play options for a picture of `total_rows` rows.
@@ -189,7 +182,7 @@ pub fn play<D: Display>(
         return Ok(());
     }
     let live = screen.finish(summary.colors_used).map_err(Failure::io)?;
-    println!("{}", summary.colors_line());
+    print_line(&summary.colors_line())?;
     if let Some(path) = record {
         eprintln!("vesaray: recorded the run to {}", path.display());
     }

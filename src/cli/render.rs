@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
+use super::stdout::print_line;
 use vesaray::engine::{Engine, Precision};
 use vesaray::render::{render, render_with, Outputs};
 use vesaray::scene::Scene;
@@ -88,7 +89,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
             code: e.exit_code() as u8,
             message: e.to_string(),
         })?;
-    println!("{}", rendered.summary.colors_line());
+    print_line(&rendered.summary.colors_line())?;
     Ok(())
 }
 
@@ -108,7 +109,7 @@ pub fn run_default() -> Result<(), Failure> {
             code: e.exit_code() as u8,
             message: e.to_string(),
         })?;
-    println!("{}", rendered.summary.colors_line());
+    print_line(&rendered.summary.colors_line())?;
     eprintln!("vesaray: wrote {}", path.display());
     Ok(())
 }

@@ -6,6 +6,7 @@ use clap::Args;
 
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
+use super::stdout::print_line;
 use vesaray::cost::Work;
 use vesaray::output::PendingFile;
 use vesaray::play::{Live, TotalWork};
@@ -60,7 +61,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         )
         .map_err(|e| failure(1)(e.to_string()))?;
         if let Some(n) = colors {
-            println!("Colors used : {n}");
+            print_line(&format!("Colors used : {n}"))?;
         }
         eprintln!("vesaray: wrote {}", png.display());
         return Ok(());
@@ -104,7 +105,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         return Ok(());
     }
     if let Some(n) = colors {
-        println!("Colors used : {n}");
+        print_line(&format!("Colors used : {n}"))?;
     }
     Ok(())
 }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::args::{CardArgs, Failure};
+use super::stdout::print_line;
 use vesaray::output::PendingFile;
 use vesaray::render::write_png;
 use vesaray::screen::frame;
@@ -50,17 +51,17 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     let mut machine = Machine::new(config);
     let drawn = draw(&mut machine, args.mode).map_err(Failure::input)?;
     let m = drawn.mode;
-    println!(
+    if let Some(file) = png {
+        let f = frame(&machine.card);
+        write_png(file, &f.to_rgb(), f.width as u32, f.height as u32).map_err(Failure::io)?;
+    }
+    // After the PNG: a closed standard output must not lose the file.
+    print_line(&format!(
         "Test card in mode {:#x} ({}x{}, {} colours): {} window moves",
         m.number,
         m.width,
         m.height,
         m.colors(),
         drawn.window_moves
-    );
-    if let Some(file) = png {
-        let f = frame(&machine.card);
-        write_png(file, &f.to_rgb(), f.width as u32, f.height as u32).map_err(Failure::io)?;
-    }
-    Ok(())
+    ))
 }

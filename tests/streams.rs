@@ -1,0 +1,186 @@
+//! Standard output that cannot be written: every command that prints
+//! ends quietly with exit status 0 when its reader has gone (a closed
+//! pipe, as `| head -1` leaves it), and with exit status 1 and one line
+//! `vesaray: writing to standard output: No space left on device` on a
+//! full device. Never a panic.
+
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use vesaray::cost::{MeteredRows, WorkSlot};
+use vesaray::output::PendingFile;
+use vesaray::raytrace::{ray_trace, Ending};
+use vesaray::record::Recorder;
+use vesaray::scene::Scene;
+use vesaray::trace::World;
+use vesaray::vesa::{CardConfig, RaySvga};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_vesaray"))
+}
+
+fn fixture(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(path)
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vesaray-streams-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `args` in `dir` with standard output the write end of a pipe
+/// whose read end is already closed: the first write fails with EPIPE.
+fn with_closed_pipe(dir: &Path, args: &[&str]) -> Output {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    bin()
+        .current_dir(dir)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(writer)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap()
+}
+
+/// Runs `args` in `dir` with standard output `/dev/full`: every write
+/// fails with ENOSPC.
+fn with_full_device(dir: &Path, args: &[&str]) -> Output {
+    let full = File::options().write(true).open("/dev/full").unwrap();
+    bin()
+        .current_dir(dir)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(full)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Both failures of standard output for one command line.
+fn check(name: &str, args: &[&str]) {
+    let dir = scratch(name);
+    let o = with_closed_pipe(&dir, args);
+    assert_eq!(o.status.code(), Some(0), "{args:?} | head: {}", stderr(&o));
+    assert_eq!(stderr(&o), "", "{args:?} | head: nothing on stderr");
+
+    let o = with_full_device(&dir, args);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{args:?} > /dev/full: {}",
+        stderr(&o)
+    );
+    assert_eq!(
+        stderr(&o),
+        "vesaray: writing to standard output: No space left on device\n",
+        "{args:?} > /dev/full"
+    );
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn render_to_a_closed_or_full_stdout() {
+    check("render", &["render"]);
+    check(
+        "render-faithful",
+        &["render", "--faithful", "--mode", "0x100"],
+    );
+}
+
+#[test]
+fn modes_to_a_closed_or_full_stdout() {
+    check("modes", &["modes"]);
+    check("modes-json", &["modes", "--json"]);
+}
+
+#[test]
+fn testcard_to_a_closed_or_full_stdout() {
+    check("testcard", &["testcard", "--mode", "0x100"]);
+}
+
+#[test]
+fn bench_to_a_closed_or_full_stdout() {
+    let scene = fixture("ray1/ray1.toml");
+    let scene = scene.to_str().unwrap();
+    let table = ["bench", "--paths", "fast,f64", "--runs", "1", scene];
+    check("bench", &table);
+    let json = ["bench", "--paths", "fast", "--runs", "1", "--json", scene];
+    check("bench-json", &json);
+    let sweep = ["bench", "--paths", "fast", "--sweep", scene];
+    check("bench-sweep", &sweep);
+}
+
+#[test]
+fn inspect_and_palette_to_a_closed_or_full_stdout() {
+    check("inspect", &["inspect", "320", "240"]);
+    check("inspect-json", &["inspect", "--json", "320", "240"]);
+    let one = [
+        "palette",
+        "--spreads",
+        "0",
+        "--searches",
+        "1",
+        "--sizes",
+        "63",
+        "--visibilities",
+        "10",
+    ];
+    check("palette", &one);
+}
+
+#[test]
+fn replay_to_a_closed_or_full_stdout() {
+    let dir = scratch("replay-recording");
+    let rec = dir.join("fig1.rec");
+    let scene = Scene::figure1();
+    let card = CardConfig::default();
+    let world: World<f32> = scene.world();
+    let slot = WorkSlot::default();
+    let file = PendingFile::create(&rec).unwrap();
+    let mut recorder = Recorder::new(RaySvga::new(card), Some(file), card).with_work(slot.clone());
+    let mut rows = MeteredRows::new(&scene, &world, move |w| slot.set(Some(w)));
+    let summary = ray_trace(
+        &scene.render,
+        &mut rows,
+        &mut recorder,
+        &mut (),
+        Ending::File,
+    )
+    .unwrap();
+    recorder.finish(summary.colors_used).unwrap();
+    let png = dir.join("screen.png");
+    check(
+        "replay",
+        &[
+            "replay",
+            rec.to_str().unwrap(),
+            "--screen-png",
+            png.to_str().unwrap(),
+        ],
+    );
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_good_run_still_prints_everything() {
+    let o = bin()
+        .args(["testcard", "--mode", "0x100"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "Test card in mode 0x100 (640x400, 256 colours): 4 window moves\n"
+    );
+}

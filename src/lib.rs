@@ -19,7 +19,8 @@
 //!
 //! The pieces, from scene to screen:
 //!
-//! - [`scene`]: scene files and the built-in Figure 1 scene.
+//! - [`scene`]: scene files and the built-in Figure 1 scene; [`quote`]:
+//!   their text made safe to quote in error messages.
 //! - [`trace`]: `Vector`, `Color`, `Sphere`, `Plane`, `Scene::Ray`.
 //! - [`palette`]: the associative palette (`Color::Associate`).
 //! - [`raytrace`]: the `RayTrace` loop.
@@ -50,6 +51,7 @@ pub mod pace;
 pub mod palette;
 pub mod play;
 pub mod quantize;
+pub mod quote;
 pub mod raytrace;
 pub mod real;
 pub mod record;

@@ -5,6 +5,7 @@
 //! read (`f64`) and rounded once to the tracer's float type by
 //! [`Scene::world`], as C++ converts its double literals.
 
+use std::io::Read;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -13,6 +14,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::palette::AssociativePalette;
+use crate::quote::{quote, sanitize};
 use crate::real::Real;
 use crate::trace::{Color, Features, Light, Object, Shape, World, MAX_LIGHT};
 use crate::vesa::VesaMode;
@@ -133,6 +135,11 @@ pub struct Scene {
 /// the stack (the original's too) long before a pixel changed.
 pub const MAX_REF_LIMIT: i32 = 1000;
 
+/// The largest scene file read, in bytes: 64 MiB (a scene of 10,000
+/// spheres is about 1 MB). A larger file, or a device that never ends
+/// (`/dev/zero`), is refused once this much has been read.
+pub const MAX_SCENE_BYTES: u64 = 64 * 1024 * 1024;
+
 /// An error in a scene file: where and what.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SceneError {
@@ -143,6 +150,14 @@ pub enum SceneError {
         path: PathBuf,
         /// The I/O error.
         message: String,
+    },
+    /// The file is larger than [`MAX_SCENE_BYTES`].
+    #[error("{path}: the scene file is larger than {} MiB, the limit of a scene file", limit >> 20)]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit in bytes ([`MAX_SCENE_BYTES`]).
+        limit: u64,
     },
     /// The file is not a valid scene; `line` and `column` are 1-based.
     #[error("{file}:{line}:{column}: {message}")]
@@ -192,7 +207,10 @@ pub fn parse_features<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<Fe
             _ => {}
         }
         f |= Features::from_feature_name(name).ok_or_else(|| {
-            format!("unknown feature `{name}`, expected diffuse, specular, shadow or reflections")
+            format!(
+                "unknown feature `{}`, expected diffuse, specular, shadow or reflections",
+                quote(name)
+            )
         })?;
     }
     Ok(f)
@@ -302,6 +320,21 @@ fn invalid(src: &str, file: &str, span: Option<Range<usize>>, message: String) -
         column,
         message,
     }
+}
+
+/// The error of a file `bytes` that is not UTF-8 (as `error` says):
+/// at the line and column of the first bad byte.
+fn not_utf8(bytes: &[u8], error: std::str::Utf8Error, file: &str) -> SceneError {
+    let at = error.valid_up_to();
+    let valid = String::from_utf8_lossy(&bytes[..at]);
+    let message = match error.error_len() {
+        Some(_) => format!(
+            "the file is not UTF-8 text (byte {at}, 0x{:02X}, is not part of a UTF-8 character)",
+            bytes[at]
+        ),
+        None => format!("the file is not UTF-8 text (it ends inside a character, at byte {at})"),
+    };
+    invalid(&valid, file, Some(at..at), message)
 }
 
 /// Files from this size on are read in pieces (about 150 objects).
@@ -417,13 +450,38 @@ impl Scene {
         }
     }
 
-    /// Reads a scene file.
+    /// Reads a scene file: at most [`MAX_SCENE_BYTES`] (a larger file is
+    /// [`SceneError::TooLarge`]), which must be UTF-8 text.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let src = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+        let io = |e: std::io::Error| SceneError::Io {
             path: path.to_path_buf(),
             message: e.to_string(),
-        })?;
-        Scene::parse(&src, &path.display().to_string())
+        };
+        let too_large = || SceneError::TooLarge {
+            path: path.to_path_buf(),
+            limit: MAX_SCENE_BYTES,
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        // A regular file's size is known: a large one is refused unread.
+        let size = file
+            .metadata()
+            .ok()
+            .filter(|m| m.is_file())
+            .map_or(0, |m| m.len());
+        if size > MAX_SCENE_BYTES {
+            return Err(too_large());
+        }
+        let mut bytes = Vec::with_capacity(size as usize + 1);
+        file.take(MAX_SCENE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() as u64 > MAX_SCENE_BYTES {
+            return Err(too_large());
+        }
+        let name = path.display().to_string();
+        let src =
+            String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error(), &name))?;
+        Scene::parse(&src, &name)
     }
 
     /// Parses the text of a scene file; `file` names it in errors.
@@ -442,8 +500,9 @@ impl Scene {
     /// [`Scene::parse`] of the whole file read as one.
     fn parse_whole(src: &str, file: &str) -> Result<Scene, SceneError> {
         let parsed: FileScene = toml::from_str(src).map_err(|e| {
-            // One line: toml's messages may carry a second line of detail.
-            let mut message = e.message().trim().lines().collect::<Vec<_>>().join(": ");
+            // One line: toml's messages may carry a second line of
+            // detail, and they quote keys and values as the file has them.
+            let mut message = sanitize(e.message());
             // Show what the span covers when it is a short piece of one
             // line (toml names no key in "duplicate key").
             if let Some(text) = e.span().and_then(|s| src.get(s)) {
@@ -453,7 +512,7 @@ impl Scene {
                     && !text.contains('\n')
                     && !message.contains(text)
                 {
-                    message = format!("{message} (`{text}`)");
+                    message = format!("{message} (`{}`)", quote(text));
                 }
             }
             invalid(src, file, e.span(), message)
@@ -571,7 +630,10 @@ impl Scene {
                     other => {
                         return Err(err(
                             Some(o.kind.span()),
-                            format!("unknown object kind `{other}`, expected `sphere` or `plane`"),
+                            format!(
+                                "unknown object kind `{}`, expected `sphere` or `plane`",
+                                quote(other)
+                            ),
                         ))
                     }
                 };

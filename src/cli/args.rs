@@ -21,7 +21,8 @@ pub struct CardArgs {
 /// Options that override the scene's `[render]` table.
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// Scene file (TOML); the built-in Figure 1 scene when absent.
+    /// Scene file (TOML, at most 64 MiB); the built-in Figure 1 scene when
+    /// absent.
     pub scene: Option<PathBuf>,
     /// VESA mode: 0x100, 0x101, 0x103, 0x105 or 0x107 (hex or decimal).
     #[arg(long, value_parser = parse_mode)]
@@ -155,6 +156,38 @@ impl SceneArgs {
             )));
         }
         Ok(scene)
+    }
+}
+
+impl SceneArgs {
+    /// Checks that `card` can hold the mode of `scene` (which
+    /// [`SceneArgs::load`] gave) before the run: the error names the
+    /// scene, where the mode comes from and `--vram-kib`.
+    pub fn check_card(&self, scene: &Scene, card: &CardConfig) -> Result<(), Failure> {
+        let Some(mode) = scene.render.vesa_mode() else {
+            return Ok(());
+        };
+        if mode.fits(card.vram_bytes()) {
+            return Ok(());
+        }
+        let name = match &self.scene {
+            Some(path) => path.display().to_string(),
+            None => "Figure 1 (the built-in scene)".to_string(),
+        };
+        let origin = match self.mode {
+            Some(_) => format!("--mode {:#x}", mode.number),
+            None => format!("its mode {:#x}", mode.number),
+        };
+        // RAY's modes are packed (256 colours): one page is all they need.
+        let need_kib = mode.page_bytes().div_ceil(1024);
+        Err(Failure::input(format!(
+            "{name}: {origin} ({}x{}) needs {need_kib} KiB of video memory, but the card has {} KiB (--vram-kib {}); use --vram-kib {} or more, or a smaller --mode",
+            mode.width,
+            mode.height,
+            card.vram_kib,
+            card.vram_kib,
+            need_kib.div_ceil(64) * 64,
+        )))
     }
 }
 

@@ -9,6 +9,7 @@ use clap::Args;
 use super::args::{parse_seconds, Failure};
 use super::stdout::print_line;
 use vesaray::bench::{self, BenchPath, BenchScene, Repeats};
+use vesaray::quote::quote;
 use vesaray::scene::Scene;
 
 #[derive(Args, Debug)]
@@ -114,7 +115,8 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         .map(|s| {
             BenchPath::from_name(s).ok_or_else(|| {
                 Failure::input(format!(
-                    "unknown path `{s}`, expected faithful, fast, robust or f64"
+                    "unknown path `{}`, expected faithful, fast, robust or f64",
+                    quote(s)
                 ))
             })
         })

@@ -5,6 +5,7 @@ use clap::Args;
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::stdout::print;
 use vesaray::inspect::Run;
+use vesaray::quote::quote;
 
 #[derive(Args, Debug)]
 #[command(override_usage = "vesaray inspect [OPTIONS] [SCENE] <X> <Y>")]
@@ -49,11 +50,12 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
     let coord = |name: &str, s: &str| {
         s.trim()
             .parse::<i64>()
-            .map_err(|_| Failure::input(format!("{name} must be an integer, not `{s}`")))
+            .map_err(|_| Failure::input(format!("{name} must be an integer, not `{}`", quote(s))))
     };
     let (x, y) = (coord("X", x)?, coord("Y", y)?);
     let scene = scene_args.load()?;
     let card = args.card.config()?;
+    scene_args.check_card(&scene, &card)?;
     let (width, height) = scene.render.resolution();
     if !((0..width as i64).contains(&x) && (0..height as i64).contains(&y)) {
         return Err(Failure::input(format!(

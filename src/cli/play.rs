@@ -47,7 +47,6 @@ fn parse_speed(s: &str) -> Result<Speed, String> {
     s.parse::<Speed>().map_err(|e| e.to_string())
 }
 
-
 impl ShowArgs {
     /// The play options for a picture of `total_rows` rows.
     pub fn options(&self, label: String, total_rows: u32, total_work: TotalWork) -> PlayOptions {
@@ -105,6 +104,7 @@ pub fn no_display(command: &str, reason: &str) -> Failure {
 pub fn run(args: &PlayArgs) -> Result<(), Failure> {
     let scene = args.scene.load()?;
     let card = args.card.config()?;
+    args.scene.check_card(&scene, &card)?;
     let label = match &args.scene.scene {
         Some(p) => p.display().to_string(),
         None => "Figure 1".to_string(),

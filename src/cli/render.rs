@@ -76,6 +76,7 @@ fn parse_precision(s: &str) -> Result<Precision, String> {
 pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     let scene = args.scene.load()?;
     let card = args.card.config()?;
+    args.scene.check_card(&scene, &card)?;
     let outputs = Outputs {
         tga: args.tga.clone(),
         png: args.png.clone(),

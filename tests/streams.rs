@@ -122,6 +122,28 @@ fn bench_to_a_closed_or_full_stdout() {
 }
 
 #[test]
+fn bench_with_a_plot_writes_it_though_stdout_is_closed() {
+    let dir = scratch("bench-plot");
+    let scene = fixture("ray1/ray1.toml");
+    let args = [
+        "bench",
+        "--paths",
+        "fast",
+        "--runs",
+        "1",
+        "--plot",
+        "plot.png",
+        scene.to_str().unwrap(),
+    ];
+    let o = with_closed_pipe(&dir, &args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+    let plot = image::open(dir.join("plot.png")).unwrap();
+    assert_eq!((plot.width(), plot.height()), (900, 600));
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn inspect_and_palette_to_a_closed_or_full_stdout() {
     check("inspect", &["inspect", "320", "240"]);
     check("inspect-json", &["inspect", "--json", "320", "240"]);

@@ -161,5 +161,46 @@ fn play_shows_figure1_exactly_during_the_hold() {
             );
         }
     }
+    // On the same server (a second one started after it may not open).
+    play_to_a_closed_or_full_stdout(&display, &dir);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `play`'s `Colors used` line to a closed pipe (exit 0, quietly) and to
+/// a full device (exit 1, one message), never a panic.
+fn play_to_a_closed_or_full_stdout(display: &str, dir: &Path) {
+    let play = |stdout: Stdio| {
+        Command::new(env!("CARGO_BIN_EXE_vesaray"))
+            .args([
+                "play", "--speed", "instant", "--hold", "0", "--mode", "0x100",
+            ])
+            .env("DISPLAY", display)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(stdout)
+            .stderr(Stdio::piped())
+            .output()
+            .expect("run vesaray play")
+    };
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = play(Stdio::from(writer));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "play | head: {err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("vesaray: writing"),
+        "{err}"
+    );
+    let full = std::fs::File::options()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let o = play(Stdio::from(full));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "play > /dev/full: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.ends_with("vesaray: writing to standard output: No space left on device\n"),
+        "{err}"
+    );
 }

@@ -253,7 +253,7 @@ fn a_mode_the_card_cannot_hold_names_the_scene_and_the_option() {
         2,
         "--mode",
     );
-    for needle in ["--mode 0x107", "--vram-kib 1024", "Figure 1"] {
+    for needle in ["(--mode 0x107)", "--vram-kib 1024", "Figure 1"] {
         assert!(err.contains(needle), "`{needle}` not in {err}");
     }
     let names: Vec<_> = fs::read_dir(&dir).unwrap().collect();

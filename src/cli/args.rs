@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use vesaray::scene::{check_mode, parse_features, Scene};
-use vesaray::vesa::CardConfig;
+use vesaray::vesa::raysvga::SetModeReason;
+use vesaray::vesa::{CardConfig, SetModeError};
 
 /// Options shared by commands that run RAY on the card.
 #[derive(Args, Debug, Clone)]
@@ -172,21 +173,28 @@ impl SceneArgs {
         }
         let name = match &self.scene {
             Some(path) => path.display().to_string(),
-            None => "Figure 1 (the built-in scene)".to_string(),
+            None => "Figure 1, the built-in scene".to_string(),
         };
-        let origin = match self.mode {
-            Some(_) => format!("--mode {:#x}", mode.number),
-            None => format!("its mode {:#x}", mode.number),
+        let origin = match (self.mode, &self.scene) {
+            (Some(_), _) => format!("--mode {:#x}", mode.number),
+            (None, Some(_)) => format!("mode {:#x} in [render]", mode.number),
+            (None, None) => format!("mode {:#x}", mode.number),
+        };
+        // RAY's own words for it, as VESA_SetMode would fail.
+        let error = SetModeError {
+            mode: mode.number,
+            width: mode.width,
+            height: mode.height,
+            reason: SetModeReason::NoMemory {
+                have_kib: card.vram_kib,
+                need_bytes: mode.page_bytes(),
+            },
         };
         // RAY's modes are packed (256 colours): one page is all they need.
-        let need_kib = mode.page_bytes().div_ceil(1024);
+        let least_kib = mode.page_bytes().div_ceil(64 * 1024) * 64;
         Err(Failure::input(format!(
-            "{name}: {origin} ({}x{}) needs {need_kib} KiB of video memory, but the card has {} KiB (--vram-kib {}); use --vram-kib {} or more, or a smaller --mode",
-            mode.width,
-            mode.height,
+            "{name} ({origin}): {error}; the card is --vram-kib {}: use --vram-kib {least_kib} or more, or a smaller --mode",
             card.vram_kib,
-            card.vram_kib,
-            need_kib.div_ceil(64) * 64,
         )))
     }
 }

@@ -31,10 +31,6 @@ impl Drop for Server {
     }
 }
 
-/// One X server at a time: two tests starting theirs at once would pick
-/// the same display number.
-static ONE_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 fn start_xvfb(xvfb: &Path) -> (Server, String) {
     let base = 60 + (std::process::id() % 200);
     for n in base..base + 50 {
@@ -101,7 +97,6 @@ fn play_shows_figure1_exactly_during_the_hold() {
         eprintln!();
         return;
     };
-    let _one = ONE_SERVER.lock().unwrap_or_else(|e| e.into_inner());
     let (_server, display) = start_xvfb(&xvfb);
     let dir = std::env::temp_dir().join(format!("vesaray-xvfb-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -166,23 +161,55 @@ fn play_shows_figure1_exactly_during_the_hold() {
             );
         }
     }
+    // On the same server (a second one started after it may not open).
+    play_to_a_closed_or_full_stdout(&display, &dir);
+    play_record_stopped_by_a_signal_leaves_no_file(&display);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `play`'s `Colors used` line to a closed pipe (exit 0, quietly) and to
+/// a full device (exit 1, one message), never a panic.
+fn play_to_a_closed_or_full_stdout(display: &str, dir: &Path) {
+    let play = |stdout: Stdio| {
+        Command::new(env!("CARGO_BIN_EXE_vesaray"))
+            .args([
+                "play", "--speed", "instant", "--hold", "0", "--mode", "0x100",
+            ])
+            .env("DISPLAY", display)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(stdout)
+            .stderr(Stdio::piped())
+            .output()
+            .expect("run vesaray play")
+    };
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = play(Stdio::from(writer));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "play | head: {err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("vesaray: writing"),
+        "{err}"
+    );
+    let full = std::fs::File::options()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let o = play(Stdio::from(full));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "play > /dev/full: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.ends_with("vesaray: writing to standard output: No space left on device\n"),
+        "{err}"
+    );
 }
 
 /// `play --record` stopped by a signal in the middle of the run leaves
 /// neither the recording nor its temporary file, and exits with status
 /// 128 + the signal.
-#[test]
-fn play_record_stopped_by_a_signal_leaves_no_file() {
-    let Some(xvfb) = which("Xvfb") else {
-        if std::env::var_os("VESARAY_REQUIRE_XVFB").is_some() {
-            panic!("Xvfb is required (VESARAY_REQUIRE_XVFB is set)");
-        }
-        eprintln!("!!!!!!!! SKIPPED: the window test needs Xvfb !!!!!!!!");
-        return;
-    };
-    let _one = ONE_SERVER.lock().unwrap_or_else(|e| e.into_inner());
-    let (_server, display) = start_xvfb(&xvfb);
+fn play_record_stopped_by_a_signal_leaves_no_file(display: &str) {
     let dir = std::env::temp_dir().join(format!("vesaray-xvfb-rec-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -190,7 +217,7 @@ fn play_record_stopped_by_a_signal_leaves_no_file() {
         // At the 486DX-33's pace Figure 1 takes minutes.
         let mut child = Command::new(env!("CARGO_BIN_EXE_vesaray"))
             .args(["play", "--speed", "486dx33", "--record", "run.rec"])
-            .env("DISPLAY", &display)
+            .env("DISPLAY", display)
             .current_dir(&dir)
             .stdout(Stdio::null())
             .stderr(Stdio::piped())

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use vesaray::scene::{check_mode, parse_features, Scene};
-use vesaray::vesa::CardConfig;
+use vesaray::vesa::raysvga::SetModeReason;
+use vesaray::vesa::{CardConfig, SetModeError};
 
 /// Options shared by commands that run RAY on the card.
 #[derive(Args, Debug, Clone)]
@@ -21,7 +22,8 @@ pub struct CardArgs {
 /// Options that override the scene's `[render]` table.
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// Scene file (TOML); the built-in Figure 1 scene when absent.
+    /// Scene file (TOML, at most 64 MiB); the built-in Figure 1 scene when
+    /// absent.
     pub scene: Option<PathBuf>,
     /// VESA mode: 0x100, 0x101, 0x103, 0x105 or 0x107 (hex or decimal).
     #[arg(long, value_parser = parse_mode)]
@@ -58,6 +60,20 @@ pub fn parse_mode(s: &str) -> Result<u16, String> {
     check_mode(value)
 }
 
+/// The longest time an option may give, in seconds (a day).
+pub const MAX_SECONDS: f64 = 86_400.0;
+
+/// Parses a number of seconds, 0 to [`MAX_SECONDS`] (so never infinite,
+/// NaN, negative or beyond what a `Duration` holds).
+pub fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=MAX_SECONDS).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a number of seconds between 0 and {MAX_SECONDS}"
+        )),
+    }
+}
+
 /// A failure: the message for stderr and the exit status.
 pub struct Failure {
     /// The message, printed after `vesaray: `.
@@ -81,6 +97,21 @@ impl Failure {
             message: message.to_string(),
             code: 2,
         }
+    }
+
+    /// The end of a command that has nothing more to say and is not an
+    /// error (its standard output was closed by the reader): no message,
+    /// exit status 0.
+    pub fn quiet() -> Failure {
+        Failure {
+            message: String::new(),
+            code: 0,
+        }
+    }
+
+    /// Whether this is [`Failure::quiet`]: nothing to print.
+    pub fn is_quiet(&self) -> bool {
+        self.message.is_empty()
     }
 }
 
@@ -146,6 +177,45 @@ impl SceneArgs {
             )));
         }
         Ok(scene)
+    }
+}
+
+impl SceneArgs {
+    /// Checks that `card` can hold the mode of `scene` (which
+    /// [`SceneArgs::load`] gave) before the run: the error names the
+    /// scene, where the mode comes from and `--vram-kib`.
+    pub fn check_card(&self, scene: &Scene, card: &CardConfig) -> Result<(), Failure> {
+        let Some(mode) = scene.render.vesa_mode() else {
+            return Ok(());
+        };
+        if mode.fits(card.vram_bytes()) {
+            return Ok(());
+        }
+        let name = match &self.scene {
+            Some(path) => path.display().to_string(),
+            None => "Figure 1, the built-in scene".to_string(),
+        };
+        let origin = match (self.mode, &self.scene) {
+            (Some(_), _) => format!("--mode {:#x}", mode.number),
+            (None, Some(_)) => format!("mode {:#x} in [render]", mode.number),
+            (None, None) => format!("mode {:#x}", mode.number),
+        };
+        // RAY's own words for it, as VESA_SetMode would fail.
+        let error = SetModeError {
+            mode: mode.number,
+            width: mode.width,
+            height: mode.height,
+            reason: SetModeReason::NoMemory {
+                have_kib: card.vram_kib,
+                need_bytes: mode.page_bytes(),
+            },
+        };
+        // RAY's modes are packed (256 colours): one page is all they need.
+        let least_kib = mode.page_bytes().div_ceil(64 * 1024) * 64;
+        Err(Failure::input(format!(
+            "{name} ({origin}): {error}; the card is --vram-kib {}: use --vram-kib {least_kib} or more, or a smaller --mode",
+            card.vram_kib,
+        )))
     }
 }
 

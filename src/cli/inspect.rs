@@ -3,7 +3,9 @@
 use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
+use super::stdout::print;
 use vesaray::inspect::Run;
+use vesaray::quote::quote;
 
 #[derive(Args, Debug)]
 #[command(override_usage = "vesaray inspect [OPTIONS] [SCENE] <X> <Y>")]
@@ -48,11 +50,12 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
     let coord = |name: &str, s: &str| {
         s.trim()
             .parse::<i64>()
-            .map_err(|_| Failure::input(format!("{name} must be an integer, not `{s}`")))
+            .map_err(|_| Failure::input(format!("{name} must be an integer, not `{}`", quote(s))))
     };
     let (x, y) = (coord("X", x)?, coord("Y", y)?);
     let scene = scene_args.load()?;
     let card = args.card.config()?;
+    scene_args.check_card(&scene, &card)?;
     let (width, height) = scene.render.resolution();
     if !((0..width as i64).contains(&x) && (0..height as i64).contains(&y)) {
         return Err(Failure::input(format!(
@@ -69,22 +72,8 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
     let inspection = run.inspect(x, y).map_err(fail)?;
     if args.json {
         let text = serde_json::to_string_pretty(&inspection).map_err(Failure::io)?;
-        emit(&format!("{text}\n"))
+        print(&format!("{text}\n"))
     } else {
-        emit(&inspection.to_text(&run.world))
-    }
-}
-
-/// Writes `text` to standard output; a closed pipe (`| head`) is not an
-/// error, any other failure is exit status 1.
-pub fn emit(text: &str) -> Result<(), Failure> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure {
-            code: 1,
-            message: format!("writing to standard output: {e}"),
-        }),
-        _ => Ok(()),
+        print(&inspection.to_text(&run.world))
     }
 }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
+use super::stdout::print_line;
 use vesaray::engine::{Engine, Precision};
 use vesaray::render::{render, render_reading, Outputs};
 use vesaray::scene::Scene;
@@ -75,6 +76,7 @@ fn parse_precision(s: &str) -> Result<Precision, String> {
 pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     let scene = args.scene.load()?;
     let card = args.card.config()?;
+    args.scene.check_card(&scene, &card)?;
     let outputs = Outputs {
         tga: args.tga.clone(),
         png: args.png.clone(),
@@ -95,7 +97,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
                 message: e.to_string(),
             }
         })?;
-    println!("{}", rendered.summary.colors_line());
+    print_line(&rendered.summary.colors_line())?;
     Ok(())
 }
 
@@ -115,7 +117,7 @@ pub fn run_default() -> Result<(), Failure> {
             code: e.exit_code() as u8,
             message: e.to_string(),
         })?;
-    println!("{}", rendered.summary.colors_line());
+    print_line(&rendered.summary.colors_line())?;
     eprintln!("vesaray: wrote {}", path.display());
     Ok(())
 }

@@ -6,6 +6,7 @@ use clap::Args;
 
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
+use super::stdout::print_line;
 use vesaray::output::Plan;
 use vesaray::play::{Live, TotalWork};
 use vesaray::record::{replay, RecordError, RecordReader};
@@ -65,7 +66,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         )
         .map_err(|e| failure(1)(e.to_string()))?;
         if let Some(n) = colors {
-            println!("Colors used : {n}");
+            print_line(&format!("Colors used : {n}"))?;
         }
         eprintln!("vesaray: wrote {}", png.display());
         return Ok(());
@@ -98,7 +99,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         return Ok(());
     }
     if let Some(n) = colors {
-        println!("Colors used : {n}");
+        print_line(&format!("Colors used : {n}"))?;
     }
     Ok(())
 }

@@ -131,3 +131,29 @@ fn bad_scripts_name_the_file_and_record_and_leave_no_result() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.bin"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_result_onto_the_script_or_an_endless_script_is_refused() {
+    let dir = scratch("refused");
+    let script = dir.join("s.bin");
+    let bytes = sample().to_bytes();
+    std::fs::write(&script, &bytes).unwrap();
+    // The result file named as the script: exit 2, the script untouched.
+    let alias = dir.join(".").join("s.bin");
+    let out = vesaray(&[script.as_os_str(), "--out".as_ref(), alias.as_os_str()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--out") && err.contains("the script"), "{err}");
+    assert_eq!(std::fs::read(&script).unwrap(), bytes);
+    // An endless device is refused at the limit, not read for ever.
+    let result = dir.join("r.bin");
+    let out = vesaray(&["/dev/zero".as_ref(), "--out".as_ref(), result.as_os_str()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/dev/zero: larger than 1048576 bytes"),
+        "{err}"
+    );
+    assert!(!result.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -3,20 +3,21 @@
 //! result.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::PathBuf;
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 
 use super::args::{CardArgs, Failure};
-use vesaray::output::PendingFile;
+use super::stdout::print;
+use vesaray::output::Plan;
 use vesaray::vesa::script::{Op, Script};
 use vesaray::vesa::Machine;
 
 #[derive(Args, Debug)]
 #[command(group = clap::ArgGroup::new("output").required(true).multiple(true))]
 pub struct BiosScriptArgs {
-    /// The script: 12-byte records, the last with op 0.
+    /// The script: 12-byte records, the last with op 0 (at most 1 MiB).
     script: PathBuf,
     /// Write the result file here (whole or not at all).
     #[arg(long, value_name = "RESULT", group = "output")]
@@ -61,41 +62,54 @@ fn text_line(record: usize, op: &Op, result: &[u8]) -> String {
     line
 }
 
+/// The largest script read, in bytes (87,381 records): far more than a
+/// conformance script needs, and it keeps the result file (at most 43
+/// times the script) in memory bounded.
+pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
+
+/// Reads the script file, refusing one larger than [`MAX_SCRIPT_BYTES`]
+/// (an endless device included) before it is held in memory.
+fn read_script(path: &Path) -> Result<Vec<u8>, Failure> {
+    let io = |e: std::io::Error| Failure::io(format!("{}: {e}", path.display()));
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCRIPT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_SCRIPT_BYTES {
+        return Err(Failure::input(format!(
+            "{}: larger than {MAX_SCRIPT_BYTES} bytes, the most a script may have",
+            path.display()
+        )));
+    }
+    Ok(bytes)
+}
+
 /// Runs `vesaray bios-script`.
 pub fn run(args: &BiosScriptArgs) -> Result<(), Failure> {
     let config = args.card.config()?;
-    let bytes = std::fs::read(&args.script)
-        .map_err(|e| Failure::io(format!("{}: {e}", args.script.display())))?;
+    let mut plan = Plan::new();
+    plan.input("the script", &args.script);
+    if let Some(out) = &args.out {
+        plan.output("--out", out);
+    }
+    let bytes = read_script(&args.script)?;
     let script = Script::parse(&bytes)
         .map_err(|e| Failure::input(format!("{}: {e}", args.script.display())))?;
-    let out = args
-        .out
-        .as_deref()
-        .map(PendingFile::create)
-        .transpose()
-        .map_err(Failure::io)?;
+    let out = plan.open()?.take("--out");
     let mut machine = Machine::new(config);
     let result = script.run(&mut machine);
+    if let Some(file) = out {
+        file.write_all_and_commit(&result).map_err(Failure::io)?;
+    }
     if args.text {
         let mut text = String::new();
         for step in script.steps() {
             text.push_str(&text_line(step.record, &step.op, &result[step.range]));
             text.push('\n');
         }
-        let mut stdout = std::io::stdout().lock();
-        match stdout
-            .write_all(text.as_bytes())
-            .and_then(|()| stdout.flush())
-        {
-            // A reader that stopped early (`| head`) is not a failure.
-            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                return Err(Failure::io(format!("standard output: {e}")));
-            }
-            _ => {}
-        }
-    }
-    if let Some(file) = out {
-        file.write_all_and_commit(&result).map_err(Failure::io)?;
+        // After the result file: a closed standard output must not lose it.
+        print(&text)?;
     }
     Ok(())
 }

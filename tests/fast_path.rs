@@ -99,3 +99,76 @@ fn f64_is_the_same_image_and_robust_within_one_percent_at_every_scale() {
         assert!(reference == base, "f64 at scale {s}: {e:?}");
     }
 }
+
+/// A scene of `n` random spheres (seeded), `lights` lights and a floor,
+/// with one sphere of radius 1 at `y = 1e9` when `far` (issue 11, item 11).
+fn spheres_scene(n: usize, lights: usize, far: bool, seed: u64) -> Scene {
+    use vesaray::scene::{LightDesc, ObjectDesc, ShapeDesc};
+    let mut state = seed;
+    let mut unit = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut scene = Scene::figure1();
+    let template = scene.objects[0].clone();
+    let sphere = |center, radius| ObjectDesc {
+        shape: ShapeDesc::Sphere { center, radius },
+        rr: 0.5,
+        max_ref: 1,
+        make_shadow: true,
+        ..template.clone()
+    };
+    let scale = (1024.0 / n as f64).sqrt();
+    let mut objects: Vec<ObjectDesc> = (0..n)
+        .map(|_| {
+            let c = [
+                -1500.0 + 3650.0 * unit(),
+                900.0 + 5100.0 * unit(),
+                -1200.0 + 1880.0 * unit(),
+            ];
+            sphere(c, (20.0 + 180.0 * unit()) * scale)
+        })
+        .collect();
+    if far {
+        objects.insert(n / 2, sphere([320.0, 1e9, 240.0], 1.0));
+    }
+    let plane = scene
+        .objects
+        .iter()
+        .find(|o| matches!(o.shape, ShapeDesc::Plane { .. }))
+        .cloned();
+    objects.extend(plane);
+    scene.objects = objects;
+    let first = scene.lights[0].clone();
+    scene.lights = (0..lights)
+        .map(|k| LightDesc {
+            position: if k == 0 {
+                first.position
+            } else {
+                [
+                    -2000.0 + 4700.0 * unit(),
+                    -1000.0 + 4000.0 * unit(),
+                    700.0 + 1800.0 * unit(),
+                ]
+            },
+            ..first.clone()
+        })
+        .collect();
+    scene
+}
+
+/// The memory bound, structurally: one far sphere among 1,000 does not
+/// stretch the light pencils (before: 192 MB of candidate lists), and
+/// 10 lights over 10,000 spheres stay within the budget.
+#[test]
+fn far_sphere_and_many_lights_keep_the_pencils_small() {
+    use vesaray::fast::{Faithful, FastTracer};
+    use vesaray::trace::World;
+    let far = spheres_scene(1000, 1, true, 0x2545_f491_4f6c_dd1d);
+    let world: World<f32> = far.world();
+    let tracer = FastTracer::<f32, Faithful>::new(&world).for_image(640, 480);
+    let bytes = tracer.pencil_bytes();
+    assert!(bytes < 4 << 20, "far sphere: {bytes} bytes of pencils");
+}

@@ -35,6 +35,11 @@ impl CellLists {
         &self.items[self.start[c] as usize..self.start[c + 1] as usize]
     }
 
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
     /// Number of entries over all cells.
     pub fn entries(&self) -> usize {
         self.items.len()

@@ -47,8 +47,10 @@
 //! ([`crate::robust::Robust`] kernel).
 
 pub mod analysis;
+pub mod budget;
 pub mod bvh;
 pub mod cells;
+pub mod outliers;
 pub mod packet;
 pub mod pencil;
 pub mod rows;

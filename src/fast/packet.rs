@@ -235,7 +235,22 @@ impl FastTracer<f32, Faithful> {
         loop {
             let (t, hit) = if n == 0 && !self.primary.is_empty() {
                 match candidates {
-                    Some(c) => self.primary_lanes(&v, c.iter().map(|&i| i as usize)),
+                    Some([block, wide]) => {
+                        let (mut t, mut hit) =
+                            self.primary_lanes(&v, block.iter().map(|&i| i as usize));
+                        if !wide.is_empty() {
+                            // The better of the two lists' closest hits.
+                            let (tw, hw) = self.primary_lanes(&v, wide.iter().map(|&i| i as usize));
+                            for k in 0..LANES {
+                                if hw[k] != u32::MAX
+                                    && (tw[k] < t[k] || (tw[k] == t[k] && hw[k] < hit[k]))
+                                {
+                                    (t[k], hit[k]) = (tw[k], hw[k]);
+                                }
+                            }
+                        }
+                        (t, hit)
+                    }
                     None => self.primary_lanes(&v, 0..self.primary.len()),
                 }
             } else {
@@ -453,7 +468,7 @@ impl FastTracer<f32, Faithful> {
     fn closest_lanes(&self, v: &Rays, active: &M, from: &[u32; LANES]) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
-        if self.all.bvh.is_some() {
+        if self.all.accelerated() {
             for k in 0..LANES {
                 if active[k] {
                     let (t, h) = self.reflection_closest(from[k] as usize, &v.lane(k));
@@ -481,7 +496,7 @@ impl FastTracer<f32, Faithful> {
     #[inline(always)]
     fn any_hit_lanes(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
         let mut blocked = [false; LANES];
-        if self.casters.bvh.is_some() {
+        if self.casters.accelerated() {
             for k in 0..LANES {
                 if need[k] {
                     blocked[k] = self.shadowed_towards(light, &v.lane(k), dist[k]);

@@ -31,6 +31,7 @@
 
 use super::bvh::Ball;
 use super::cells::CellLists;
+use super::outliers::{bulk_limit, extent};
 use super::tiles::interval;
 
 /// Cells per face side for `spheres` spheres: about four per sphere
@@ -53,14 +54,25 @@ pub struct Pencil {
     /// Per cell `(m * side + i) * side + j`, positions in the caller's
     /// sphere list, ascending.
     lists: CellLists,
+    /// The spheres a served ray of any cell may meet (those in most
+    /// cells), ascending, in none of the cells' lists.
+    wide: Vec<u32>,
 }
 
 impl Pencil {
     /// The pencil of lines within `delta` of `point` whose origin is at
     /// most `reach` from it and whose direction has `||v|² - 1| <= eta`,
-    /// over `spheres`, for a float type of unit roundoff
-    /// `u`; `None` when a value is not finite.
-    pub fn new(point: [f64; 3], bounds: PencilBounds, spheres: &[Ball], u: f64) -> Option<Pencil> {
+    /// over `spheres`, for a float type of unit roundoff `u`; `None` when a
+    /// value is not finite or when its lists would take more than `budget`
+    /// bytes ([`Pencil::bytes`]; the caller's rays then go through the
+    /// BVH).
+    pub fn new(
+        point: [f64; 3],
+        bounds: PencilBounds,
+        spheres: &[Ball],
+        u: f64,
+        budget: usize,
+    ) -> Option<Pencil> {
         let PencilBounds { reach, delta, eta } = bounds;
         let finite = point.iter().all(|x| x.is_finite())
             && reach.is_finite()
@@ -77,6 +89,11 @@ impl Pencil {
         }
         let side = side(spheres.len());
         let cells = 3 * side * side;
+        // The fixed part first: a pencil whose cell starts alone do not
+        // fit is not built at all.
+        if 4 * (cells + 1) > budget {
+            return None;
+        }
         let mut rects = Vec::with_capacity(spheres.len());
         for &Ball {
             center: c,
@@ -104,6 +121,21 @@ impl Pencil {
             }
             rects.push(faces);
         }
+        // A sphere in more than a quarter of the cells goes into the one
+        // list every served ray tests instead.
+        let wide: Vec<u32> = (0..spheres.len() as u32)
+            .filter(|&k| 4 * area(&rects[k as usize]) > cells)
+            .collect();
+        let mut entries = 0usize;
+        for (k, faces) in rects.iter_mut().enumerate() {
+            if wide.binary_search(&(k as u32)).is_ok() {
+                *faces = [None; 3];
+            }
+            entries += area(faces);
+        }
+        if 4 * (cells + 1 + entries + wide.len()) > budget {
+            return None;
+        }
         let lists = CellLists::new(cells, |push| {
             for (k, faces) in rects.iter().enumerate() {
                 for_cells(faces, side, |c| push(c, k as u32));
@@ -116,30 +148,53 @@ impl Pencil {
             eta,
             side,
             lists,
+            wide,
         })
     }
 
     /// The pencil around `point` for rays from the spheres and what lies
-    /// among them: `reach` the farthest sphere's distance plus its radius,
-    /// and one more; `delta = 64u(|point| + reach + 1)`, a generous bound
-    /// on how far the computed line of a shadow ray misses its light (the
-    /// rounding of `L - p`, of `!us` and of the `0.01` offset, each a few
-    /// `u` of the coordinates); `eta` as given. Rays outside these bounds
-    /// are not served.
-    pub fn around(point: [f64; 3], spheres: &[Ball], u: f64, eta: f64) -> Option<Pencil> {
-        let far = spheres
+    /// among them: `reach` the farthest extent `|c - point| + |r|` of the
+    /// bulk of the spheres ([`super::outliers`]: a far or huge sphere does
+    /// not stretch it, rays from it are not served), and one more; `delta
+    /// = 64u(|point| + reach + 1)`, a generous bound on how far the
+    /// computed line of a shadow ray misses its light (the rounding of `L -
+    /// p`, of `!us` and of the `0.01` offset, each a few `u` of the
+    /// coordinates); `eta` and `budget` as [`Pencil::new`] takes them.
+    /// Rays outside these bounds are not served.
+    pub fn around(
+        point: [f64; 3],
+        spheres: &[Ball],
+        u: f64,
+        eta: f64,
+        budget: usize,
+    ) -> Option<Pencil> {
+        let extents: Vec<f64> = spheres.iter().map(|b| extent(b, point)).collect();
+        let limit = bulk_limit(&extents);
+        let far = extents
             .iter()
-            .map(|b| dist(b.center, point) + b.radius.abs())
-            .fold(0.0f64, f64::max);
+            .filter(|&&e| e <= limit)
+            .fold(0.0f64, |a, &e| a.max(e));
         let reach = far + 1.0;
         let delta = 64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0);
-        Pencil::new(point, PencilBounds { reach, delta, eta }, spheres, u)
+        Pencil::new(point, PencilBounds { reach, delta, eta }, spheres, u, budget)
+    }
+
+    /// Bytes of the candidate lists (cell starts, entries and the wide
+    /// list), which [`Pencil::new`] keeps within its budget.
+    pub fn bytes(&self) -> usize {
+        4 * (3 * self.side * self.side + 1 + self.lists.entries() + self.wide.len())
+    }
+
+    /// The distance from the point of the farthest ray origin served.
+    pub fn reach(&self) -> f64 {
+        self.reach
     }
 
     /// The spheres that the ray with origin `o` and direction `d` can
-    /// meet, or `None` when the ray is not one this pencil serves.
+    /// meet, as two lists (its cell's and the wide list, each ascending,
+    /// disjoint), or `None` when the ray is not one this pencil serves.
     #[inline]
-    pub fn candidates(&self, o: [f64; 3], d: [f64; 3]) -> Option<&[u32]> {
+    pub fn candidates(&self, o: [f64; 3], d: [f64; 3]) -> Option<[&[u32]; 2]> {
         let w = [
             o[0] - self.point[0],
             o[1] - self.point[1],
@@ -175,7 +230,7 @@ impl Pencil {
             return None;
         }
         let c = (m * self.side + cell(a, self.side)) * self.side + cell(b, self.side);
-        Some(self.lists.get(c))
+        Some([self.lists.get(c), &self.wide])
     }
 }
 
@@ -228,6 +283,15 @@ fn cell(a: f64, side: usize) -> usize {
     (((a + 1.0) * 0.5 * side as f64) as usize).min(side - 1)
 }
 
+/// The number of cells of the per-face rectangles `faces`.
+fn area(faces: &[Option<CellRect>; 3]) -> usize {
+    faces
+        .iter()
+        .flatten()
+        .map(|&((i0, i1), (j0, j1))| (i1 - i0 + 1) * (j1 - j0 + 1))
+        .sum()
+}
+
 /// Calls `f` with every cell of the per-face rectangles `faces`.
 fn for_cells(faces: &[Option<CellRect>; 3], side: usize, mut f: impl FnMut(usize)) {
     for (m, face) in faces.iter().enumerate() {
@@ -272,7 +336,7 @@ mod tests {
             .collect();
         let light = [700.0, -400.0, 800.0];
         let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
-        let pencil = Pencil::around(light, &spheres, u, 8.0 * u).unwrap();
+        let pencil = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
         let s32: Vec<([f32; 3], f32)> = spheres
             .iter()
             .map(|b| (b.center.map(|x| x as f32), b.radius as f32))
@@ -299,12 +363,13 @@ mod tests {
                 continue;
             };
             served += 1;
-            listed += c.len();
+            listed += c[0].len() + c[1].len();
             for (i, (center, radius)) in s32.iter().enumerate() {
                 let t = sphere_intersect(*center, *radius, &v);
                 if t > 0.0 && t < f32::INFINITY {
                     hits += 1;
-                    assert!(c.contains(&(i as u32)), "ray {k}: sphere {i}");
+                    let i = i as u32;
+                    assert!(c[0].contains(&i) || c[1].contains(&i), "ray {k}: sphere {i}");
                 }
             }
         }
@@ -322,7 +387,7 @@ mod tests {
             radius: 50.0,
         }];
         let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
-        let pencil = Pencil::around([0.0; 3], &spheres, u, 8.0 * u).unwrap();
+        let pencil = Pencil::around([0.0; 3], &spheres, u, 8.0 * u, usize::MAX).unwrap();
         assert!(pencil
             .candidates([0.0, 500.0, 0.0], [0.0, -1.0, 0.0])
             .is_some());
@@ -338,6 +403,44 @@ mod tests {
         assert!(pencil
             .candidates([0.0, 500.0, 0.0], [f64::NAN, -1.0, 0.0])
             .is_none());
-        assert!(Pencil::around([f64::NAN; 3], &spheres, u, u).is_none());
+        assert!(Pencil::around([f64::NAN; 3], &spheres, u, u, usize::MAX).is_none());
+    }
+
+    /// One far sphere among many does not stretch the pencil (its reach,
+    /// and so every sphere's rectangle); a sphere around the light is in
+    /// the wide list, not in every cell; the budget is kept, and a pencil
+    /// that does not fit is not built.
+    #[test]
+    fn far_and_enclosing_spheres_keep_the_lists_small() {
+        let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+        let light = [700.0, -400.0, 800.0];
+        let mut spheres: Vec<Ball> = (0..1000)
+            .map(|_| Ball {
+                center: point(&mut rng, -2000.0, 2000.0),
+                radius: 5.0 + 100.0 * rng.unit(),
+            })
+            .collect();
+        let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
+        let near = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        spheres.insert(500, Ball {
+            center: [320.0, 1e9, 240.0],
+            radius: 1.0,
+        });
+        spheres.push(Ball {
+            center: light,
+            radius: 10.0,
+        });
+        let far = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        assert!(far.reach() < 1e4, "{}", far.reach());
+        assert_eq!(far.wide, vec![1001]);
+        let cells = 4 * (3 * far.side * far.side + 1);
+        let (a, b) = (near.bytes() - cells, far.bytes() - cells);
+        assert!(b < a + a / 10 + 64, "{a} bytes, with the far sphere {b}");
+        let fits = Pencil::around(light, &spheres, u, 8.0 * u, far.bytes()).unwrap();
+        assert_eq!(fits.bytes(), far.bytes());
+        assert!(Pencil::around(light, &spheres, u, 8.0 * u, far.bytes() - 1).is_none());
+        // A ray served before the light's own sphere: its lists name it.
+        let c = far.candidates([700.0, -400.0, 0.0], [0.0, 0.0, 1.0]).unwrap();
+        assert!(c[1].contains(&1001));
     }
 }

@@ -49,6 +49,9 @@ pub struct Tiles {
     /// Per block (row-major from the top left), object indices in
     /// declaration order.
     lists: CellLists,
+    /// The objects that did not fit in the budget, tested by every
+    /// block's rays instead, in declaration order (in no block's list).
+    wide: Vec<u32>,
 }
 
 /// A range of pixel columns or rows, inclusive.
@@ -58,13 +61,17 @@ impl Tiles {
     /// The blocks, `block_width` columns by [`BLOCK_HEIGHT`] rows, of an
     /// image of `width` columns (`X = 0 .. width-1`) and `height` rows (`Z
     /// = 1 ..= height`), or `None` when the camera gives no bounds (a
-    /// non-finite coordinate, or the camera on the screen plane `Y = 0`)
-    /// or a size is 0.
+    /// non-finite coordinate, or the camera on the screen plane `Y = 0`),
+    /// a size is 0, or the blocks alone would take more than `budget`
+    /// bytes ([`Tiles::bytes`]). Within the budget, the objects in the
+    /// most blocks are moved to the wide list, tested by every block,
+    /// until the rest fit.
     pub fn new<R: FastReal>(
         world: &World<R>,
         width: usize,
         height: usize,
         block_width: usize,
+        budget: usize,
     ) -> Option<Tiles> {
         let camera = world.camera.map(|c| c.to_f64());
         let h = -camera[1];
@@ -80,6 +87,9 @@ impl Tiles {
         let across = width.div_ceil(block_width);
         let down = height.div_ceil(BLOCK_HEIGHT);
         let blocks = across * down;
+        if 4 * (blocks + 1) > budget {
+            return None;
+        }
         // Where each object's primary hits can lie.
         let rects: Vec<Footprint> = world
             .objects
@@ -101,8 +111,30 @@ impl Tiles {
                 (z0 / BLOCK_HEIGHT, z1 / BLOCK_HEIGHT + 1),
             ),
         };
+        let area = |r: &Footprint| {
+            let ((bx0, bx1), (bz0, bz1)) = block_span(r);
+            (bx1 - bx0) * (bz1 - bz0)
+        };
+        // The objects by the number of their blocks, most first (ties:
+        // the last declared first), moved to the wide list while the
+        // lists do not fit.
+        let mut entries: usize = rects.iter().map(area).sum();
+        let mut order: Vec<u32> = (0..rects.len() as u32).collect();
+        order.sort_by_key(|&i| std::cmp::Reverse((area(&rects[i as usize]), i)));
+        let mut wide = Vec::new();
+        for &i in &order {
+            if 4 * (blocks + 1 + entries + wide.len()) <= budget {
+                break;
+            }
+            entries -= area(&rects[i as usize]);
+            wide.push(i);
+        }
+        wide.sort_unstable();
         let lists = CellLists::new(blocks, |push| {
             for (i, r) in rects.iter().enumerate() {
+                if wide.binary_search(&(i as u32)).is_ok() {
+                    continue;
+                }
                 let ((bx0, bx1), (bz0, bz1)) = block_span(r);
                 for bz in bz0..bz1 {
                     for bx in bx0..bx1 {
@@ -117,13 +149,16 @@ impl Tiles {
             block_width,
             across,
             lists,
+            wide,
         })
     }
 
     /// The candidates of the block holding pixels `x .. x + span` of row
-    /// `z`, or `None` when they are not all in one block of the image.
+    /// `z`, as two lists (the block's and the wide list, each in
+    /// declaration order, disjoint), or `None` when they are not all in
+    /// one block of the image.
     #[inline]
-    pub fn candidates(&self, x: i32, z: i32, span: usize) -> Option<&[u32]> {
+    pub fn candidates(&self, x: i32, z: i32, span: usize) -> Option<[&[u32]; 2]> {
         if x < 0 || z < 1 || z as usize > self.height || x as usize >= self.width {
             return None;
         }
@@ -131,15 +166,22 @@ impl Tiles {
         if x / self.block_width != (x + span.max(1) - 1) / self.block_width {
             return None;
         }
-        Some(
+        Some([
             self.lists
                 .get((row / BLOCK_HEIGHT) * self.across + x / self.block_width),
-        )
+            &self.wide,
+        ])
     }
 
     /// Number of entries over all blocks (for reports and tests).
     pub fn entries(&self) -> usize {
         self.lists.entries()
+    }
+
+    /// Bytes of the lists (block starts, entries and the wide list), which
+    /// [`Tiles::new`] keeps within its budget.
+    pub fn bytes(&self) -> usize {
+        4 * (self.lists.cells() + 1 + self.lists.entries() + self.wide.len())
     }
 }
 
@@ -273,7 +315,8 @@ mod tests {
         let world: World<f32> = scene.world();
         let (w, h) = scene.render.resolution();
         let (w, h) = (w as usize, h as usize);
-        let tiles = [SCALAR_WIDTH, LANES].map(|bw| Tiles::new(&world, w, h, bw).expect("bounds"));
+        let tiles = [SCALAR_WIDTH, LANES]
+            .map(|bw| Tiles::new(&world, w, h, bw, usize::MAX).expect("bounds"));
         let camera = world.camera.map(f64::from);
         let u = f32::UNIT_ROUNDOFF;
         let mut hits = 0;
@@ -300,7 +343,8 @@ mod tests {
                         bbox.3.max(row),
                     );
                     for t in &tiles {
-                        let c = t.candidates(x, z, 1).unwrap();
+                        let [c, wide] = t.candidates(x, z, 1).unwrap();
+                        assert!(wide.is_empty());
                         assert!(c.contains(&(i as u32)), "({x},{z}) object {i}");
                     }
                     if let Footprint::Rect((x0, x1), (r0, r1)) = fp {
@@ -381,12 +425,46 @@ mod tests {
         ];
         let world: World<f32> = scene.world();
         for w in [SCALAR_WIDTH, LANES] {
-            let tiles = Tiles::new(&world, 640, 480, w).unwrap();
-            assert_eq!(tiles.entries(), (640 / w) * (480 / BLOCK_HEIGHT));
-            assert_eq!(tiles.candidates(0, 480, w), Some(&[1u32][..]));
-            assert_eq!(tiles.candidates(w as i32, 1, w), Some(&[1u32][..]));
+            let tiles = Tiles::new(&world, 640, 480, w, usize::MAX).unwrap();
+            let blocks = (640 / w) * (480 / BLOCK_HEIGHT);
+            assert_eq!(tiles.entries(), blocks);
+            assert_eq!(tiles.bytes(), 4 * (2 * blocks + 1));
+            let one: &[u32] = &[1];
+            assert_eq!(tiles.candidates(0, 480, w), Some([one, &[]]));
+            assert_eq!(tiles.candidates(w as i32, 1, w), Some([one, &[]]));
             assert_eq!(tiles.candidates(4, 480, w), None);
             assert_eq!(tiles.candidates(640, 480, 1), None);
+            // Without room for the entries, the sphere around the camera
+            // is tested by every block; without room for the blocks, there
+            // are none.
+            let tiles = Tiles::new(&world, 640, 480, w, 4 * (blocks + 2)).unwrap();
+            assert_eq!(tiles.entries(), 0);
+            assert_eq!(tiles.candidates(0, 480, w), Some([&[][..], one]));
+            assert!(Tiles::new(&world, 640, 480, w, 4 * blocks).is_none());
         }
+    }
+
+    /// With a budget too small for all of them, the objects in the most
+    /// blocks are tested by every block instead, and the lists fit.
+    #[test]
+    fn the_budget_moves_the_widest_objects_out() {
+        let mut scene = Scene::figure1();
+        let world: World<f32> = scene.world();
+        let full = Tiles::new(&world, 640, 480, LANES, usize::MAX).unwrap();
+        for budget in [full.bytes(), full.bytes() - 1, full.bytes() / 2, 30_000] {
+            let tiles = Tiles::new(&world, 640, 480, LANES, budget).unwrap();
+            assert!(tiles.bytes() <= budget, "{budget}");
+            for z in (1..=480).step_by(8) {
+                for x in (0..640).step_by(LANES) {
+                    let [a, b] = full.candidates(x, z, LANES).unwrap();
+                    assert!(b.is_empty());
+                    let [c, d] = tiles.candidates(x, z, LANES).unwrap();
+                    assert!(c.iter().all(|i| a.contains(i) && !d.contains(i)));
+                    assert!(a.iter().all(|i| c.contains(i) || d.contains(i)));
+                }
+            }
+        }
+        scene.objects.clear();
+        assert!(Tiles::new(&scene.world::<f32>(), 640, 480, LANES, 0).is_none());
     }
 }

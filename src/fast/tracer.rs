@@ -8,7 +8,9 @@
 use std::marker::PhantomData;
 
 use super::analysis::Plan;
-use super::bvh::{Ball, Bvh, RayBounds, Visit};
+use super::budget::MemoryBudget;
+use super::bvh::{Ball, Bvh, Visit};
+use super::outliers::split;
 use super::pencil::Pencil;
 use super::tiles::{Tiles, SCALAR_WIDTH};
 use super::{FastReal, Kernel};
@@ -22,6 +24,11 @@ use crate::trace::{plane_intersect, plane_t, sphere_t, Color, Object, Shape, Vec
 /// 64 spheres of many-256, 9% more on its first 80).
 pub const DEFAULT_BVH_THRESHOLD: usize = 64;
 
+/// At most this many trees per set of objects: the bulk of the spheres,
+/// the bulk of the outliers, and so on ([`super::outliers`]); the last
+/// takes all that is left.
+pub const MAX_GROUPS: usize = 4;
+
 /// A set of objects to intersect (all objects, or the shadow casters).
 #[derive(Debug, Clone)]
 pub(super) struct Accel<R> {
@@ -31,8 +38,22 @@ pub(super) struct Accel<R> {
     spheres: Vec<(u32, [R; 3], R)>,
     /// The planes as `(index, normal, d)`, in declaration order.
     planes: Vec<(u32, [R; 3], R)>,
-    /// Over `spheres`, when there are enough of them.
-    pub(super) bvh: Option<Bvh>,
+    /// Trees over the spheres, when there are enough of them: over their
+    /// bulk, then over the bulk of the outliers, and so on. Empty: the
+    /// listing's loop over `linear`.
+    groups: Vec<Group<R>>,
+    /// With `groups`, the spheres in none of them (fewer outliers than
+    /// make a tree), tested one by one.
+    loose: Vec<(u32, [R; 3], R)>,
+}
+
+/// A tree over some of a set's spheres.
+#[derive(Debug, Clone)]
+struct Group<R> {
+    bvh: Bvh,
+    /// Its spheres as `(index, centre, radius)`, in declaration order:
+    /// item `k` of the tree is `spheres[k]`.
+    spheres: Vec<(u32, [R; 3], R)>,
     /// The tree's spheres in its item order, for whole-leaf tests.
     leaves: LeafSpheres<R>,
 }
@@ -92,9 +113,107 @@ impl<R: FastReal> LeafSpheres<R> {
     }
 }
 
+impl<R: FastReal> Group<R> {
+    /// `better` of every sphere of this tree with a valid `t` for ray `v`
+    /// (origin `o`, direction `d` in `f64`) at most `limit`, into `best`.
+    #[inline]
+    fn closest<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        (o, d): ([f64; 3], [f64; 3]),
+        limit: f64,
+        best: &mut (R, u32),
+    ) {
+        let Some(rb) = self.bvh.bounds(o, d) else {
+            for &(i, c, r) in &self.spheres {
+                better(best, K::sphere(c, r, v), i);
+            }
+            return;
+        };
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            self.bvh.traverse_leaves(&rb, limit, |first, count| {
+                let t = leaves.leaf_t(first, v);
+                // Most leaves hold no hit: one vectorised test first.
+                let mut any = false;
+                for &t in &t {
+                    any |= t < R::NO_INTERSECTION;
+                }
+                if !any {
+                    return Visit::Continue;
+                }
+                let mut changed = false;
+                for (&t, &i) in t.iter().zip(&leaves.index[first..first + count]) {
+                    changed |= better(best, t, i);
+                }
+                if changed {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        } else {
+            self.bvh.traverse(&rb, limit, |k| {
+                let (i, c, r) = self.spheres[k as usize];
+                if better(best, K::sphere(c, r, v), i) {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        }
+    }
+
+    /// Some sphere of this tree blocks ray `v` (`blocks(t)`), found by a
+    /// traversal up to `dist`.
+    #[inline]
+    fn any_hit<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        (o, d): ([f64; 3], [f64; 3]),
+        dist: f64,
+        blocks: impl Fn(R) -> bool,
+    ) -> bool {
+        let Some(rb) = self.bvh.bounds(o, d) else {
+            return self
+                .spheres
+                .iter()
+                .any(|&(_, c, r)| blocks(K::sphere(c, r, v)));
+        };
+        let mut found = false;
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            self.bvh.traverse_leaves(&rb, dist, |first, count| {
+                let t = leaves.leaf_t(first, v);
+                let mut any = false;
+                for &t in &t[..count] {
+                    any |= blocks(t);
+                }
+                if any {
+                    found = true;
+                    Visit::Stop
+                } else {
+                    Visit::Continue
+                }
+            });
+            return found;
+        }
+        self.bvh.traverse(&rb, dist, |k| {
+            let (_, c, r) = self.spheres[k as usize];
+            if blocks(K::sphere(c, r, v)) {
+                found = true;
+                Visit::Stop
+            } else {
+                Visit::Continue
+            }
+        });
+        found
+    }
+}
+
 impl<R: FastReal> Accel<R> {
     /// The objects `keep` selects; `balls` are their spheres in `f64`
-    /// ([`sphere_balls`] of the same selection), for the BVH.
+    /// ([`sphere_balls`] of the same selection), for the trees.
     fn new(
         world: &World<R>,
         keep: impl Fn(usize) -> bool,
@@ -115,7 +234,9 @@ impl<R: FastReal> Accel<R> {
             }
         }
         debug_assert_eq!(balls.len(), spheres.len());
-        let bvh = (spheres.len() >= bvh_threshold).then(|| {
+        let mut groups = Vec::new();
+        let mut rest: Vec<u32> = Vec::new();
+        if spheres.len() >= bvh_threshold {
             let mut points = vec![world.camera.map(|x: R| x.to_f64())];
             points.extend(
                 world
@@ -123,18 +244,47 @@ impl<R: FastReal> Accel<R> {
                     .iter()
                     .map(|l| l.position.map(|x: R| x.to_f64())),
             );
-            Bvh::new(balls, R::UNIT_ROUNDOFF, &points)
-        });
-        let leaves = bvh
-            .as_ref()
-            .map_or_else(LeafSpheres::default, |b| LeafSpheres::new(b, &spheres));
+            rest = (0..spheres.len() as u32).collect();
+            while !rest.is_empty() && rest.len() >= bvh_threshold {
+                let (mut bulk, mut out) = if groups.len() + 1 < MAX_GROUPS {
+                    split(balls, &rest)
+                } else {
+                    (Vec::new(), Vec::new())
+                };
+                if bulk.is_empty() {
+                    (bulk, out) = (std::mem::take(&mut rest), Vec::new());
+                }
+                let group_balls: Vec<Ball> = bulk.iter().map(|&k| balls[k as usize]).collect();
+                let group_spheres: Vec<_> = bulk.iter().map(|&k| spheres[k as usize]).collect();
+                let bvh = Bvh::new(&group_balls, R::UNIT_ROUNDOFF, &points);
+                let leaves = LeafSpheres::new(&bvh, &group_spheres);
+                groups.push(Group {
+                    bvh,
+                    spheres: group_spheres,
+                    leaves,
+                });
+                rest = out;
+            }
+        }
+        let loose = rest.iter().map(|&k| spheres[k as usize]).collect();
         Accel {
             linear,
             spheres,
             planes,
-            bvh,
-            leaves,
+            groups,
+            loose,
         }
+    }
+
+    /// Whether the spheres go through trees (else the listing's loop).
+    #[inline]
+    pub(super) fn accelerated(&self) -> bool {
+        !self.groups.is_empty()
+    }
+
+    /// The trees over the spheres (for reports and tests).
+    pub(super) fn trees(&self) -> impl Iterator<Item = &Bvh> {
+        self.groups.iter().map(|g| &g.bvh)
     }
 
     #[inline(always)]
@@ -145,20 +295,11 @@ impl<R: FastReal> Accel<R> {
         }
     }
 
-    fn bounds(&self, v: &Vector<R>) -> Option<(&Bvh, RayBounds)> {
-        let bvh = self.bvh.as_ref()?;
-        let rb = bvh.bounds(
-            [v.x.to_f64(), v.y.to_f64(), v.z.to_f64()],
-            [v.dx.to_f64(), v.dy.to_f64(), v.dz.to_f64()],
-        )?;
-        Some((bvh, rb))
-    }
-
     /// `Scene::ClosestIntersect` over this set: the smallest valid `t`
     /// (`0 < t < NO_INTERSECTION`), the first declared object on ties.
     #[inline]
     pub(super) fn closest<K: Kernel<R>>(&self, v: &Vector<R>) -> (R, Option<usize>) {
-        let Some((bvh, rb)) = self.bounds(v) else {
+        if self.groups.is_empty() {
             // The listing's loop.
             let mut tmin = R::NO_INTERSECTION;
             let mut hit = None;
@@ -170,51 +311,26 @@ impl<R: FastReal> Accel<R> {
                 }
             }
             return (tmin, hit);
-        };
+        }
         // Order-independent form of the listing's rule: smallest t, then
         // smallest index.
         let mut best = (R::NO_INTERSECTION, u32::MAX);
-        // Planes first: their hit bounds the traversal (the rule above
-        // does not depend on the order).
+        // Planes and loose spheres first: their hit bounds the traversals
+        // (the rule above does not depend on the order).
         for &(i, n, d) in &self.planes {
             better(&mut best, plane_intersect(n, d, v), i);
         }
-        let limit = if best.1 == u32::MAX {
-            f64::INFINITY
-        } else {
-            best.0.to_f64()
-        };
-        if K::LISTING_SPHERE {
-            let leaves = &self.leaves;
-            bvh.traverse_leaves(&rb, limit, |first, count| {
-                let t = leaves.leaf_t(first, v);
-                // Most leaves hold no hit: one vectorised test first.
-                let mut any = false;
-                for &t in &t {
-                    any |= t < R::NO_INTERSECTION;
-                }
-                if !any {
-                    return Visit::Continue;
-                }
-                let mut changed = false;
-                for (&t, &i) in t.iter().zip(&leaves.index[first..first + count]) {
-                    changed |= better(&mut best, t, i);
-                }
-                if changed {
-                    Visit::Limit(best.0.to_f64())
-                } else {
-                    Visit::Continue
-                }
-            });
-        } else {
-            bvh.traverse(&rb, limit, |k| {
-                let (i, c, r) = self.spheres[k as usize];
-                if better(&mut best, K::sphere(c, r, v), i) {
-                    Visit::Limit(best.0.to_f64())
-                } else {
-                    Visit::Continue
-                }
-            });
+        for &(i, c, r) in &self.loose {
+            better(&mut best, K::sphere(c, r, v), i);
+        }
+        let ray = origin_direction(v);
+        for g in &self.groups {
+            let limit = if best.1 == u32::MAX {
+                f64::INFINITY
+            } else {
+                best.0.to_f64()
+            };
+            g.closest::<K>(v, ray, limit, &mut best);
         }
         if best.1 == u32::MAX {
             (R::NO_INTERSECTION, None)
@@ -229,75 +345,61 @@ impl<R: FastReal> Accel<R> {
     #[inline]
     fn any_hit<K: Kernel<R>>(&self, v: &Vector<R>, dist: R) -> bool {
         let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
-        let Some((bvh, rb)) = self.bounds(v) else {
+        if self.groups.is_empty() {
             return self
                 .linear
                 .iter()
                 .any(|(_, shape)| blocks(Self::intersect::<K>(shape, v)));
-        };
+        }
         if self
             .planes
             .iter()
             .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
+            || self
+                .loose
+                .iter()
+                .any(|&(_, c, r)| blocks(K::sphere(c, r, v)))
         {
             return true;
         }
-        let mut found = false;
-        if K::LISTING_SPHERE {
-            let leaves = &self.leaves;
-            bvh.traverse_leaves(&rb, dist.to_f64(), |first, count| {
-                let t = leaves.leaf_t(first, v);
-                let mut any = false;
-                for &t in &t[..count] {
-                    any |= blocks(t);
-                }
-                if any {
-                    found = true;
-                    Visit::Stop
-                } else {
-                    Visit::Continue
-                }
-            });
-            return found;
-        }
-        bvh.traverse(&rb, dist.to_f64(), |k| {
-            let (_, c, r) = self.spheres[k as usize];
-            if blocks(K::sphere(c, r, v)) {
-                found = true;
-                Visit::Stop
-            } else {
-                Visit::Continue
-            }
-        });
-        found
+        let ray = origin_direction(v);
+        self.groups
+            .iter()
+            .any(|g| g.any_hit::<K>(v, ray, dist.to_f64(), blocks))
     }
 }
 
 impl<R: FastReal> Accel<R> {
     /// [`Accel::any_hit`] over the planes and the spheres at positions
-    /// `candidates` of `spheres` (holding every sphere that can block).
+    /// `candidates` (two lists) of `spheres` (holding every sphere that
+    /// can block).
     #[inline]
-    fn any_hit_in<K: Kernel<R>>(&self, v: &Vector<R>, dist: R, candidates: &[u32]) -> bool {
+    fn any_hit_in<K: Kernel<R>>(&self, v: &Vector<R>, dist: R, candidates: [&[u32]; 2]) -> bool {
         let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
         self.planes
             .iter()
             .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
-            || candidates.iter().any(|&k| {
+            || candidates.iter().copied().flatten().any(|&k| {
                 let (_, c, r) = self.spheres[k as usize];
                 blocks(K::sphere(c, r, v))
             })
     }
 
     /// [`Accel::closest`] over the planes and the spheres at positions
-    /// `candidates` of `spheres` (holding every sphere that can give a
-    /// valid `t`): the smallest valid `t`, the first declared on ties.
+    /// `candidates` (two lists) of `spheres` (holding every sphere that
+    /// can give a valid `t`): the smallest valid `t`, the first declared on
+    /// ties.
     #[inline]
-    fn closest_in<K: Kernel<R>>(&self, v: &Vector<R>, candidates: &[u32]) -> (R, Option<usize>) {
+    fn closest_in<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        candidates: [&[u32]; 2],
+    ) -> (R, Option<usize>) {
         let mut best = (R::NO_INTERSECTION, u32::MAX);
         for &(i, n, d) in &self.planes {
             better(&mut best, plane_intersect(n, d, v), i);
         }
-        for &k in candidates {
+        for &k in candidates.iter().copied().flatten() {
             let (i, c, r) = self.spheres[k as usize];
             better(&mut best, K::sphere(c, r, v), i);
         }
@@ -360,6 +462,9 @@ pub struct FastTracer<R, K> {
     /// rays through the camera's mirror image can meet (with the
     /// listing's kernel, when the objects have a BVH).
     mirrors: Vec<Option<Pencil>>,
+    /// The budget given to [`FastTracer::with_budget`]; `None`:
+    /// [`MemoryBudget::for_scene`].
+    budget: Option<MemoryBudget>,
     kernel: PhantomData<K>,
 }
 
@@ -372,6 +477,22 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// As [`FastTracer::new`], with a BVH from `threshold` spheres on
     /// (tests use 1 to exercise the tree on small scenes).
     pub fn with_bvh_threshold(world: &World<R>, threshold: usize) -> Self {
+        Self::build(world, threshold, None)
+    }
+
+    /// As [`FastTracer::with_bvh_threshold`], with the candidate lists
+    /// held to `budget` instead of [`MemoryBudget::for_scene`] (tests use
+    /// small budgets to exercise what does not fit).
+    pub fn with_budget(world: &World<R>, threshold: usize, budget: MemoryBudget) -> Self {
+        Self::build(world, threshold, Some(budget))
+    }
+
+    fn build(world: &World<R>, threshold: usize, budget: Option<MemoryBudget>) -> Self {
+        let pencil_budget = budget
+            .unwrap_or_else(|| {
+                MemoryBudget::for_scene(world.objects.len(), world.lights.len(), 0)
+            })
+            .pencils;
         let plan = Plan::new(world);
         let is_caster = |i: usize| world.objects[i].make_shadow;
         let every_caster = world.objects.iter().all(|o| o.make_shadow);
@@ -390,10 +511,10 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         // The trees and the pencils do not depend on each other: the
         // pencils are built on threads of their own meanwhile.
         let (all, casters, pencils, mirrors) = std::thread::scope(|s| {
-            let pencils =
-                light_pencils.then(|| s.spawn(|| Self::light_pencils(world, casters_balls)));
-            let mirrors =
-                mirror_pencils.then(|| s.spawn(|| Self::mirror_pencils(world, &all_balls)));
+            let pencils = light_pencils
+                .then(|| s.spawn(|| Self::light_pencils(world, casters_balls, pencil_budget)));
+            let mirrors = mirror_pencils
+                .then(|| s.spawn(|| Self::mirror_pencils(world, &all_balls, pencil_budget)));
             let all = Accel::new(world, |_| true, &all_balls, threshold);
             // Every object casting shadows (the usual case): the same
             // set, the same tree.
@@ -448,26 +569,33 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             tiles: None,
             pencils,
             mirrors,
+            budget,
             kernel: PhantomData,
         }
     }
 
     /// Per light, the casters each direction of its shadow rays can meet
-    /// (`balls`: the casters' spheres).
-    fn light_pencils(world: &World<R>, balls: &[Ball]) -> Vec<Option<Pencil>> {
+    /// (`balls`: the casters' spheres), within `budget` bytes for all:
+    /// the lights in order while they fit, the others without a pencil.
+    fn light_pencils(world: &World<R>, balls: &[Ball], mut budget: usize) -> Vec<Option<Pencil>> {
         let u = R::UNIT_ROUNDOFF;
         world
             .lights
             .iter()
-            // `!us` is a unit vector within 6u: allow 8u.
-            .map(|l| Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u))
+            .map(|l| {
+                // `!us` is a unit vector within 6u: allow 8u.
+                let p = Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u, budget);
+                budget -= p.as_ref().map_or(0, Pencil::bytes);
+                p
+            })
             .collect()
     }
 
     /// Per object, for reflective planes: the objects (`balls`: all the
     /// spheres) that reflections of primary rays, whose lines pass near
-    /// the camera's mirror image, can meet.
-    fn mirror_pencils(world: &World<R>, balls: &[Ball]) -> Vec<Option<Pencil>> {
+    /// the camera's mirror image, can meet; within `budget` bytes for all,
+    /// as [`FastTracer::light_pencils`].
+    fn mirror_pencils(world: &World<R>, balls: &[Ball], mut budget: usize) -> Vec<Option<Pencil>> {
         let u = R::UNIT_ROUNDOFF;
         let camera = world.camera.map(|x| x.to_f64());
         world
@@ -481,7 +609,9 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
                         (n[0] * camera[0] + n[1] * camera[1] + n[2] * camera[2] + d.to_f64()) / n2;
                     let image = [0, 1, 2].map(|a| camera[a] - 2.0 * s * n[a]);
                     // The reflected direction of two unit vectors.
-                    Pencil::around(image, balls, u, 64.0 * u)
+                    let p = Pencil::around(image, balls, u, 64.0 * u, budget);
+                    budget -= p.as_ref().map_or(0, Pencil::bytes);
+                    p
                 }
                 _ => None,
             })
@@ -497,9 +627,38 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             // As wide as the pixels traced together, at least
             // `SCALAR_WIDTH`.
             let block_width = K::ROW_LANES.max(SCALAR_WIDTH);
-            self.tiles = Tiles::new(&self.world, width, height, block_width);
+            let budget = self.budget.map_or_else(
+                || {
+                    let pixels = width.saturating_mul(height);
+                    let (objects, lights) = (self.world.objects.len(), self.world.lights.len());
+                    MemoryBudget::for_scene(objects, lights, pixels).tiles
+                },
+                |b| b.tiles,
+            );
+            self.tiles = Tiles::new(&self.world, width, height, block_width, budget);
         }
         self
+    }
+
+    /// Bytes held by the pencils' candidate lists (lights and mirrors).
+    pub fn pencil_bytes(&self) -> usize {
+        self.pencils
+            .iter()
+            .chain(&self.mirrors)
+            .flatten()
+            .map(Pencil::bytes)
+            .sum()
+    }
+
+    /// The trees over the spheres of all objects and of the shadow
+    /// casters (for reports and tests).
+    pub fn trees(&self) -> (Vec<&Bvh>, Vec<&Bvh>) {
+        (self.all.trees().collect(), self.casters.trees().collect())
+    }
+
+    /// Per light, whether its shadow rays have a pencil.
+    pub fn light_pencils_built(&self) -> Vec<bool> {
+        self.pencils.iter().map(Option::is_some).collect()
     }
 
     /// The candidate lists of the pixel blocks, if any.
@@ -596,7 +755,21 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             return self.all.closest::<K>(v);
         }
         match self.tiles.as_ref().and_then(|t| t.candidates(x, z, 1)) {
-            Some(c) => self.primary_closest(v, c.iter().map(|&i| i as usize)),
+            Some([block, wide]) => {
+                let a = self.primary_closest(v, block.iter().map(|&i| i as usize));
+                if wide.is_empty() {
+                    return a;
+                }
+                let b = self.primary_closest(v, wide.iter().map(|&i| i as usize));
+                // Each is the smallest valid `t` of its list, the first
+                // declared on ties: so is the better of the two.
+                let key = |h: Option<usize>| h.map_or(usize::MAX, |i| i);
+                if b.1.is_some() && (b.0 < a.0 || (b.0 == a.0 && key(b.1) < key(a.1))) {
+                    b
+                } else {
+                    a
+                }
+            }
             None => self.primary_closest(v, 0..self.primary.len()),
         }
     }

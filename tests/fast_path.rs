@@ -160,15 +160,33 @@ fn spheres_scene(n: usize, lights: usize, far: bool, seed: u64) -> Scene {
 }
 
 /// The memory bound, structurally: one far sphere among 1,000 does not
-/// stretch the light pencils (before: 192 MB of candidate lists), and
-/// 10 lights over 10,000 spheres stay within the budget.
+/// stretch the light pencils (before: 381 MB of candidate lists) or the
+/// trees (it is left out of them), and 10 lights over 10,000 spheres keep
+/// every list within its budget, which is `O(objects + pixels)`.
 #[test]
-fn far_sphere_and_many_lights_keep_the_pencils_small() {
+fn far_sphere_and_many_lights_keep_the_lists_within_budget() {
+    use vesaray::fast::budget::MemoryBudget;
     use vesaray::fast::{Faithful, FastTracer};
     use vesaray::trace::World;
-    let far = spheres_scene(1000, 1, true, 0x2545_f491_4f6c_dd1d);
-    let world: World<f32> = far.world();
-    let tracer = FastTracer::<f32, Faithful>::new(&world).for_image(640, 480);
-    let bytes = tracer.pencil_bytes();
-    assert!(bytes < 4 << 20, "far sphere: {bytes} bytes of pencils");
+    let pixels = 640 * 480;
+    for (n, lights, far) in [(1000, 1, false), (1000, 1, true), (10_000, 10, true)] {
+        let scene = spheres_scene(n, lights, far, 0x2545_f491_4f6c_dd1d);
+        let world: World<f32> = scene.world();
+        let tracer = FastTracer::<f32, Faithful>::new(&world).for_image(640, 480);
+        let budget = MemoryBudget::for_scene(world.objects.len(), lights, pixels);
+        let pencils = tracer.pencil_bytes();
+        let tiles = tracer.tiles().map_or(0, |t| t.bytes());
+        // Light pencils and mirror pencils: a budget each.
+        assert!(pencils <= 2 * budget.pencils, "{n}x{lights}: {pencils} bytes");
+        assert!(tiles <= budget.tiles, "{n}x{lights}: {tiles} bytes of blocks");
+        assert_eq!(tracer.light_pencils_built(), vec![true; lights]);
+        let (all, casters) = tracer.trees();
+        let in_trees: usize = all.iter().chain(&casters).map(|t| t.items().len()).sum();
+        assert_eq!(in_trees, 2 * n, "{n}x{lights}: the far sphere is left out");
+        if n == 1000 {
+            // About 4 cells per sphere and a cube of 126 x 126 cells per
+            // face, for the light and the floor's mirror image.
+            assert!(pencils < 3 << 20, "{n}x{lights} far {far}: {pencils} bytes");
+        }
+    }
 }

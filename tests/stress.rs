@@ -6,6 +6,7 @@
 use proptest::prelude::*;
 
 use vesaray::engine::{Engine, Precision};
+use vesaray::fast::budget::MemoryBudget;
 use vesaray::fast::{Faithful, FastTracer};
 use vesaray::raytrace::Ending;
 use vesaray::robust::{sphere_intersect_robust, Robust};
@@ -331,6 +332,63 @@ proptest! {
             let shadowed = !(blocker.is_none() || t > dist);
             prop_assert_eq!(bvh.shadowed(&v, dist), shadowed);
             prop_assert_eq!(bvh.shadowed(&v, f32::NAN), blocker.is_some());
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
+
+    /// fast == faithful, bit for bit, on random scenes with a far sphere
+    /// (radius 1 at `y = 1e9`) or a huge one among the others, up to 9
+    /// lights, and memory budgets small enough that some pencils are not
+    /// built and some objects leave the pixel blocks' lists (issue 11):
+    /// the outliers' trees, the wide lists and the fallbacks.
+    #[test]
+    fn fast_equals_faithful_with_outliers_and_small_budgets(
+        scene in arb_scene(),
+        outlier in (0usize..16, prop::sample::select(vec![([320.0, 1e9, 240.0], 1.0), ([-3e4, 1e6, 2e3], 5e5), ([300.0, 700.0, 240.0], 1e7), ([0.0; 3], 0.0)])),
+        extra_lights in prop::collection::vec(prop::array::uniform3(-3000.0f64..3000.0), 0..6),
+        pencils in prop::sample::select(vec![0usize, 3100, 4000, 8000, 1 << 20]),
+        tiles in prop::sample::select(vec![0usize, 4010, 4100, 6000, usize::MAX]),
+        threshold in prop::sample::select(vec![1usize, 2, 64]),
+        rows in prop::collection::vec(1i32..=400, 2),
+        pixels in prop::collection::vec((0i32..640, 1i32..=400), 32),
+    ) {
+        let mut scene = scene;
+        let (at, (mut center, mut radius)) = outlier;
+        if radius == 0.0 {
+            // A big sphere right next to the first light, between it and
+            // the scene: in most of the light pencil's cells.
+            let l = scene.lights[0].position;
+            let to = [320.0 - l[0], 1000.0 - l[1], 240.0 - l[2]];
+            let d = (to[0] * to[0] + to[1] * to[1] + to[2] * to[2]).sqrt().max(1.0);
+            radius = 0.3 * d;
+            center = [0, 1, 2].map(|a| l[a] + 1.1 * radius * to[a] / d);
+        }
+        let mut far = scene.objects[0].clone();
+        far.shape = ShapeDesc::Sphere { center, radius };
+        far.make_shadow = true;
+        scene.objects.insert(at.min(scene.objects.len()), far);
+        for p in extra_lights {
+            let mut light = scene.lights[0].clone();
+            light.position = p;
+            scene.lights.push(light);
+        }
+        let world: World<f32> = scene.world();
+        let budget = MemoryBudget { pencils, tiles };
+        let fast = FastTracer::<f32, Faithful>::with_budget(&world, threshold, budget).for_image(640, 400);
+        let mut row = vec![Color::default(); 640];
+        for &z in &rows {
+            fast.row_into(z, &mut row);
+            for (x, got) in row.iter().enumerate() {
+                let want = world.pixel(x as i32, z);
+                prop_assert!(same(*got, want), "packet at ({x},{z}) {got:?} {want:?}");
+            }
+        }
+        for &(x, z) in &pixels {
+            let (got, want) = (fast.pixel(x, z), world.pixel(x, z));
+            prop_assert!(same(got, want), "pixel at ({x},{z}) {got:?} {want:?}");
         }
     }
 }

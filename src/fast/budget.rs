@@ -13,7 +13,7 @@
 /// The fixed part of each budget: 16 MiB.
 pub const BASE_BYTES: usize = 16 << 20;
 /// Bytes of the pencils' budget per object and per light.
-pub const PENCIL_BYTES_PER_OBJECT: usize = 256;
+pub const PENCIL_BYTES_PER_OBJECT: usize = 1024;
 /// Bytes of the pixel blocks' budget per object and per pixel.
 pub const TILE_BYTES_PER_OBJECT_OR_PIXEL: usize = 16;
 
@@ -54,7 +54,7 @@ mod tests {
     #[test]
     fn budgets_grow_with_the_scene_and_saturate() {
         let b = MemoryBudget::for_scene(1000, 1, 640 * 480);
-        assert_eq!(b.pencils, (16 << 20) + 1001 * 256);
+        assert_eq!(b.pencils, (16 << 20) + 1001 * 1024);
         assert_eq!(b.tiles, (16 << 20) + (1000 + 307_200) * 16);
         let huge = MemoryBudget::for_scene(usize::MAX, 1, usize::MAX);
         assert_eq!((huge.pencils, huge.tiles), (usize::MAX, usize::MAX));

@@ -112,13 +112,13 @@ fn spheres_scene(n: usize, lights: usize, far: bool, seed: u64) -> Scene {
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     let mut scene = Scene::figure1();
-    let template = scene.objects[0].clone();
+    let template = scene.objects[0];
     let sphere = |center, radius| ObjectDesc {
         shape: ShapeDesc::Sphere { center, radius },
         rr: 0.5,
         max_ref: 1,
         make_shadow: true,
-        ..template.clone()
+        ..template
     };
     let scale = (1024.0 / n as f64).sqrt();
     let mut objects: Vec<ObjectDesc> = (0..n)
@@ -138,10 +138,10 @@ fn spheres_scene(n: usize, lights: usize, far: bool, seed: u64) -> Scene {
         .objects
         .iter()
         .find(|o| matches!(o.shape, ShapeDesc::Plane { .. }))
-        .cloned();
+        .copied();
     objects.extend(plane);
     scene.objects = objects;
-    let first = scene.lights[0].clone();
+    let first = scene.lights[0];
     scene.lights = (0..lights)
         .map(|k| LightDesc {
             position: if k == 0 {
@@ -153,7 +153,7 @@ fn spheres_scene(n: usize, lights: usize, far: bool, seed: u64) -> Scene {
                     700.0 + 1800.0 * unit(),
                 ]
             },
-            ..first.clone()
+            ..first
         })
         .collect();
     scene
@@ -177,8 +177,14 @@ fn far_sphere_and_many_lights_keep_the_lists_within_budget() {
         let pencils = tracer.pencil_bytes();
         let tiles = tracer.tiles().map_or(0, |t| t.bytes());
         // Light pencils and mirror pencils: a budget each.
-        assert!(pencils <= 2 * budget.pencils, "{n}x{lights}: {pencils} bytes");
-        assert!(tiles <= budget.tiles, "{n}x{lights}: {tiles} bytes of blocks");
+        assert!(
+            pencils <= 2 * budget.pencils,
+            "{n}x{lights}: {pencils} bytes"
+        );
+        assert!(
+            tiles <= budget.tiles,
+            "{n}x{lights}: {tiles} bytes of blocks"
+        );
         assert_eq!(tracer.light_pencils_built(), vec![true; lights]);
         let (all, casters) = tracer.trees();
         let in_trees: usize = all.iter().chain(&casters).map(|t| t.items().len()).sum();

@@ -366,12 +366,12 @@ proptest! {
             radius = 0.3 * d;
             center = [0, 1, 2].map(|a| l[a] + 1.1 * radius * to[a] / d);
         }
-        let mut far = scene.objects[0].clone();
+        let mut far = scene.objects[0];
         far.shape = ShapeDesc::Sphere { center, radius };
         far.make_shadow = true;
         scene.objects.insert(at.min(scene.objects.len()), far);
         for p in extra_lights {
-            let mut light = scene.lights[0].clone();
+            let mut light = scene.lights[0];
             light.position = p;
             scene.lights.push(light);
         }

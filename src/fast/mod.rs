@@ -41,6 +41,15 @@
 //!   cube around the point. A ray is served only after its own line,
 //!   origin and direction are measured to be within the pencil's bounds;
 //!   other rays go through the BVH.
+//! - [`outliers`] keeps a far or huge sphere from stretching the bounds
+//!   of the trees and the pencils over the whole scene: the bulk of the
+//!   spheres gets a tree of its own, the outliers further trees or, when
+//!   few, a test each; a pencil's reach covers the bulk only.
+//! - [`budget::MemoryBudget`] holds the pencils' and the blocks' lists to
+//!   `O(objects + pixels)` bytes: a pencil that does not fit is not built
+//!   (the BVH serves its rays), objects that do not fit in the blocks'
+//!   lists are tested by every primary ray; both ways give the same hits,
+//!   the first declared object winning ties.
 //!
 //! The same machinery, generic over [`Real`] and a [`Kernel`], runs the
 //! `f64` reference ([`Faithful`] kernel on `f64`) and the robust `f32` path

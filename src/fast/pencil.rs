@@ -176,7 +176,13 @@ impl Pencil {
             .fold(0.0f64, |a, &e| a.max(e));
         let reach = far + 1.0;
         let delta = 64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0);
-        Pencil::new(point, PencilBounds { reach, delta, eta }, spheres, u, budget)
+        Pencil::new(
+            point,
+            PencilBounds { reach, delta, eta },
+            spheres,
+            u,
+            budget,
+        )
     }
 
     /// Bytes of the candidate lists (cell starts, entries and the wide
@@ -369,7 +375,10 @@ mod tests {
                 if t > 0.0 && t < f32::INFINITY {
                     hits += 1;
                     let i = i as u32;
-                    assert!(c[0].contains(&i) || c[1].contains(&i), "ray {k}: sphere {i}");
+                    assert!(
+                        c[0].contains(&i) || c[1].contains(&i),
+                        "ray {k}: sphere {i}"
+                    );
                 }
             }
         }
@@ -422,10 +431,13 @@ mod tests {
             .collect();
         let u = <f32 as crate::fast::FastReal>::UNIT_ROUNDOFF;
         let near = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
-        spheres.insert(500, Ball {
-            center: [320.0, 1e9, 240.0],
-            radius: 1.0,
-        });
+        spheres.insert(
+            500,
+            Ball {
+                center: [320.0, 1e9, 240.0],
+                radius: 1.0,
+            },
+        );
         spheres.push(Ball {
             center: light,
             radius: 10.0,
@@ -440,7 +452,9 @@ mod tests {
         assert_eq!(fits.bytes(), far.bytes());
         assert!(Pencil::around(light, &spheres, u, 8.0 * u, far.bytes() - 1).is_none());
         // A ray served before the light's own sphere: its lists name it.
-        let c = far.candidates([700.0, -400.0, 0.0], [0.0, 0.0, 1.0]).unwrap();
+        let c = far
+            .candidates([700.0, -400.0, 0.0], [0.0, 0.0, 1.0])
+            .unwrap();
         assert!(c[1].contains(&1001));
     }
 }

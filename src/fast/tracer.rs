@@ -489,9 +489,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
 
     fn build(world: &World<R>, threshold: usize, budget: Option<MemoryBudget>) -> Self {
         let pencil_budget = budget
-            .unwrap_or_else(|| {
-                MemoryBudget::for_scene(world.objects.len(), world.lights.len(), 0)
-            })
+            .unwrap_or_else(|| MemoryBudget::for_scene(world.objects.len(), world.lights.len(), 0))
             .pencils;
         let plan = Plan::new(world);
         let is_caster = |i: usize| world.objects[i].make_shadow;

@@ -340,8 +340,8 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
 
     /// fast == faithful, bit for bit, on random scenes with a far sphere
-    /// (radius 1 at `y = 1e9`) or a huge one among the others, up to 9
-    /// lights, and memory budgets small enough that some pencils are not
+    /// (radius 1 at `y = 1e9`) or a huge one among the others, up to 10
+    /// lights (one of them perhaps at `y = 1e9`), and memory budgets small enough that some pencils are not
     /// built and some objects leave the pixel blocks' lists (issue 11):
     /// the outliers' trees, the wide lists and the fallbacks.
     #[test]
@@ -349,6 +349,7 @@ proptest! {
         scene in arb_scene(),
         outlier in (0usize..16, prop::sample::select(vec![([320.0, 1e9, 240.0], 1.0), ([-3e4, 1e6, 2e3], 5e5), ([300.0, 700.0, 240.0], 1e7), ([0.0; 3], 0.0)])),
         extra_lights in prop::collection::vec(prop::array::uniform3(-3000.0f64..3000.0), 0..6),
+        far_light in any::<bool>(),
         pencils in prop::sample::select(vec![0usize, 3100, 4000, 8000, 1 << 20]),
         tiles in prop::sample::select(vec![0usize, 4010, 4100, 6000, usize::MAX]),
         threshold in prop::sample::select(vec![1usize, 2, 64]),
@@ -370,7 +371,8 @@ proptest! {
         far.shape = ShapeDesc::Sphere { center, radius };
         far.make_shadow = true;
         scene.objects.insert(at.min(scene.objects.len()), far);
-        for p in extra_lights {
+        let far_light = far_light.then_some([320.0, 1e9, 240.0]);
+        for p in extra_lights.into_iter().chain(far_light) {
             let mut light = scene.lights[0];
             light.position = p;
             scene.lights.push(light);

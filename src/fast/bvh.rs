@@ -32,6 +32,8 @@
 
 use std::ops::Range;
 
+use super::outliers::OUTLIER_FACTOR;
+
 /// A sphere as the tree sees it (`f64` copies of the tracer's values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ball {
@@ -128,7 +130,8 @@ impl Bvh {
     /// Builds the tree over `balls` (item `k` is `balls[k]`) for a tracer
     /// whose float type has unit roundoff `unit_roundoff`; `points` (the
     /// camera, the lights) widen the region of ray origins whose bounds
-    /// are precomputed (any origin is allowed).
+    /// are precomputed (any origin is allowed), those not too far from
+    /// the spheres ([`OUTLIER_FACTOR`] times their spread).
     pub fn new(balls: &[Ball], unit_roundoff: f64, points: &[[f64; 3]]) -> Bvh {
         let mut items: Vec<u32> = (0..balls.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * balls.len() / LEAF + 1);
@@ -155,7 +158,14 @@ impl Bvh {
         for b in balls {
             region.add(b);
         }
-        for p in points.iter().filter(|p| p.iter().all(|x| x.is_finite())) {
+        // A point far from the spheres (a light at 1e9) would make the
+        // region, and so the bounds of every ray from it, as large: rays
+        // from such a point get bounds of their own instead.
+        let near = (spread + r_max) * OUTLIER_FACTOR;
+        for p in points
+            .iter()
+            .filter(|p| p.iter().all(|x| x.is_finite()) && dist(**p, center) <= near)
+        {
             region.add(&Ball {
                 center: *p,
                 radius: 0.0,

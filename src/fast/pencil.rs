@@ -34,6 +34,10 @@ use super::cells::CellLists;
 use super::outliers::{bulk_limit, extent};
 use super::tiles::interval;
 
+/// A pencil is not built when a ray could get more candidates than this
+/// plus an eighth of the spheres.
+pub const MAX_CANDIDATES_BASE: usize = 64;
+
 /// Cells per face side for `spheres` spheres: about four per sphere
 /// across the three faces' width.
 fn side(spheres: usize) -> usize {
@@ -63,9 +67,10 @@ impl Pencil {
     /// The pencil of lines within `delta` of `point` whose origin is at
     /// most `reach` from it and whose direction has `||v|² - 1| <= eta`,
     /// over `spheres`, for a float type of unit roundoff `u`; `None` when a
-    /// value is not finite or when its lists would take more than `budget`
-    /// bytes ([`Pencil::bytes`]; the caller's rays then go through the
-    /// BVH).
+    /// value is not finite, when its lists would take more than `budget`
+    /// bytes ([`Pencil::bytes`]), or when a cell would hold more than
+    /// [`MAX_CANDIDATES_BASE`] plus an eighth of the spheres: the caller's
+    /// rays then go through the BVH.
     pub fn new(
         point: [f64; 3],
         bounds: PencilBounds,
@@ -141,6 +146,13 @@ impl Pencil {
                 for_cells(faces, side, |c| push(c, k as u32));
             }
         });
+        // A pencil whose rays may meet most spheres anyway (around a point
+        // far from all of them, each sphere's rectangle widened by the
+        // rounding there, they share a few cells) is slower than the BVH.
+        let longest = (0..cells).map(|c| lists.get(c).len()).max().unwrap_or(0);
+        if longest + wide.len() > MAX_CANDIDATES_BASE + spheres.len() / 8 {
+            return None;
+        }
         Some(Pencil {
             point,
             reach,

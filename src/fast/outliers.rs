@@ -7,29 +7,36 @@
 //! of radius 1 at `y = 1e9` among spheres a few thousand units across
 //! makes every box of a tree over all of them, and every cell rectangle of
 //! a pencil, cover everything. Measured from a reference point, a sphere's
-//! extent is `|c - p| + |r|`; the bulk is the spheres whose extent is at
-//! most [`OUTLIER_FACTOR`] times the 90th percentile of the extents, so at
-//! most a tenth of the spheres are outliers, and none in a set without a
-//! far or huge sphere. Leaving spheres out of a structure never changes a
-//! result: the callers test the outliers on their own, with the same tie
+//! extent is `|c - p| + |r|`; in ascending order, the bulk ends at the
+//! first gap of more than a factor [`OUTLIER_FACTOR`] between neighbouring
+//! extents past the median (so it holds at least half the spheres: one far
+//! sphere, or a far cluster of half of them, is left out; a set without a
+//! gap has no outliers). Leaving spheres out of a structure never changes
+//! a result: the callers test the outliers on their own, with the same tie
 //! rule.
 
 use super::bvh::Ball;
 
-/// A sphere belongs to the bulk when its extent is at most this multiple
-/// of the 90th percentile of the extents.
+/// The bulk ends where the next extent is more than this many times the
+/// last one.
 pub const OUTLIER_FACTOR: f64 = 4.0;
 
-/// The largest extent of the bulk of `extents` (`OUTLIER_FACTOR` times
-/// their 90th percentile); `NaN` or infinite when too many are.
+/// The largest extent of the bulk of `extents`: the finite ones, in
+/// ascending order, up to the first gap of more than [`OUTLIER_FACTOR`]
+/// past the median; 0 when none is finite.
 pub fn bulk_limit(extents: &[f64]) -> f64 {
-    if extents.is_empty() {
+    let mut s: Vec<f64> = extents.iter().copied().filter(|e| e.is_finite()).collect();
+    if s.is_empty() {
         return 0.0;
     }
-    let mut scratch = extents.to_vec();
-    let k = (9 * (scratch.len() - 1)) / 10;
-    let (_, q, _) = scratch.select_nth_unstable_by(k, f64::total_cmp);
-    OUTLIER_FACTOR * *q
+    s.sort_unstable_by(f64::total_cmp);
+    let first = (s.len() / 2).saturating_sub(1);
+    for k in first..s.len() - 1 {
+        if s[k + 1] > OUTLIER_FACTOR * s[k] {
+            return s[k];
+        }
+    }
+    s[s.len() - 1]
 }
 
 /// The extent `|c - p| + |r|` of `ball` seen from `p`.
@@ -88,6 +95,21 @@ mod tests {
         assert_eq!(out, vec![40, 101, 102]);
         assert_eq!(bulk.len(), 100);
         assert!(bulk.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    /// Half the spheres 1e9 away: the other half is the bulk.
+    #[test]
+    fn a_far_cluster_is_left_out() {
+        let balls: Vec<Ball> = (0..200)
+            .map(|k| ball(k as f64 + if k % 2 == 0 { 1e9 } else { 0.0 }, 5.0))
+            .collect();
+        let items: Vec<u32> = (0..200).collect();
+        let (bulk, out) = split(&balls, &items);
+        assert_eq!(bulk.len(), 100);
+        assert!(bulk.iter().all(|&k| k % 2 == 0) || out.iter().all(|&k| k % 2 == 0));
+        assert_eq!(bulk_limit(&[1.0, 2.0, 100.0, f64::NAN]), 2.0);
+        assert_eq!(bulk_limit(&[1.0, 2.0, 3.0]), 3.0);
+        assert_eq!(bulk_limit(&[f64::INFINITY]), 0.0);
     }
 
     #[test]

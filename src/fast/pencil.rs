@@ -181,12 +181,7 @@ impl Pencil {
         budget: usize,
     ) -> Option<Pencil> {
         let extents: Vec<f64> = spheres.iter().map(|b| extent(b, point)).collect();
-        let limit = bulk_limit(&extents);
-        let far = extents
-            .iter()
-            .filter(|&&e| e <= limit)
-            .fold(0.0f64, |a, &e| a.max(e));
-        let reach = far + 1.0;
+        let reach = bulk_limit(&extents) + 1.0;
         let delta = 64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0);
         Pencil::new(
             point,

@@ -379,9 +379,11 @@ impl<R: FastReal> Accel<R> {
         self.planes
             .iter()
             .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
-            || candidates.iter().copied().flatten().any(|&k| {
-                let (_, c, r) = self.spheres[k as usize];
-                blocks(K::sphere(c, r, v))
+            || candidates.iter().any(|list| {
+                list.iter().any(|&k| {
+                    let (_, c, r) = self.spheres[k as usize];
+                    blocks(K::sphere(c, r, v))
+                })
             })
     }
 
@@ -399,9 +401,11 @@ impl<R: FastReal> Accel<R> {
         for &(i, n, d) in &self.planes {
             better(&mut best, plane_intersect(n, d, v), i);
         }
-        for &k in candidates.iter().copied().flatten() {
-            let (i, c, r) = self.spheres[k as usize];
-            better(&mut best, K::sphere(c, r, v), i);
+        for list in candidates {
+            for &k in list {
+                let (i, c, r) = self.spheres[k as usize];
+                better(&mut best, K::sphere(c, r, v), i);
+            }
         }
         if best.1 == u32::MAX {
             (R::NO_INTERSECTION, None)

@@ -2,31 +2,12 @@
 //! input is reported (one clear message, exit status 2, or 1 for I/O
 //! failures; no panic; no output file created or overwritten).
 
+#[allow(dead_code)]
+mod common;
+
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vesaray"))
-}
-
-fn fixture(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
-        .join(path)
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vesaray-cli-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{bin, fixture, names, scratch, stderr};
 
 #[test]
 fn plain_vesaray_writes_ray1_tga_and_says_so() {
@@ -82,12 +63,7 @@ fn render_writes_the_reference_files() {
         assert_eq!(px.0, [show(e[0]), show(e[1]), show(e[2])]);
     }
     // A newcomer's scratch directory holds only the files asked for.
-    let mut names: Vec<_> = fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    names.sort();
-    assert_eq!(names, ["a.dac", "a.png", "a.tga", "a.vram", "s.png"]);
+    assert_eq!(names(&dir), ["a.dac", "a.png", "a.tga", "a.vram", "s.png"]);
     fs::remove_dir_all(dir).unwrap();
 }
 
@@ -138,11 +114,8 @@ fn bad_scene(name: &str, text: &str, code: i32, needles: &[&str]) {
     }
     assert!(o.stdout.is_empty(), "{name}: printed {:?}", o.stdout);
     assert_eq!(fs::read(dir.join("good.tga")).unwrap(), b"a good file");
-    let names: Vec<_> = fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(names.len(), 2, "{name}: files left: {names:?}");
+    let left = names(&dir);
+    assert_eq!(left.len(), 2, "{name}: files left: {left:?}");
     fs::remove_dir_all(dir).unwrap();
 }
 

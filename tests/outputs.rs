@@ -4,10 +4,12 @@
 //! behind (errors and SIGINT, SIGTERM, SIGHUP, SIGQUIT), devices and
 //! FIFOs are written in place, replaced files keep their permission bits.
 
+mod common;
+
 use std::fs;
 use std::os::unix::fs::{symlink, FileTypeExt, MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use vesaray::output::PendingFile;
@@ -17,57 +19,33 @@ use vesaray::scene::Scene;
 use vesaray::trace::World;
 use vesaray::vesa::{CardConfig, RaySvga};
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_vesaray"));
-    c.env_remove("DISPLAY");
-    c
-}
-
-fn fixture(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
-        .join(path)
-}
+use common::{bin, fixture, names, run, stderr};
 
 /// A fresh scratch directory for one test, holding a copy of Figure 1's
 /// scene as `good.toml`.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vesaray-outputs-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch(name);
     fs::copy(fixture("ray1/ray1.toml"), dir.join("good.toml")).unwrap();
     dir
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// The names in `dir`, sorted (temporary files included).
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
-
-fn run(dir: &Path, args: &[&str]) -> Output {
-    bin().current_dir(dir).args(args).output().unwrap()
+/// Every name in `dir` with the file's bytes (none for what cannot be
+/// read).
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    names(dir)
+        .into_iter()
+        .map(|n| {
+            let bytes = fs::read(dir.join(&n)).unwrap_or_default();
+            (n, bytes)
+        })
+        .collect()
 }
 
 /// The command is refused with exit status 2 and a message containing
 /// `message`; the directory holds exactly what it held before, byte for
 /// byte.
 fn assert_refused(dir: &Path, args: &[&str], message: &str) {
-    let before: Vec<(String, Vec<u8>)> = names(dir)
-        .into_iter()
-        .map(|n| {
-            let bytes = fs::read(dir.join(&n)).unwrap_or_default();
-            (n, bytes)
-        })
-        .collect();
+    let before = contents(dir);
     let o = run(dir, args);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
     assert!(
@@ -76,14 +54,7 @@ fn assert_refused(dir: &Path, args: &[&str], message: &str) {
         stderr(&o)
     );
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
-    let after: Vec<(String, Vec<u8>)> = names(dir)
-        .into_iter()
-        .map(|n| {
-            let bytes = fs::read(dir.join(&n)).unwrap_or_default();
-            (n, bytes)
-        })
-        .collect();
-    assert!(before == after, "{args:?} changed the directory");
+    assert!(before == contents(dir), "{args:?} changed the directory");
 }
 
 #[test]

@@ -4,40 +4,17 @@
 //! range; a mode the card cannot hold. Each is exit status 2 with one
 //! short line naming the file (or the option), never a panic.
 
+#[allow(dead_code)]
+mod common;
+
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 use std::time::{Duration, Instant};
+
+use common::{bin, run, scratch, stderr};
 
 /// The stated limit of a scene file (`--help` says 64 MiB).
 const LIMIT: u64 = 64 * 1024 * 1024;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vesaray"))
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vesaray-input-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Runs `args` in `dir` without a display, stdin closed.
-fn run(dir: &Path, args: &[&str]) -> Output {
-    bin()
-        .current_dir(dir)
-        .env_remove("DISPLAY")
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap()
-}
 
 /// The one line of a failed run: exit status `code`, nothing on stdout,
 /// no panic, one line on stderr.

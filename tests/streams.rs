@@ -4,9 +4,12 @@
 //! `vesaray: writing to standard output: No space left on device` on a
 //! full device. Never a panic.
 
+#[allow(dead_code)]
+mod common;
+
 use std::fs::{self, File};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Output, Stdio};
 
 use vesaray::cost::{MeteredRows, WorkSlot};
 use vesaray::output::PendingFile;
@@ -16,22 +19,18 @@ use vesaray::scene::Scene;
 use vesaray::trace::World;
 use vesaray::vesa::{CardConfig, RaySvga};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vesaray"))
-}
+use common::{bin, fixture, scratch, stderr};
 
-fn fixture(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
-        .join(path)
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vesaray-streams-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
+/// Runs `args` in `dir` with standard output `stdout`, stdin closed.
+fn with_stdout(dir: &Path, args: &[&str], stdout: impl Into<Stdio>) -> Output {
+    bin()
+        .current_dir(dir)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(stdout)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap()
 }
 
 /// Runs `args` in `dir` with standard output the write end of a pipe
@@ -39,32 +38,14 @@ fn scratch(name: &str) -> PathBuf {
 fn with_closed_pipe(dir: &Path, args: &[&str]) -> Output {
     let (reader, writer) = std::io::pipe().unwrap();
     drop(reader);
-    bin()
-        .current_dir(dir)
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(writer)
-        .stderr(Stdio::piped())
-        .output()
-        .unwrap()
+    with_stdout(dir, args, writer)
 }
 
 /// Runs `args` in `dir` with standard output `/dev/full`: every write
 /// fails with ENOSPC.
 fn with_full_device(dir: &Path, args: &[&str]) -> Output {
     let full = File::options().write(true).open("/dev/full").unwrap();
-    bin()
-        .current_dir(dir)
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(full)
-        .stderr(Stdio::piped())
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    with_stdout(dir, args, full)
 }
 
 /// Both failures of standard output for one command line.

@@ -297,26 +297,79 @@ fn recording_in_process(m: &Mutation, case: usize) -> Result<(), String> {
     }
 }
 
-#[test]
-fn scene_mutations_in_process() {
-    let mut rng = rng(1);
-    let dir = scratch("scene-lib");
-    let bases = scene_bases();
-    let mut tally = Tally::new(
-        "scene_mutations_in_process",
-        seed(),
-        &mutate::SCENE_CATEGORIES,
-    );
-    for case in 0..cases(4000) {
-        let (name, base) = &bases[rng.usize(..bases.len())];
-        let m = mutate::scene(&mut rng, base);
-        let r = scene_in_process(&m, dir.path(), case);
+/// What a mutation test damages.
+#[derive(Clone, Copy)]
+enum Kind {
+    /// Scene files, from [`scene_bases`].
+    Scene,
+    /// Recordings, from [`recording_bases`].
+    Recording,
+}
+
+impl Kind {
+    /// The well-formed inputs mutations start from.
+    fn bases(self) -> &'static [(String, Vec<u8>)] {
+        match self {
+            Kind::Scene => scene_bases(),
+            Kind::Recording => recording_bases(),
+        }
+    }
+
+    /// The categories of its mutations.
+    fn categories(self) -> &'static [&'static str] {
+        match self {
+            Kind::Scene => &mutate::SCENE_CATEGORIES,
+            Kind::Recording => &mutate::RECORDING_CATEGORIES,
+        }
+    }
+
+    /// A mutation of `base`.
+    fn mutate(self, rng: &mut fastrand::Rng, base: &[u8]) -> Mutation {
+        match self {
+            Kind::Scene => mutate::scene(rng, base),
+            Kind::Recording => mutate::recording(rng, base),
+        }
+    }
+
+    /// The extension of its files.
+    fn ext(self) -> &'static str {
+        match self {
+            Kind::Scene => "toml",
+            Kind::Recording => "rec",
+        }
+    }
+}
+
+/// Any of `n` bases, all as likely.
+fn any_base(rng: &mut fastrand::Rng, n: usize) -> usize {
+    rng.usize(..n)
+}
+
+/// Test `test`: `n` (scaled) mutations of `kind`, drawn from the test's
+/// generator (salted with `salt`), each of the base `pick` chooses, each
+/// checked by `check` (which may draw from the generator too) and
+/// tallied.
+fn mutations(
+    test: &'static str,
+    salt: u64,
+    kind: Kind,
+    n: usize,
+    pick: fn(&mut fastrand::Rng, usize) -> usize,
+    mut check: impl FnMut(&mut fastrand::Rng, &Mutation, usize) -> Result<(), String>,
+) {
+    let mut rng = rng(salt);
+    let bases = kind.bases();
+    let mut tally = Tally::new(test, seed(), kind.categories());
+    for case in 0..cases(n) {
+        let (name, base) = &bases[pick(&mut rng, bases.len())];
+        let m = kind.mutate(&mut rng, base);
+        let r = check(&mut rng, &m, case);
         tally.record(
             m.category,
             case,
             &format!("{name}: {}", m.what),
             &m.bytes,
-            "toml",
+            kind.ext(),
             r,
         );
     }
@@ -324,34 +377,36 @@ fn scene_mutations_in_process() {
 }
 
 #[test]
-fn recording_mutations_in_process() {
-    let mut rng = rng(2);
-    let bases = recording_bases();
-    let mut tally = Tally::new(
-        "recording_mutations_in_process",
-        seed(),
-        &mutate::RECORDING_CATEGORIES,
+fn scene_mutations_in_process() {
+    let dir = scratch("scene-lib");
+    mutations(
+        "scene_mutations_in_process",
+        1,
+        Kind::Scene,
+        4000,
+        any_base,
+        |_, m, case| scene_in_process(m, dir.path(), case),
     );
-    for case in 0..cases(2000) {
-        // The small recordings nine times as often as the real runs.
-        let i = if rng.u8(0..10) == 0 {
-            3 + rng.usize(..bases.len() - 3)
+}
+
+#[test]
+fn recording_mutations_in_process() {
+    // The small recordings nine times as often as the real runs.
+    let mostly_small = |rng: &mut fastrand::Rng, n: usize| {
+        if rng.u8(0..10) == 0 {
+            3 + rng.usize(..n - 3)
         } else {
             rng.usize(..3)
-        };
-        let (name, base) = &bases[i];
-        let m = mutate::recording(&mut rng, base);
-        let r = recording_in_process(&m, case);
-        tally.record(
-            m.category,
-            case,
-            &format!("{name}: {}", m.what),
-            &m.bytes,
-            "rec",
-            r,
-        );
-    }
-    tally.finish();
+        }
+    };
+    mutations(
+        "recording_mutations_in_process",
+        2,
+        Kind::Recording,
+        2000,
+        mostly_small,
+        |_, m, case| recording_in_process(m, case),
+    );
 }
 
 // ---------------------------------------------------------------------
@@ -461,75 +516,52 @@ fn through_binary(
     r
 }
 
+/// Mutation `m` (case `case` of `kind`) through the binary, in `dir`.
+fn mutation_through_binary(
+    dir: &Path,
+    kind: Kind,
+    m: &Mutation,
+    case: usize,
+    command: Command,
+) -> Result<(), String> {
+    through_binary(
+        dir,
+        &format!("case-{case}.{}", kind.ext()),
+        Input::Bytes(&m.bytes),
+        command,
+        m.must_reject,
+        false,
+        LIMITS,
+    )
+}
+
 #[test]
 fn scene_mutations_through_the_binary() {
-    let mut rng = rng(3);
     let dir = scratch("scene-bin");
-    let bases = scene_bases();
-    let mut tally = Tally::new(
+    mutations(
         "scene_mutations_through_the_binary",
-        seed(),
-        &mutate::SCENE_CATEGORIES,
+        3,
+        Kind::Scene,
+        400,
+        any_base,
+        |rng, m, case| {
+            let engine = *rng.choice(ENGINES).unwrap();
+            mutation_through_binary(dir.path(), Kind::Scene, m, case, Command::Render(engine))
+        },
     );
-    for case in 0..cases(400) {
-        let (name, base) = &bases[rng.usize(..bases.len())];
-        let m = mutate::scene(&mut rng, base);
-        let file = format!("case-{case}.toml");
-        let engine = *rng.choice(ENGINES).unwrap();
-        let r = through_binary(
-            dir.path(),
-            &file,
-            Input::Bytes(&m.bytes),
-            Command::Render(engine),
-            m.must_reject,
-            false,
-            LIMITS,
-        );
-        tally.record(
-            m.category,
-            case,
-            &format!("{name}: {}", m.what),
-            &m.bytes,
-            "toml",
-            r,
-        );
-    }
-    tally.finish();
 }
 
 #[test]
 fn recording_mutations_through_the_binary() {
-    let mut rng = rng(4);
     let dir = scratch("rec-bin");
-    let bases = recording_bases();
-    let mut tally = Tally::new(
+    mutations(
         "recording_mutations_through_the_binary",
-        seed(),
-        &mutate::RECORDING_CATEGORIES,
+        4,
+        Kind::Recording,
+        200,
+        any_base,
+        |_, m, case| mutation_through_binary(dir.path(), Kind::Recording, m, case, Command::Replay),
     );
-    for case in 0..cases(200) {
-        let (name, base) = &bases[rng.usize(..bases.len())];
-        let m = mutate::recording(&mut rng, base);
-        let file = format!("case-{case}.rec");
-        let r = through_binary(
-            dir.path(),
-            &file,
-            Input::Bytes(&m.bytes),
-            Command::Replay,
-            m.must_reject,
-            false,
-            LIMITS,
-        );
-        tally.record(
-            m.category,
-            case,
-            &format!("{name}: {}", m.what),
-            &m.bytes,
-            "rec",
-            r,
-        );
-    }
-    tally.finish();
 }
 
 // ---------------------------------------------------------------------
@@ -548,79 +580,104 @@ fn inputs_in(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
+/// The regressions of one test: the inputs of a folder of
+/// `tests/regressions/`, each one said in its README what it broke.
+struct Regressions {
+    /// The folder, under the repository.
+    folder: &'static str,
+    /// How many inputs it must hold at least.
+    at_least: usize,
+    /// The start of each input's row in the tally.
+    label: &'static str,
+    /// Whether each must succeed (or else be refused).
+    valid: bool,
+    /// What each run may take.
+    limits: Limits,
+    /// The extension of a failing input saved.
+    ext: &'static str,
+}
+
+impl Regressions {
+    /// Test `test`: every input through the binary, `replay` for a
+    /// recording, `render` for a scene.
+    fn run(self, test: &'static str) {
+        let dir = scratch(test);
+        let files = inputs_in(&repo(self.folder));
+        assert!(
+            files.len() >= self.at_least,
+            "{}/ holds {} inputs",
+            self.folder,
+            files.len()
+        );
+        let readme = std::fs::read_to_string(repo("tests/regressions/README.md")).unwrap();
+        let mut tally = Tally::new(test, seed(), &[]);
+        for (i, path) in files.iter().enumerate() {
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            assert!(
+                readme.contains(&name),
+                "tests/regressions/README.md does not say what {name} broke"
+            );
+            let bytes = std::fs::read(path).unwrap();
+            let command = if name.ends_with(".rec") {
+                Command::Replay
+            } else {
+                Command::Render(&[])
+            };
+            let r = through_binary(
+                dir.path(),
+                &name,
+                Input::Bytes(&bytes),
+                command,
+                !self.valid,
+                self.valid,
+                self.limits,
+            );
+            let category: &'static str =
+                Box::leak(format!("{}: {name}", self.label).into_boxed_str());
+            tally.record(
+                category,
+                i,
+                &path.display().to_string(),
+                &bytes,
+                self.ext,
+                r,
+            );
+        }
+        tally.finish();
+    }
+}
+
 /// Every input that once broke something fails cleanly through the
 /// binary: exit 2, the file named, nothing written, memory bounded.
 #[test]
 fn regressions_fail_cleanly() {
-    let dir = scratch("regressions");
-    let files = inputs_in(&repo("tests/regressions"));
-    assert!(
-        files.len() >= 8,
-        "tests/regressions/ holds {} inputs",
-        files.len()
-    );
-    let readme = std::fs::read_to_string(repo("tests/regressions/README.md")).unwrap();
-    let mut tally = Tally::new("regressions_fail_cleanly", seed(), &[]);
-    for (i, path) in files.iter().enumerate() {
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(
-            readme.contains(&name),
-            "tests/regressions/README.md does not say what {name} broke"
-        );
-        let bytes = std::fs::read(path).unwrap();
-        let command = if name.ends_with(".rec") {
-            Command::Replay
-        } else {
-            Command::Render(&[])
-        };
-        let r = through_binary(
-            dir.path(),
-            &name,
-            Input::Bytes(&bytes),
-            command,
-            true,
-            false,
-            LIMITS,
-        );
-        let category: &'static str = Box::leak(format!("regression: {name}").into_boxed_str());
-        tally.record(category, i, &path.display().to_string(), &bytes, "bin", r);
+    Regressions {
+        folder: "tests/regressions",
+        at_least: 8,
+        label: "regression",
+        valid: false,
+        limits: LIMITS,
+        ext: "bin",
     }
-    tally.finish();
+    .run("regressions_fail_cleanly");
 }
 
 /// Valid scenes that once made the fast path's memory explode render,
 /// within the memory bound.
 #[test]
 fn valid_regressions_render_in_bounded_memory() {
-    let dir = scratch("valid-regressions");
-    let files = inputs_in(&repo("tests/regressions/valid"));
-    assert!(!files.is_empty());
-    let readme = std::fs::read_to_string(repo("tests/regressions/README.md")).unwrap();
-    let mut tally = Tally::new("valid_regressions_render_in_bounded_memory", seed(), &[]);
-    for (i, path) in files.iter().enumerate() {
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(
-            readme.contains(&name),
-            "tests/regressions/README.md does not say what {name} broke"
-        );
-        let bytes = std::fs::read(path).unwrap();
-        let r = through_binary(
-            dir.path(),
-            &name,
-            Input::Bytes(&bytes),
-            Command::Render(&[]),
-            false,
-            true,
-            Limits {
-                timeout: Duration::from_secs(60),
-                ..LIMITS
-            },
-        );
-        let category: &'static str =
-            Box::leak(format!("valid regression: {name}").into_boxed_str());
-        tally.record(category, i, &path.display().to_string(), &bytes, "toml", r);
+    Regressions {
+        folder: "tests/regressions/valid",
+        at_least: 1,
+        label: "valid regression",
+        valid: true,
+        limits: Limits {
+            timeout: Duration::from_secs(60),
+            ..LIMITS
+        },
+        ext: "toml",
     }
-    tally.finish();
+    .run("valid_regressions_render_in_bounded_memory");
 }
 
 /// Endless devices as inputs: refused at once (the scene read is bounded,

@@ -204,6 +204,18 @@ fn splice(base: &[u8], at: std::ops::Range<usize>, with: &[u8]) -> Vec<u8> {
     v
 }
 
+/// Damages byte `i` of `v` (one bit flipped, or any other value) and
+/// says how.
+fn flip(rng: &mut Rng, v: &mut [u8], i: usize) -> String {
+    let old = v[i];
+    v[i] = if rng.bool() {
+        old ^ (1 << rng.u8(0..8))
+    } else {
+        rng.u8(..)
+    };
+    format!("byte {i} {old:02x}->{:02x}", v[i])
+}
+
 fn long_text(rng: &mut Rng) -> String {
     let len = *rng.choice(&[61usize, 200, 1000, 10_000, 100_000]).unwrap();
     match rng.u8(0..4) {
@@ -224,13 +236,7 @@ pub fn scene(rng: &mut Rng, base: &[u8]) -> Mutation {
             let mut what = Vec::new();
             for _ in 0..n {
                 let i = rng.usize(..v.len());
-                let old = v[i];
-                v[i] = if rng.bool() {
-                    old ^ (1 << rng.u8(0..8))
-                } else {
-                    rng.u8(..)
-                };
-                what.push(format!("byte {i} {old:02x}->{:02x}", v[i]));
+                what.push(flip(rng, &mut v, i));
             }
             (v, what.join(", "))
         }
@@ -478,13 +484,7 @@ pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
                 } else {
                     rng.usize(..v.len())
                 };
-                let old = v[i];
-                v[i] = if rng.bool() {
-                    old ^ (1 << rng.u8(0..8))
-                } else {
-                    rng.u8(..)
-                };
-                what.push(format!("byte {i} {old:02x}->{:02x}", v[i]));
+                what.push(flip(rng, &mut v, i));
             }
             what.join(", ")
         }

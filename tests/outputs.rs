@@ -237,44 +237,26 @@ fn a_failing_output_leaves_every_destination_as_it_was() {
     for name in ["a.tga", "b.png", "c.vram"] {
         fs::write(dir.join(name), b"old").unwrap();
     }
-    let o = run(
-        &dir,
-        &[
-            "render",
-            "--tga",
-            "a.tga",
-            "--png",
-            "b.png",
-            "--vram",
-            "c.vram",
-            "--dac",
-            "/dev/full",
-        ],
+    // `render --tga a.tga` and `outputs` fails (exit 1, naming
+    // /dev/full); each of `kept` keeps its old bytes, nothing is added.
+    let fails = |outputs: &[&str], kept: &[&str]| {
+        let o = run(&dir, &[&["render", "--tga", "a.tga"], outputs].concat());
+        assert_eq!(o.status.code(), Some(1), "{outputs:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("/dev/full"), "{}", stderr(&o));
+        for name in kept {
+            assert_eq!(fs::read(dir.join(name)).unwrap(), b"old", "{name}");
+        }
+        assert_eq!(names(&dir), ["a.tga", "b.png", "c.vram", "good.toml"]);
+    };
+    fails(
+        &["--png", "b.png", "--vram", "c.vram", "--dac", "/dev/full"],
+        &["a.tga", "b.png", "c.vram"],
     );
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("/dev/full"), "{}", stderr(&o));
-    for name in ["a.tga", "b.png", "c.vram"] {
-        assert_eq!(fs::read(dir.join(name)).unwrap(), b"old", "{name}");
-    }
-    assert_eq!(names(&dir), ["a.tga", "b.png", "c.vram", "good.toml"]);
     // The PNG failing (before the VRAM and DAC) is no different.
-    let o = run(
-        &dir,
-        &[
-            "render",
-            "--tga",
-            "a.tga",
-            "--png",
-            "/dev/full",
-            "--dac",
-            "c.vram",
-        ],
+    fails(
+        &["--png", "/dev/full", "--dac", "c.vram"],
+        &["a.tga", "c.vram"],
     );
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    for name in ["a.tga", "c.vram"] {
-        assert_eq!(fs::read(dir.join(name)).unwrap(), b"old", "{name}");
-    }
-    assert_eq!(names(&dir), ["a.tga", "b.png", "c.vram", "good.toml"]);
     assert!(fs::metadata("/dev/full")
         .unwrap()
         .file_type()

@@ -259,9 +259,9 @@ impl Op {
         })
     }
 
-    /// The 12-byte record of this op (unused fields 0).
-    pub fn encode(&self) -> [u8; RECORD_BYTES] {
-        let (flags, fields) = match *self {
+    /// The flags and fields a-e of this op's record (unused fields 0).
+    fn fields(&self) -> (u8, [u16; 5]) {
+        match *self {
             Op::Int10 {
                 ax,
                 bx,
@@ -290,7 +290,12 @@ impl Op {
                 offset,
                 count,
             } => (0, [segment, offset, count, 0, 0]),
-        };
+        }
+    }
+
+    /// The 12-byte record of this op (unused fields 0).
+    pub fn encode(&self) -> [u8; RECORD_BYTES] {
+        let (flags, fields) = self.fields();
         let mut r = [0u8; RECORD_BYTES];
         r[0] = self.code();
         r[1] = flags;
@@ -300,62 +305,45 @@ impl Op {
         r
     }
 
-    /// Runs this op on `machine`, appending its result to `out`.
+    /// Runs this op on `machine`, appending its result to `out`: its
+    /// record's fields as the table of the module's documentation says
+    /// (as `tools/dos/vbescrpt.asm` reads them).
     pub fn run(&self, machine: &mut Machine, out: &mut Vec<u8>) {
-        match *self {
-            Op::Int10 {
-                ax,
-                bx,
-                cx,
-                dx,
-                di,
-                dump,
-            } => {
+        let (flags, [a, b, c, d, e]) = self.fields();
+        match self {
+            Op::Int10 { .. } => {
                 machine.write_block(BUFFER_SEGMENT, 0, &[0; BUFFER_BYTES]);
                 let mut r = Regs {
-                    ax,
-                    bx,
-                    cx,
-                    dx,
+                    ax: a,
+                    bx: b,
+                    cx: c,
+                    dx: d,
                     es: BUFFER_SEGMENT,
-                    di,
+                    di: e,
                 };
                 machine.int10(&mut r);
                 for v in [r.ax, r.bx, r.cx, r.dx] {
                     out.extend_from_slice(&v.to_le_bytes());
                 }
-                machine.read_block_into(BUFFER_SEGMENT, 0, dump_len(dump), out);
+                machine.read_block_into(BUFFER_SEGMENT, 0, dump_len(flags), out);
             }
-            Op::OutByte { port, value } => machine.out_u8(port, value),
-            Op::InByte { port } => out.push(machine.in_u8(port)),
-            Op::OutWord { port, value } => {
-                let [low, high] = value.to_le_bytes();
-                machine.out_u8(port, low);
-                machine.out_u8(port.wrapping_add(1), high);
+            Op::OutByte { .. } => machine.out_u8(a, b as u8),
+            Op::InByte { .. } => out.push(machine.in_u8(a)),
+            Op::OutWord { .. } => {
+                let [low, high] = b.to_le_bytes();
+                machine.out_u8(a, low);
+                machine.out_u8(a.wrapping_add(1), high);
             }
-            Op::WriteByte {
-                segment,
-                offset,
-                value,
-            } => machine.write_u8(segment, offset, value),
-            Op::ReadByte { segment, offset } => out.push(machine.read_u8(segment, offset)),
-            Op::Fill {
-                segment,
-                offset,
-                count,
-                value,
-            } => {
-                for i in 0..count {
-                    machine.write_u8(segment, offset.wrapping_add(i), value);
+            Op::WriteByte { .. } => machine.write_u8(a, b, c as u8),
+            Op::ReadByte { .. } => out.push(machine.read_u8(a, b)),
+            Op::Fill { .. } => {
+                for i in 0..c {
+                    machine.write_u8(a, b.wrapping_add(i), d as u8);
                 }
             }
-            Op::Sum {
-                segment,
-                offset,
-                count,
-            } => {
-                let sum: u32 = (0..count)
-                    .map(|i| u32::from(machine.read_u8(segment, offset.wrapping_add(i))))
+            Op::Sum { .. } => {
+                let sum: u32 = (0..c)
+                    .map(|i| u32::from(machine.read_u8(a, b.wrapping_add(i))))
                     .sum();
                 out.extend_from_slice(&sum.to_le_bytes());
             }
@@ -373,49 +361,27 @@ fn dump_len(flags: u8) -> usize {
 }
 
 impl fmt::Display for Op {
-    /// One line: the op and its operands, in hex.
+    /// One line: the op and its operands (its record's fields), in hex.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Op::Int10 {
-                ax,
-                bx,
-                cx,
-                dx,
-                di,
-                dump,
-            } => {
+        let (flags, [a, b, c, d, e]) = self.fields();
+        match self {
+            Op::Int10 { .. } => {
                 write!(
                     f,
-                    "int10 ax={ax:04X} bx={bx:04X} cx={cx:04X} dx={dx:04X} di={di:04X}"
+                    "int10 ax={a:04X} bx={b:04X} cx={c:04X} dx={d:04X} di={e:04X}"
                 )?;
-                match dump_len(dump) {
+                match dump_len(flags) {
                     0 => Ok(()),
                     n => write!(f, " dump={n}"),
                 }
             }
-            Op::OutByte { port, value } => write!(f, "out {port:04X} {value:02X}"),
-            Op::InByte { port } => write!(f, "in {port:04X}"),
-            Op::OutWord { port, value } => write!(f, "outw {port:04X} {value:04X}"),
-            Op::WriteByte {
-                segment,
-                offset,
-                value,
-            } => write!(f, "write {segment:04X}:{offset:04X} {value:02X}"),
-            Op::ReadByte { segment, offset } => write!(f, "read {segment:04X}:{offset:04X}"),
-            Op::Fill {
-                segment,
-                offset,
-                count,
-                value,
-            } => write!(
-                f,
-                "fill {segment:04X}:{offset:04X} count={count} {value:02X}"
-            ),
-            Op::Sum {
-                segment,
-                offset,
-                count,
-            } => write!(f, "sum {segment:04X}:{offset:04X} count={count}"),
+            Op::OutByte { .. } => write!(f, "out {a:04X} {b:02X}"),
+            Op::InByte { .. } => write!(f, "in {a:04X}"),
+            Op::OutWord { .. } => write!(f, "outw {a:04X} {b:04X}"),
+            Op::WriteByte { .. } => write!(f, "write {a:04X}:{b:04X} {c:02X}"),
+            Op::ReadByte { .. } => write!(f, "read {a:04X}:{b:04X}"),
+            Op::Fill { .. } => write!(f, "fill {a:04X}:{b:04X} count={c} {d:02X}"),
+            Op::Sum { .. } => write!(f, "sum {a:04X}:{b:04X} count={c}"),
         }
     }
 }
@@ -605,6 +571,21 @@ mod tests {
                 count: 4,
             },
         ];
+        let text: Vec<String> = ops.iter().map(Op::to_string).collect();
+        assert_eq!(
+            text,
+            [
+                "int10 ax=4F01 bx=0001 cx=0105 dx=0003 di=0010 dump=256",
+                "int10 ax=4F00 bx=0000 cx=0000 dx=0000 di=0000 dump=512",
+                "out 03C8 07",
+                "in 03C8",
+                "outw 03C4 0502",
+                "write 5000:FFFF 09",
+                "read 5000:FFFF",
+                "fill 5000:FFFE count=4 80",
+                "sum 5000:FFFE count=4",
+            ]
+        );
         let script = Script { ops };
         assert_eq!(Script::parse(&script.to_bytes()).unwrap(), script);
         let mut pc = Machine::new(CardConfig::default());

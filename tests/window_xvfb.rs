@@ -47,6 +47,10 @@ fn start_xvfb(xvfb: &Path) -> (Server, String) {
                 "1024x768x24",
                 "-nolisten",
                 "tcp",
+                // Without it the server resets when its last client
+                // closes, and a `play` started during the reset cannot
+                // open the display (seen under load: XOpenDisplay failed).
+                "-noreset",
             ])
             .stdout(Stdio::null())
             .stderr(Stdio::null())

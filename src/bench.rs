@@ -1,4 +1,4 @@
-//! Run time against error (`vesaray bench`): each path (faithful, fast,
+//! Run time against error (`vesaray bench`): each path (plain, fast,
 //! robust, f64) on each scene, timed in-process, and its true-colour
 //! image compared with the `f64` image of the same scene.
 //!
@@ -18,7 +18,7 @@ use crate::vesa::{CardConfig, RaySvga};
 /// A tracer path as the bench names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BenchPath {
-    /// The plain port (`--faithful`).
+    /// The plain port (`--plain`; named `plain` in reports).
     Faithful,
     /// The fast path (the default of `render`).
     Fast,
@@ -40,7 +40,7 @@ impl BenchPath {
     /// The name in reports.
     pub fn name(self) -> &'static str {
         match self {
-            BenchPath::Faithful => "faithful",
+            BenchPath::Faithful => "plain",
             BenchPath::Fast => "fast",
             BenchPath::Robust => "robust",
             BenchPath::F64 => "f64",
@@ -111,7 +111,7 @@ impl ErrorStats {
 /// One path on one scene.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Measurement {
-    /// Path name (`faithful`, `fast`, `robust`, `f64`).
+    /// Path name (`plain`, `fast`, `robust`, `f64`).
     pub path: String,
     /// Scene name.
     pub scene: String,
@@ -368,7 +368,7 @@ pub fn sweep(
     Ok(rows)
 }
 
-/// Colours of the paths in the plot (faithful, fast, robust, f64).
+/// Colours of the paths in the plot (plain, fast, robust, f64).
 pub const PLOT_COLORS: [[u8; 3]; 4] =
     [[220, 40, 40], [40, 110, 230], [30, 160, 60], [130, 60, 200]];
 

@@ -3,7 +3,7 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod cli;
 
@@ -57,11 +57,20 @@ enum Command {
     /// Wu and a fixed 6x6x6 cube; PSNR, mean CIEDE2000, colours, black
     /// pixels, run time, and a contact sheet.
     Palette(cli::palette::PaletteArgs),
-    /// Run time against error: each path (faithful, fast, robust, f64) on
+    /// Run time against error: each path (plain, fast, robust, f64) on
     /// each scene, timed in-process, its image compared with the f64 image.
     Bench(cli::bench::BenchArgs),
     /// Run a BIOS script (docs/bios-script.md) on the card model.
     BiosScript(cli::bios_script::BiosScriptArgs),
+    /// How long RAY takes on a 486DX-33 and a 486SX-25 for a scene, as the
+    /// cost model estimates it (the estimate of `play`'s title bar),
+    /// without a display.
+    Estimate(cli::estimate::EstimateArgs),
+    /// The shell completion script for bash, zsh or fish, on standard
+    /// output (e.g. `vesaray completions bash > ~/.local/share/bash-completion/completions/vesaray`).
+    Completions(cli::docs::CompletionsArgs),
+    /// The man page (roff) on standard output (e.g. `vesaray man | man -l -`).
+    Man(cli::docs::ManArgs),
 }
 
 fn main() -> ExitCode {
@@ -77,6 +86,9 @@ fn main() -> ExitCode {
         Some(Command::Palette(args)) => cli::palette::run(args),
         Some(Command::Bench(args)) => cli::bench::run(args),
         Some(Command::BiosScript(args)) => cli::bios_script::run(args),
+        Some(Command::Estimate(args)) => cli::estimate::run(args),
+        Some(Command::Completions(args)) => cli::docs::completions(args, Cli::command()),
+        Some(Command::Man(args)) => cli::docs::man(args, Cli::command()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

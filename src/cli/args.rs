@@ -12,10 +12,10 @@ use vesaray::vesa::{CardConfig, SetModeError};
 #[derive(Args, Debug, Clone)]
 pub struct CardArgs {
     /// Video memory of the emulated card in KiB (256 to 4096, a multiple of 64).
-    #[arg(long, value_name = "KIB", default_value_t = 2048)]
+    #[arg(long, value_name = "KIB", default_value_t = 2048, value_parser = parse_vram_kib)]
     pub vram_kib: u32,
     /// Window granularity of the emulated card in KiB (4, 16, 32 or 64).
-    #[arg(long, value_name = "KIB", default_value_t = 64)]
+    #[arg(long, value_name = "KIB", default_value_t = 64, value_parser = parse_granularity)]
     pub granularity: u32,
 }
 
@@ -39,7 +39,7 @@ pub struct SceneArgs {
     pub search: Option<i32>,
     /// RAY.H's switches, comma-separated: diffuse,specular,shadow,reflections
     /// (`all`, or `none`/an empty list to turn all off).
-    #[arg(long, value_name = "LIST")]
+    #[arg(long, value_name = "LIST", value_parser = parse_feature_list)]
     pub features: Option<String>,
     /// Size A of the associative palette table (1 to 255; default 63).
     #[arg(long, value_name = "A", value_parser = clap::value_parser!(u16).range(1..=255))]
@@ -58,6 +58,35 @@ pub fn parse_mode(s: &str) -> Result<u16, String> {
     }
     .map_err(|_| format!("`{s}` is not a mode number (e.g. 0x101)"))?;
     check_mode(value)
+}
+
+/// Parses `--vram-kib`: a size the card model accepts.
+pub fn parse_vram_kib(s: &str) -> Result<u32, String> {
+    let kib = parse_kib(s)?;
+    CardConfig::new(kib, CardConfig::default().granularity_kib)
+        .map(|_| kib)
+        .map_err(|e| e.to_string())
+}
+
+/// Parses `--granularity`: a window granularity the card model accepts.
+pub fn parse_granularity(s: &str) -> Result<u32, String> {
+    let kib = parse_kib(s)?;
+    CardConfig::new(CardConfig::default().vram_kib, kib)
+        .map(|_| kib)
+        .map_err(|e| e.to_string())
+}
+
+/// A whole number of KiB.
+fn parse_kib(s: &str) -> Result<u32, String> {
+    s.trim()
+        .parse::<u32>()
+        .map_err(|_| format!("`{}` is not a whole number of KiB", vesaray::quote::quote(s)))
+}
+
+/// Checks `--features`: a list [`parse_features`] accepts (kept as
+/// text, parsed again by [`SceneArgs::load`]).
+pub fn parse_feature_list(s: &str) -> Result<String, String> {
+    parse_features(s.split(',')).map(|_| s.to_string())
 }
 
 /// The longest time an option may give, in seconds (a day).

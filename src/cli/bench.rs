@@ -30,8 +30,9 @@ pub struct BenchArgs {
     /// pixels that differ from the f64 image.
     #[arg(long)]
     sweep: bool,
-    /// Paths, comma-separated: faithful, fast, robust, f64.
-    #[arg(long, value_name = "LIST", default_value = "faithful,fast,robust,f64")]
+    /// Paths, comma-separated: plain (the plain port, `render --plain`),
+    /// fast, robust, f64.
+    #[arg(long, value_name = "LIST", default_value = "plain,fast,robust,f64")]
     paths: String,
     /// At most this many runs per path and scene (the median is reported).
     #[arg(long, value_name = "N", default_value_t = 7, value_parser = clap::value_parser!(u32).range(1..=1000))]
@@ -116,9 +117,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         .split(',')
         .filter(|s| !s.trim().is_empty())
         .map(|s| {
-            BenchPath::from_name(s).ok_or_else(|| {
+            // `faithful`: the plain port's old name, still accepted.
+            let name = if s.trim() == "faithful" { "plain" } else { s };
+            BenchPath::from_name(name).ok_or_else(|| {
                 Failure::input(format!(
-                    "unknown path `{}`, expected faithful, fast, robust or f64",
+                    "unknown path `{}`, expected plain, fast, robust or f64",
                     quote(s)
                 ))
             })

@@ -8,13 +8,22 @@ use vesaray::inspect::Run;
 use vesaray::quote::quote;
 
 #[derive(Args, Debug)]
-#[command(override_usage = "vesaray inspect [OPTIONS] [SCENE] <X> <Y>")]
+#[command(
+    override_usage = "vesaray inspect [OPTIONS] [SCENE] <X> <Y>",
+    // The arguments as the usage line gives them: clap lists the
+    // hidden pair below as `[X Y]...` (they are parsed as up to two
+    // words after an optional SCENE, then sorted out by `run`).
+    help_template = "{about-with-newline}\n{usage-heading} {usage}\n\n\
+        Arguments:\n{positionals}\n  <X>      Screen column (origin at the left, as in video memory)\n  \
+        <Y>      Screen row (origin at the top; row Y is world height Z = GetMaxY - Y)\n\n\
+        Options:\n{options}{after-help}"
+)]
 pub struct InspectArgs {
     #[command(flatten)]
     scene: SceneArgs,
     /// X and Y: screen column and row (origin top-left, as in video memory;
     /// row Y is world height Z = GetMaxY - Y).
-    #[arg(value_name = "X Y", num_args = 0..=2)]
+    #[arg(value_name = "X Y", num_args = 0..=2, hide = true)]
     coords: Vec<String>,
     /// Print one JSON document instead of text.
     #[arg(long)]

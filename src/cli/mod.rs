@@ -3,6 +3,8 @@
 pub mod args;
 pub mod bench;
 pub mod bios_script;
+pub mod docs;
+pub mod estimate;
 pub mod inspect;
 pub mod modes;
 pub mod palette;

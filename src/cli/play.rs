@@ -54,7 +54,7 @@ impl ShowArgs {
             total_work,
             speed: self.speed,
             hold: self.hold.map(Duration::from_secs_f64),
-            save_dir: PathBuf::from("."),
+            save_dir: save_dir(),
             label,
             total_rows,
             verbose: true,
@@ -62,14 +62,31 @@ impl ShowArgs {
     }
 }
 
-/// The display, or the failure that says to use `render`.
+/// Where S saves the screen: the current directory, by its absolute
+/// name (so the saved file is named `/dir/vesaray-screen-1.png`, not
+/// `/dir/./vesaray-screen-1.png`).
+fn save_dir() -> PathBuf {
+    std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."))
+}
+
+/// The display, or why there is none: that `DISPLAY` is not set, or that
+/// the display it names refused the window.
 #[cfg(feature = "window")]
 pub fn open_display(
     width: u16,
     height: u16,
     title: &str,
 ) -> Result<vesaray::window::Window, String> {
-    vesaray::window::Window::open(width as usize, height as usize, title).map_err(|e| e.to_string())
+    vesaray::window::Window::open(width as usize, height as usize, title).map_err(|e| {
+        let display = std::env::var_os("DISPLAY").filter(|d| !d.is_empty());
+        match display {
+            Some(d) => format!(
+                "the display `{}` (DISPLAY) refused it: {e}",
+                vesaray::quote::quote(&d.to_string_lossy())
+            ),
+            None => format!("DISPLAY is not set: {e}"),
+        }
+    })
 }
 
 /// The display, or the failure that says to use `render`.
@@ -89,13 +106,14 @@ impl Display for NoWindow {
     }
 }
 
-/// The failure of `command` without a display.
-pub fn no_display(command: &str, reason: &str) -> Failure {
+/// The failure of `command` (`play`, `replay`) without a window: the
+/// reason, then `instead`, the way to the same result without a display.
+pub fn no_display(command: &str, reason: &str, instead: &str) -> Failure {
     Failure {
         code: 1,
         message: format!(
-            "{command} needs a display ({reason}).\n\
-             Without one, use `vesaray render` (e.g. `vesaray render --tga ray1.tga --screen-png screen.png`)."
+            "{command} needs a display and could not open a window ({reason}).\n\
+             Without one, use {instead}."
         ),
     }
 }
@@ -124,7 +142,13 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
     let file = plan.open()?.take("--record");
     let (w, h) = scene.render.resolution();
     let display = open_display(w, h, &format!("vesaray {label}"))
-        .map_err(|reason| no_display("vesaray play", &reason))?;
+        .map_err(|reason| {
+            no_display(
+                "play",
+                &reason,
+                "`vesaray render` (e.g. `vesaray render --tga ray1.tga --screen-png screen.png`)",
+            )
+        })?;
     play(
         &scene,
         card,
@@ -217,5 +241,25 @@ pub fn run_default() -> Result<(), Failure> {
             eprintln!("vesaray: no display ({reason}); writing the picture to a file instead");
             super::render::run_default()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_saved_screen_is_named_without_a_dot_directory() {
+        let show = ShowArgs {
+            speed: Speed::Instant,
+            hold: None,
+        };
+        let options = show.options("Figure 1".into(), 480, TotalWork::default());
+        // As `Live` names it: joined to the save directory, then made
+        // absolute.
+        let saved = options.save_dir.join("vesaray-screen-1.png");
+        let shown = std::env::current_dir().unwrap().join(&saved);
+        let text = shown.display().to_string();
+        assert!(saved.is_absolute() && !text.contains("/./"), "{text}");
     }
 }

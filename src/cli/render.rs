@@ -1,13 +1,15 @@
 //! `vesaray render` and the default command.
 
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
 use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::stdout::print_line;
+use vesaray::cost::{picture_work, Work};
 use vesaray::engine::{Engine, Precision};
-use vesaray::render::{render, render_reading, Outputs};
+use vesaray::render::{render, render_reading, Outputs, Rendered};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
@@ -31,6 +33,10 @@ pub struct RenderArgs {
     /// Write the DAC at the end of the run (768 bytes of 6-bit R, G, B).
     #[arg(long, value_name = "FILE")]
     dac: Option<PathBuf>,
+    /// Print a JSON summary (colours used, palette activations, files
+    /// written, wall time, the 486 estimate) instead of `Colors used : N`.
+    #[arg(long)]
+    json: bool,
     #[command(flatten)]
     card: CardArgs,
     #[command(flatten)]
@@ -40,15 +46,15 @@ pub struct RenderArgs {
 /// How the picture is traced.
 #[derive(Args, Debug, Clone)]
 pub struct EngineArgs {
-    /// Arithmetic: faithful (f32, the original's bytes), f64 (the
-    /// listing in double precision) or robust (f32, improved sphere test
-    /// and normal-offset shadow and reflection origins).
-    #[arg(long, value_name = "P", default_value = "faithful", value_parser = parse_precision)]
+    /// Arithmetic: f32 (the original's bytes), f64 (the listing in double
+    /// precision) or robust (f32, improved sphere test and normal-offset
+    /// shadow and reflection origins).
+    #[arg(long, value_name = "P", default_value = "f32", ignore_case = true, value_parser = precision_parser())]
     pub precision: Precision,
     /// The plain port, pixel by pixel on one thread, instead of the
-    /// (byte-identical) fast path.
-    #[arg(long)]
-    pub faithful: bool,
+    /// (byte-identical) fast path; f32 or f64 only.
+    #[arg(long, alias = "faithful", conflicts_with = "threads")]
+    pub plain: bool,
     /// Tracing threads of the fast path, besides the thread that runs the
     /// palette, screen and TGA writes in raster order (default: one per
     /// core).
@@ -57,19 +63,42 @@ pub struct EngineArgs {
 }
 
 impl EngineArgs {
-    /// The engine.
-    pub fn engine(&self) -> Engine {
-        Engine {
-            precision: self.precision,
-            plain: self.faithful,
-            threads: self.threads.map(usize::from),
+    /// The engine; `--plain` with `--precision robust` (which has no
+    /// plain form) is refused.
+    pub fn engine(&self) -> Result<Engine, Failure> {
+        if self.plain && self.precision == Precision::Robust {
+            return Err(Failure::input(
+                "--plain cannot be used with --precision robust: the robust path has no plain \
+                 form (use --plain with --precision f32 or f64)",
+            ));
         }
+        Ok(Engine {
+            precision: self.precision,
+            plain: self.plain,
+            threads: self.threads.map(usize::from),
+        })
     }
 }
 
-fn parse_precision(s: &str) -> Result<Precision, String> {
-    s.parse()
-        .map_err(|e: vesaray::engine::PrecisionError| e.to_string())
+/// `--precision`'s values for clap (help, completions, its errors):
+/// `f32`, `f64`, `robust`; the old spellings `faithful` (f32) and
+/// `double` (f64) are hidden aliases.
+fn precision_parser() -> impl clap::builder::TypedValueParser<Value = Precision> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new([
+        PossibleValue::new("f32")
+            .alias("faithful")
+            .help("the listing's f32 arithmetic: the original's bytes"),
+        PossibleValue::new("f64")
+            .alias("double")
+            .help("the listing in double precision"),
+        PossibleValue::new("robust").help("f32 with the robust sphere test and origins"),
+    ])
+    .map(|s| match s.to_ascii_lowercase().as_str() {
+        "f64" | "double" => Precision::F64,
+        "robust" => Precision::Robust,
+        _ => Precision::Faithful,
+    })
 }
 
 /// Runs `vesaray render`.
@@ -77,6 +106,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     let scene = args.scene.load()?;
     let card = args.card.config()?;
     args.scene.check_card(&scene, &card)?;
+    let engine = args.engine.engine()?;
     let outputs = Outputs {
         tga: args.tga.clone(),
         png: args.png.clone(),
@@ -90,15 +120,83 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         .iter()
         .map(|p| ("the scene file", p.as_path()))
         .collect();
-    let rendered =
-        render_reading(&scene, card, &inputs, &outputs, &args.engine.engine()).map_err(|e| {
-            Failure {
+    let render = || {
+        let start = Instant::now();
+        render_reading(&scene, card, &inputs, &outputs, &engine)
+            .map(|r| (r, start.elapsed()))
+            .map_err(|e| Failure {
                 code: e.exit_code() as u8,
                 message: e.to_string(),
-            }
-        })?;
-    print_line(&rendered.summary.colors_line())?;
-    Ok(())
+            })
+    };
+    let (rendered, wall, work) = if args.json {
+        // The cost model's work on the other core, beside the run.
+        std::thread::scope(|s| {
+            let work = s.spawn(|| picture_work(&scene));
+            let (rendered, wall) = render()?;
+            let work = work
+                .join()
+                .map_err(|_| Failure::io("the 486 estimate's thread failed"))?;
+            Ok::<_, Failure>((rendered, wall, Some(work)))
+        })?
+    } else {
+        let (rendered, wall) = render()?;
+        (rendered, wall, None)
+    };
+    let named = outputs.named();
+    if named.is_empty() {
+        eprintln!(
+            "vesaray: wrote no file; name one with --tga FILE, --png FILE, --screen-png FILE, \
+             --vram FILE or --dac FILE"
+        );
+    }
+    match work {
+        Some(work) => {
+            let summary = summary_json(&rendered, &engine, &named, wall, &work, &scene);
+            let text = serde_json::to_string_pretty(&summary).map_err(Failure::io)?;
+            print_line(&text)
+        }
+        None => print_line(&rendered.summary.colors_line()),
+    }
+}
+
+/// `render --json`'s document. `activations` (the run's
+/// `VESA_ActivatePalette` calls: the palette's, and one before and one
+/// after the rows) comes from the cost model's palette meter, which sees
+/// the f32 colours: it is given for `--precision f32` only (null
+/// otherwise).
+fn summary_json(
+    rendered: &Rendered,
+    engine: &Engine,
+    named: &[(&str, &PathBuf)],
+    wall: Duration,
+    work: &Work,
+    scene: &Scene,
+) -> serde_json::Value {
+    let files: Vec<serde_json::Value> = named
+        .iter()
+        .map(|(option, path)| serde_json::json!({ "option": option, "path": path }))
+        .collect();
+    let activations = (engine.precision == Precision::Faithful).then_some(work.activations + 2);
+    serde_json::json!({
+        "colors_used": rendered.summary.colors_used,
+        "activations": activations,
+        "files": files,
+        "wall_seconds": wall.as_secs_f64(),
+        "precision": precision_name(engine.precision),
+        "plain": engine.plain,
+        "mode": format!("{:#x}", scene.render.mode),
+        "estimate": super::estimate::estimates_json(work),
+    })
+}
+
+/// The `--precision` name of `p`.
+pub fn precision_name(p: Precision) -> &'static str {
+    match p {
+        Precision::Faithful => "f32",
+        Precision::F64 => "f64",
+        Precision::Robust => "robust",
+    }
 }
 
 /// `vesaray` with no command: Figure 1 to `ray1.tga`, like RAY1.EXE.

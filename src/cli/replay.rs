@@ -78,7 +78,16 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         .map_err(record_failure)?;
     let label = format!("replay {}", args.file.display());
     let display = open_display(summary.width, summary.height, &format!("vesaray {label}"))
-        .map_err(|reason| no_display("vesaray replay", &reason))?;
+        .map_err(|reason| {
+            no_display(
+                "replay",
+                &reason,
+                &format!(
+                    "`vesaray replay {} --screen-png screen.png` (the last screen, as PNG)",
+                    vesaray::quote::quote(&args.file.display().to_string())
+                ),
+            )
+        })?;
     let total = TotalWork::default();
     let _ = total.set(summary.work);
     let mut live = Live::new(

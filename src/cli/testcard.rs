@@ -56,11 +56,16 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     }
     // After the PNG: a closed standard output must not lose the file.
     print_line(&format!(
-        "Test card in mode {:#x} ({}x{}, {} colours): {} window moves",
+        "Test card in mode {:#x} ({}x{}, {} colours): {} window {}",
         m.number,
         m.width,
         m.height,
         m.colors(),
-        drawn.window_moves
+        drawn.window_moves,
+        if drawn.window_moves == 1 {
+            "move"
+        } else {
+            "moves"
+        }
     ))
 }

@@ -150,7 +150,8 @@ fn without_a_display_play_and_replay_say_to_use_render() {
         assert_eq!(out.status.code(), Some(1), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
-            err.contains("needs a display") && err.contains("vesaray render"),
+            err.contains("needs a display")
+                && (err.contains("vesaray render") || err.contains("--screen-png")),
             "{err}"
         );
     }

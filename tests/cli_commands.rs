@@ -96,7 +96,11 @@ fn bench_calls_the_plain_port_plain_and_still_takes_faithful() {
         assert_eq!(paths, ["plain"], "{name}");
     }
     let o = run(&dir, &["bench", "--help"]);
-    assert!(stdout(&o).contains("plain,fast,robust,f64"), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("plain,fast,robust,f64"),
+        "{}",
+        stdout(&o)
+    );
     fs::remove_dir_all(dir).unwrap();
 }
 
@@ -115,7 +119,10 @@ fn card_and_feature_options_fail_in_clap_style() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         let err = stderr(&o);
         assert!(
-            err.starts_with(&format!("error: invalid value '{}' for '{}", args[1], args[0])),
+            err.starts_with(&format!(
+                "error: invalid value '{}' for '{}",
+                args[1], args[0]
+            )),
             "{args:?}: {err}"
         );
         assert!(err.contains(needle), "{args:?}: {err}");
@@ -150,7 +157,10 @@ fn a_display_that_refuses_is_named() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
-    assert!(err.contains("the display `:7391` (DISPLAY) refused"), "{err}");
+    assert!(
+        err.contains("the display `:7391` (DISPLAY) refused"),
+        "{err}"
+    );
     assert!(!err.contains("DISPLAY is not set"), "{err}");
     fs::remove_dir_all(dir).unwrap();
 }
@@ -174,7 +184,10 @@ fn inspect_help_lists_the_arguments_as_its_usage_does() {
         assert!(o.status.success());
         let help = stdout(&o);
         assert!(help.contains("[SCENE] <X> <Y>"), "{help}");
-        assert!(help.contains("\n  <X> ") && help.contains("\n  <Y> "), "{help}");
+        assert!(
+            help.contains("\n  <X> ") && help.contains("\n  <Y> "),
+            "{help}"
+        );
         assert!(!help.contains("[X Y]"), "{help}");
     }
 }
@@ -238,7 +251,10 @@ fn estimate_prints_the_486_times_without_a_display() {
 #[test]
 fn render_json_summarises_the_run() {
     let dir = scratch("render-json");
-    let o = run(&dir, &["render", "--json", "--tga", "a.tga", "--dac", "a.dac"]);
+    let o = run(
+        &dir,
+        &["render", "--json", "--tga", "a.tga", "--dac", "a.dac"],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("wrote no file"), "{}", stderr(&o));
     let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -274,7 +290,10 @@ fn render_without_an_output_says_it_wrote_no_file() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stdout(&o), "Colors used : 255\n");
     let err = stderr(&o);
-    assert!(err.contains("wrote no file") && err.contains("--tga FILE"), "{err}");
+    assert!(
+        err.contains("wrote no file") && err.contains("--tga FILE"),
+        "{err}"
+    );
     let o = run(&dir, &["render", "--tga", "a.tga"]);
     assert!(!stderr(&o).contains("wrote no file"), "{}", stderr(&o));
     fs::remove_dir_all(dir).unwrap();
@@ -295,12 +314,21 @@ fn completions_and_man_page() {
     let o = bin().args(["man"]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let page = stdout(&o);
-    assert!(page.starts_with(".ie") || page.contains(".TH vesaray"), "{page}");
-    assert!(page.contains("render") && page.contains("estimate"), "{page}");
+    assert!(
+        page.starts_with(".ie") || page.contains(".TH vesaray"),
+        "{page}"
+    );
+    assert!(
+        page.contains("render") && page.contains("estimate"),
+        "{page}"
+    );
     let o = bin().args(["man", "render"]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let page = stdout(&o);
-    assert!(page.contains(".TH render") || page.contains("render"), "{page}");
+    assert!(
+        page.contains(".TH render") || page.contains("render"),
+        "{page}"
+    );
     assert!(page.contains("\\-\\-plain"), "{page}");
     let o = bin().args(["man", "nosuch"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));

@@ -78,9 +78,12 @@ pub fn parse_granularity(s: &str) -> Result<u32, String> {
 
 /// A whole number of KiB.
 fn parse_kib(s: &str) -> Result<u32, String> {
-    s.trim()
-        .parse::<u32>()
-        .map_err(|_| format!("`{}` is not a whole number of KiB", vesaray::quote::quote(s)))
+    s.trim().parse::<u32>().map_err(|_| {
+        format!(
+            "`{}` is not a whole number of KiB",
+            vesaray::quote::quote(s)
+        )
+    })
 }
 
 /// Checks `--features`: a list [`parse_features`] accepts (kept as

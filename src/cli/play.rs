@@ -141,14 +141,13 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
     }
     let file = plan.open()?.take("--record");
     let (w, h) = scene.render.resolution();
-    let display = open_display(w, h, &format!("vesaray {label}"))
-        .map_err(|reason| {
-            no_display(
-                "play",
-                &reason,
-                "`vesaray render` (e.g. `vesaray render --tga ray1.tga --screen-png screen.png`)",
-            )
-        })?;
+    let display = open_display(w, h, &format!("vesaray {label}")).map_err(|reason| {
+        no_display(
+            "play",
+            &reason,
+            "`vesaray render` (e.g. `vesaray render --tga ray1.tga --screen-png screen.png`)",
+        )
+    })?;
     play(
         &scene,
         card,

@@ -1,5 +1,5 @@
 //! Which tracer a run uses: the plain port, the fast path, the `f64`
-//! reference or the robust path (`--faithful`, `--precision`,
+//! reference or the robust path (`--plain`, `--precision`,
 //! `--threads`).
 
 use std::fmt;
@@ -72,7 +72,7 @@ impl FromStr for Precision {
 pub struct Engine {
     /// The arithmetic.
     pub precision: Precision,
-    /// `--faithful`: the plain port, pixel by pixel on one thread (for
+    /// `--plain`: the plain port, pixel by pixel on one thread (for
     /// `robust`, which has no plain form, this changes nothing).
     pub plain: bool,
     /// `--threads N` for the fast path: the worker threads that trace

@@ -139,7 +139,9 @@ fn without_a_display_the_message_names_the_command_once() {
     let err = stderr(&o);
     assert!(err.starts_with("vesaray: play needs a display"), "{err}");
     assert!(!err.contains("vesaray: vesaray"), "{err}");
-    assert!(err.contains("DISPLAY is not set"), "{err}");
+    if cfg!(feature = "window") {
+        assert!(err.contains("DISPLAY is not set"), "{err}");
+    }
     assert!(err.contains("vesaray render"), "{err}");
     fs::remove_dir_all(dir).unwrap();
 }

@@ -144,20 +144,22 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         (rendered, wall, None)
     };
     let named = outputs.named();
+    match work {
+        Some(work) => {
+            let summary = summary_json(&rendered, &engine, &named, wall, &work, &scene);
+            let text = serde_json::to_string_pretty(&summary).map_err(Failure::io)?;
+            print_line(&text)?;
+        }
+        None => print_line(&rendered.summary.colors_line())?,
+    }
+    // After standard output: a closed pipe ends the run quietly.
     if named.is_empty() {
         eprintln!(
             "vesaray: wrote no file; name one with --tga FILE, --png FILE, --screen-png FILE, \
              --vram FILE or --dac FILE"
         );
     }
-    match work {
-        Some(work) => {
-            let summary = summary_json(&rendered, &engine, &named, wall, &work, &scene);
-            let text = serde_json::to_string_pretty(&summary).map_err(Failure::io)?;
-            print_line(&text)
-        }
-        None => print_line(&rendered.summary.colors_line()),
-    }
+    Ok(())
 }
 
 /// `render --json`'s document. `activations` (the run's

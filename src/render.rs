@@ -27,7 +27,8 @@ use crate::vesa::{Capture, CardConfig, RayScreen, RaySvga};
 pub struct Outputs {
     /// The TGA file (type 2, or type 1 in grey mode).
     pub tga: Option<PathBuf>,
-    /// The true-colour image as PNG (`min(255,(int)I)` per channel).
+    /// The TGA's picture as PNG: the true colour (`min(255,(int)I)` per
+    /// channel), or the grey bytes in grey mode.
     pub png: Option<PathBuf>,
     /// What the screen shows (VRAM through the DAC) as PNG.
     pub screen_png: Option<PathBuf>,
@@ -109,7 +110,8 @@ pub struct Rendered {
     pub summary: RunSummary,
     /// The screen just before `VESA_Close`.
     pub capture: Capture,
-    /// The true-colour image, R,G,B, if it was asked for.
+    /// The true-colour image, R,G,B, if `--png` was asked for in colour
+    /// mode (a grey run's PNG is made from its TGA rows).
     pub true_color: Option<Vec<u8>>,
 }
 
@@ -170,6 +172,10 @@ pub fn render_reading(
     let mut svga = RaySvga::new(card);
     let (width, height) = scene.render.resolution();
     let kind = tga::Kind::for_bw(scene.render.bw);
+    // The PNG shows the TGA's picture: the true colour, or in grey mode
+    // the grey bytes the TGA rows carry.
+    let keep_rgb = outputs.png.is_some() && !scene.render.bw;
+    let mut grey = (outputs.png.is_some() && scene.render.bw).then(Vec::new);
     let (summary, true_color, tga_file) = match tga_file {
         Some(file) => {
             let path = file.path().to_path_buf();
@@ -182,8 +188,8 @@ pub fn render_reading(
                 .trace(
                     scene,
                     &mut svga,
-                    &mut writer,
-                    outputs.png.is_some(),
+                    &mut KeepGrey::new(&mut writer, &mut grey),
+                    keep_rgb,
                     Ending::File,
                 )
                 .map_err(|e| match e {
@@ -202,8 +208,8 @@ pub fn render_reading(
             let (summary, rgb) = engine.trace(
                 scene,
                 &mut svga,
-                &mut (),
-                outputs.png.is_some(),
+                &mut KeepGrey::new(&mut (), &mut grey),
+                keep_rgb,
                 Ending::File,
             )?;
             (summary, rgb, None)
@@ -216,6 +222,15 @@ pub fn render_reading(
     // Every file is written in full before any is put into place.
     if let (Some(file), Some(rgb)) = (png_file.as_mut(), &true_color) {
         encode_png(file, rgb, width as u32, height as u32)?;
+    }
+    if let (Some(file), Some(grey)) = (png_file.as_mut(), &grey) {
+        encode_png_as(
+            file,
+            grey,
+            width as u32,
+            height as u32,
+            ExtendedColorType::L8,
+        )?;
     }
     if let Some(file) = screen_file.as_mut() {
         let frame = capture_frame(&capture);
@@ -265,11 +280,45 @@ pub fn encode_png(
     width: u32,
     height: u32,
 ) -> Result<(), RenderError> {
+    encode_png_as(file, rgb, width, height, ExtendedColorType::Rgb8)
+}
+
+/// Encodes `pixels` of colour type `color` as a PNG into `file`.
+fn encode_png_as(
+    file: &mut PendingFile,
+    pixels: &[u8],
+    width: u32,
+    height: u32,
+    color: ExtendedColorType,
+) -> Result<(), RenderError> {
     let path = file.path().to_path_buf();
     PngEncoder::new(file)
-        .write_image(rgb, width, height, ExtendedColorType::Rgb8)
+        .write_image(pixels, width, height, color)
         .map_err(|e| RenderError::Png {
             path,
             message: e.to_string(),
         })
+}
+
+/// The TGA rows of a run passed on to `inner`, each also appended to
+/// `grey` if kept: a grey run's rows are its grey bytes, the PNG's
+/// picture.
+struct KeepGrey<'a, T> {
+    inner: &'a mut T,
+    grey: &'a mut Option<Vec<u8>>,
+}
+
+impl<'a, T> KeepGrey<'a, T> {
+    fn new(inner: &'a mut T, grey: &'a mut Option<Vec<u8>>) -> Self {
+        KeepGrey { inner, grey }
+    }
+}
+
+impl<T: TgaRows> TgaRows for KeepGrey<'_, T> {
+    fn write_row(&mut self, row: &[u8]) -> std::io::Result<()> {
+        if let Some(grey) = self.grey.as_mut() {
+            grey.extend_from_slice(row);
+        }
+        self.inner.write_row(row)
+    }
 }

@@ -193,7 +193,9 @@ pub enum PaletteStep {
         activated: Option<bool>,
         /// The cell where `Search` found the index (`approximate` only).
         found_cell: Option<[usize; 3]>,
-        /// `AssociativeAllocated` just before the pixel.
+        /// `AssociativeAllocated` just before the pixel: the colours used
+        /// so far, black (index 0) included, as `Colors used : N` counts
+        /// them (1 at the first pixel); a new entry gets this index.
         allocated_before: u32,
         /// The index returned.
         index: u8,
@@ -231,7 +233,9 @@ pub struct Inspection {
     pub screen_index: u8,
     /// The DAC entry of that byte at the end of the run (6-bit R, G, B).
     pub dac: [u8; 3],
-    /// The TGA bytes of the pixel: B, G, R (one grey byte in grey mode).
+    /// The TGA bytes of the pixel in the file's order: B, G, R, where
+    /// [`color`](Inspection::color) is R, G, B (one grey byte in grey
+    /// mode).
     pub tga: Vec<u8>,
     /// `Colors used : N` of the whole run.
     pub colors_used: u32,
@@ -746,8 +750,8 @@ impl Inspection {
                 index,
             } => {
                 out.push_str(&format!(
-                    "associative palette: cell (R0,G0,B0) = ({}, {}, {}), {} entries allocated before\n",
-                    cell[0], cell[1], cell[2], allocated_before - 1
+                    "associative palette: cell (R0,G0,B0) = ({}, {}, {}), {} colours used before (AssociativeAllocated, black at index 0 included)\n",
+                    cell[0], cell[1], cell[2], allocated_before
                 ));
                 let line = match *decision {
                     "hit" => format!("  hit: the cell already holds index {index}"),

@@ -172,3 +172,41 @@ fn observed_trace_is_the_plain_trace() {
         }
     }
 }
+
+/// `allocated_before` of the JSON at (`x`, `y`) and the number the text
+/// gives as "colours used before".
+fn allocated_before_json_and_text(x: &str, y: &str) -> (u64, u64) {
+    let out = |json: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_vesaray"));
+        c.args(["inspect", x, y]);
+        if json {
+            c.arg("--json");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let v: serde_json::Value = serde_json::from_str(&out(true)).unwrap();
+    let json = v["palette"]["allocated_before"]
+        .as_u64()
+        .unwrap_or_else(|| panic!("no allocated_before in {}", v["palette"]));
+    let text = out(false);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("associative palette:"))
+        .unwrap();
+    let (before, _) = line
+        .split_once(" colours used before")
+        .unwrap_or_else(|| panic!("{line}"));
+    let text = before.rsplit(' ').next().unwrap().parse().unwrap();
+    (json, text)
+}
+
+#[test]
+fn text_and_json_give_the_same_allocated_before() {
+    // At the first pixel only black (index 0) is used: AssociativeAllocated is 1.
+    assert_eq!(allocated_before_json_and_text("0", "0"), (1, 1));
+    let (json, text) = allocated_before_json_and_text("320", "240");
+    assert_eq!(json, text);
+    assert!(json > 1);
+}

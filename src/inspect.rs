@@ -750,7 +750,7 @@ impl Inspection {
                 index,
             } => {
                 out.push_str(&format!(
-                    "associative palette: cell (R0,G0,B0) = ({}, {}, {}), {} colours used before (AssociativeAllocated, black at index 0 included)\n",
+                    "associative palette: cell (R0,G0,B0) = ({}, {}, {}), colours used before: {} (AssociativeAllocated, black at index 0 included)\n",
                     cell[0], cell[1], cell[2], allocated_before
                 ));
                 let line = match *decision {

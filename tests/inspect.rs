@@ -195,10 +195,10 @@ fn allocated_before_json_and_text(x: &str, y: &str) -> (u64, u64) {
         .lines()
         .find(|l| l.starts_with("associative palette:"))
         .unwrap();
-    let (before, _) = line
-        .split_once(" colours used before")
+    let (_, after) = line
+        .split_once("colours used before: ")
         .unwrap_or_else(|| panic!("{line}"));
-    let text = before.rsplit(' ').next().unwrap().parse().unwrap();
+    let text = after.split(' ').next().unwrap().parse().unwrap();
     (json, text)
 }
 

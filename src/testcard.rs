@@ -8,7 +8,10 @@
 //! in 256-colour modes). A 16-colour card shows colour `c` in column `c`;
 //! a 256-colour card shows colour `16*r + c` in row `r`, column `c`. The
 //! first pixel column and row of every cell except the first are grid
-//! lines in colour 7; the screen's edge is a frame in colour 15.
+//! lines in colour 7; the screen's edge is a frame in colour 15, with a
+//! grid line just inside it all round, so that the frame touches only
+//! the grid: without it the frame would meet bars of its own colour
+//! (bar 15, the last, is white too) and that edge would vanish.
 
 use crate::vesa::bios::{Machine, Regs, VBE_OK};
 use crate::vesa::graphics::{port as gc_port, reg as gc_reg};
@@ -63,6 +66,9 @@ fn grid_line(v: usize, size: usize) -> bool {
 pub fn index_at(width: usize, height: usize, colors: usize, x: usize, y: usize) -> u8 {
     if x == 0 || y == 0 || x + 1 == width || y + 1 == height {
         FRAME_COLOR
+    } else if x == 1 || y == 1 || x + 2 == width || y + 2 == height {
+        // Inside the frame: the frame's only neighbours are grid lines.
+        GRID_COLOR
     } else if grid_line(x, width) || grid_line(y, height) {
         GRID_COLOR
     } else if colors <= 16 {
@@ -227,5 +233,7 @@ mod tests {
         assert_eq!(index_at(800, 600, 16, 775, 20), 15);
         assert_eq!(index_at(640, 480, 256, 660 / 2, 460), 248);
         assert_eq!(index_at(640, 480, 256, 1, 30), GRID_COLOR);
+        assert_eq!(index_at(800, 600, 16, 798, 310), GRID_COLOR);
+        assert_eq!(index_at(800, 600, 16, 797, 310), 15);
     }
 }

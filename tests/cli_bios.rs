@@ -148,6 +148,48 @@ fn check_testcard(mode: &str, w: u32, h: u32, colors: &[u32], extra: &[&str]) {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// Every pixel of the frame (the screen's edge) differs on the screen
+/// from its neighbours inside, so that each edge shows.
+fn assert_frame_stands_out(mode: &str, img: &image::RgbImage) {
+    let (w, h) = img.dimensions();
+    let mut edge: Vec<(u32, u32)> = (0..w).flat_map(|x| [(x, 0), (x, h - 1)]).collect();
+    edge.extend((0..h).flat_map(|y| [(0, y), (w - 1, y)]));
+    for (x, y) in edge {
+        let inside = |v: u32, size: u32| v.clamp(1, size - 2);
+        let (nx, ny) = (inside(x, w), inside(y, h));
+        for (ix, iy) in [(nx, y), (x, ny)] {
+            if (ix, iy) == (x, y) || ix == 0 || iy == 0 || ix == w - 1 || iy == h - 1 {
+                continue;
+            }
+            assert_ne!(
+                pixel(img, x, y),
+                pixel(img, ix, iy),
+                "{mode}: the frame at ({x}, {y}) has the colour of ({ix}, {iy}) inside it"
+            );
+        }
+    }
+}
+
+#[test]
+fn testcard_frame_differs_from_its_neighbours_in_every_mode() {
+    for mode in 0x100..=0x107 {
+        let mode = format!("{mode:#x}");
+        let dir = scratch(&format!("testcard-frame-{mode}"));
+        let out = vesaray(
+            &dir,
+            &["testcard", "--mode", &mode, "--screen-png", "t.png"],
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let img = image::open(dir.join("t.png")).unwrap().to_rgb8();
+        assert_frame_stands_out(&mode, &img);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
+
 #[test]
 fn testcard_0x102_shows_the_16_ega_colours() {
     check_testcard("0x102", 800, 600, &EGA_RGB, &[]);

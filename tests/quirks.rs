@@ -237,6 +237,56 @@ fn check(id: &str, run: &Run, scene: &Scene, i: &Inspection) -> Result<(), Strin
                 .ok_or(format!("TGA {:?}", i.tga)),
             ref p => Err(format!("{p:?}")),
         },
+        "specular-depth-0" => {
+            let r = hit
+                .and_then(|h| h.reflection.as_ref())
+                .ok_or("no reflection")?;
+            let rh = r.hit.as_ref().ok_or("the reflection hits nothing")?;
+            let l = rh.lights.first().ok_or("no light")?;
+            let o = scene.world::<f32>().objects[rh.object];
+            let c = scene.world::<f32>().lights[0].color;
+            // What `LightColor*f*Rs*pow(max(0,Spec),20)` would add at depth 1.
+            let un = rh.normal.map(f64::from);
+            let us = l.us.map(f64::from);
+            let usun: f64 = (0..3).map(|k| us[k] * un[k]).sum();
+            let ur: Vec<f64> = (0..3).map(|k| un[k] * 2.0 * usun - us[k]).collect();
+            let n = ur.iter().map(|a| a * a).sum::<f64>().sqrt();
+            let spec: f64 = (0..3)
+                .map(|k| -(ur[k] / n) * f64::from(r.ray.direction[k]))
+                .sum();
+            let would_add = f64::from(c.r * r.factor * o.rs) * spec.max(0.0).powi(20);
+            (r.depth == 1
+                && o.rs > 0.0
+                && l.diff.is_some()
+                && l.specular.is_none()
+                && light.is_some_and(|l| l.specular.is_some())
+                && would_add > 100.0)
+                .then_some(())
+                .ok_or(format!(
+                    "depth {}, Rs {}, specular {:?}, would add {would_add}",
+                    r.depth, o.rs, l.specular
+                ))
+        }
+        "light-direction-unused" => {
+            let h = hit.ok_or("no hit")?;
+            let l = light.ok_or("no light")?;
+            let position = scene.world::<f32>().lights[0].position;
+            // `!MyLight`: the listing's direction (-0.5, -1, 0), normalised.
+            let d = [-0.5f64, -1.0, 0.0];
+            let dn = d.iter().map(|a| a * a).sum::<f64>().sqrt();
+            let from_light = [0, 1, 2].map(|k| f64::from(h.point[k] - position[k]));
+            let along: f64 = (0..3).map(|k| from_light[k] * d[k] / dn).sum();
+            let us_from_position = (0..3).all(|k| l.us[k] == position[k] - h.point[k]);
+            let lit = l
+                .diffuse_added
+                .is_some_and(|a| a.iter().any(|&c| c > 100.0));
+            (position == [700.0, -400.0, 800.0] && us_from_position && along < 0.0 && lit)
+                .then_some(())
+                .ok_or(format!(
+                    "Us {:?}, along the direction {along}, diffuse {:?}",
+                    l.us, l.diffuse_added
+                ))
+        }
         other => Err(format!("no check for quirk `{other}`")),
     }
 }
@@ -256,6 +306,8 @@ fn every_catalogue_pixel_shows_its_quirk() {
         "x87",
         "grey-127",
         "search-two-boxes",
+        "specular-depth-0",
+        "light-direction-unused",
     ];
     for id in required {
         assert!(

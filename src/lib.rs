@@ -41,11 +41,14 @@
 //! - [`fast`], [`engine`], [`robust`]: the byte-identical fast path, the
 //!   `f64` reference and the robust path; [`mod@bench`]: run time against error.
 
+pub mod animation;
 pub mod bench;
+pub mod call_listing;
 pub mod cost;
 pub mod engine;
 pub mod fast;
 pub mod inspect;
+pub mod moment;
 pub mod output;
 pub mod pace;
 pub mod palette;

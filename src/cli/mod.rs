@@ -9,5 +9,6 @@ pub mod palette;
 pub mod play;
 pub mod render;
 pub mod replay;
+pub mod replay_outputs;
 pub mod stdout;
 pub mod testcard;

@@ -21,9 +21,10 @@ use vesaray::vesa::{CardConfig, RaySvga};
 #[derive(Args, Debug, Clone)]
 pub struct ShowArgs {
     /// Pace: instant (as fast as it traces), 486dx33, 486sx25, or Nx (N
-    /// times the 486DX-33 estimate, e.g. 4x).
-    #[arg(long, default_value = "486dx33", value_parser = parse_speed)]
-    pub speed: Speed,
+    /// times the 486DX-33 estimate, e.g. 4x). Default: 486dx33 in the
+    /// window, 20x in a --gif.
+    #[arg(long, value_parser = parse_speed)]
+    pub speed: Option<Speed>,
     /// Replace each key wait at the end by a pause of this many seconds.
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub hold: Option<f64>,
@@ -43,7 +44,7 @@ pub struct PlayArgs {
     card: CardArgs,
 }
 
-fn parse_speed(s: &str) -> Result<Speed, String> {
+pub fn parse_speed(s: &str) -> Result<Speed, String> {
     s.parse::<Speed>().map_err(|e| e.to_string())
 }
 
@@ -52,7 +53,7 @@ impl ShowArgs {
     pub fn options(&self, label: String, total_rows: u32, total_work: TotalWork) -> PlayOptions {
         PlayOptions {
             total_work,
-            speed: self.speed,
+            speed: self.speed.unwrap_or(Speed::Dx33),
             hold: self.hold.map(Duration::from_secs_f64),
             save_dir: PathBuf::from("."),
             label,
@@ -198,7 +199,7 @@ pub fn run_default() -> Result<(), Failure> {
     match open_display(w, h, "vesaray Figure 1") {
         Ok(display) => {
             let show = ShowArgs {
-                speed: Speed::Dx33,
+                speed: Some(Speed::Dx33),
                 hold: None,
             };
             play(

@@ -6,12 +6,13 @@ use clap::Args;
 
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
+use super::replay_outputs::{self, record_failure};
 use super::stdout::print_line;
-use vesaray::output::Plan;
+use vesaray::animation::{DEFAULT_FPS, MAX_FPS};
+use vesaray::moment::Moment;
+use vesaray::output::{commit_all, Plan};
 use vesaray::play::{Live, TotalWork};
-use vesaray::record::{replay, RecordError, RecordReader};
-use vesaray::render::write_png;
-use vesaray::screen::capture_frame;
+use vesaray::record::{replay, RecordReader};
 use vesaray::vesa::RaySvga;
 
 #[derive(Args, Debug)]
@@ -20,55 +21,76 @@ pub struct ReplayArgs {
     file: PathBuf,
     #[command(flatten)]
     show: ShowArgs,
-    /// Write the last graphics screen (before `VESA_Close`) as PNG,
-    /// without a window.
+    /// Write the screen at a moment of the run (--at) as PNG, without a
+    /// window.
     #[arg(long, value_name = "FILE")]
     screen_png: Option<PathBuf>,
+    /// The moment of --screen-png: picture (the finished picture, before
+    /// the palette bands), palette, row:N (after screen row N) or call:N
+    /// (after the call on line N of --log).
+    #[arg(long, value_name = "MOMENT", default_value = "picture", requires = "screen_png",
+          value_parser = parse_moment)]
+    at: Moment,
+    /// Print the calls of the recording, one line each, as the reference
+    /// call log writes them (no window).
+    #[arg(long, conflicts_with_all = ["screen_png", "gif"])]
+    log: bool,
+    /// Write the run as an animated GIF (no window): the screen with the
+    /// DAC of each moment, paced by the cost model at --speed (default
+    /// 20x), the picture held 3 s.
+    #[arg(long, value_name = "FILE")]
+    gif: Option<PathBuf>,
+    /// Frames per second of --gif.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_FPS, requires = "gif",
+          value_parser = clap::value_parser!(u32).range(1..=MAX_FPS as i64))]
+    fps: u32,
+}
+
+fn parse_moment(s: &str) -> Result<Moment, String> {
+    s.parse::<Moment>().map_err(|e| e.to_string())
 }
 
 fn failure(code: u8) -> impl Fn(String) -> Failure {
     move |message| Failure { message, code }
 }
 
-/// A recording's error: exit 2 for bad input, 1 for a failed read.
-fn record_failure(e: RecordError) -> Failure {
-    let code = if e.is_bad_input() { 2 } else { 1 };
-    failure(code)(e.to_string())
-}
-
 /// Runs `vesaray replay`: the recording is read as it is played, one
 /// record at a time.
 pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
+    if args.log {
+        return replay_outputs::log(&args.file);
+    }
     let mut plan = Plan::new();
     plan.input("the recording", &args.file);
     if let Some(png) = &args.screen_png {
         plan.output("--screen-png", png);
     }
-    if let Some(file) = plan.open()?.take("--screen-png") {
-        let png = file.path().to_path_buf();
-        let mut reader = RecordReader::open(&args.file).map_err(record_failure)?;
-        let mut svga = RaySvga::new(reader.card());
-        // Every record is checked before the PNG is written.
-        let colors =
-            replay(&mut reader, &mut svga, |_, _| {}, |_| false).map_err(record_failure)?;
-        let Some(capture) = svga.capture() else {
-            return Err(failure(2)(format!(
-                "{}: the recording never leaves a graphics mode (no VESA_Close)",
-                args.file.display()
-            )));
-        };
-        let frame = capture_frame(capture);
-        write_png(
-            file,
-            &frame.to_rgb(),
-            frame.width as u32,
-            frame.height as u32,
-        )
-        .map_err(|e| failure(1)(e.to_string()))?;
-        if let Some(n) = colors {
-            print_line(&format!("Colors used : {n}"))?;
+    if let Some(gif) = &args.gif {
+        plan.output("--gif", gif);
+    }
+    let mut files = plan.open()?;
+    let (png, gif) = (files.take("--screen-png"), files.take("--gif"));
+    if png.is_some() || gif.is_some() {
+        // Every record is checked before anything is put into place.
+        let mut written = Vec::new();
+        if let Some(mut file) = png {
+            replay_outputs::screen_png(&args.file, args.at, &mut file)?;
+            written.push(file);
         }
-        eprintln!("vesaray: wrote {}", png.display());
+        if let Some(mut file) = gif {
+            replay_outputs::gif(&args.file, &mut file, args.show.speed, args.fps)?;
+            written.push(file);
+        }
+        let colors = RecordReader::open(&args.file)
+            .and_then(RecordReader::summarize)
+            .map_err(record_failure)?
+            .colors_used;
+        let paths: Vec<PathBuf> = written.iter().map(|f| f.path().to_path_buf()).collect();
+        commit_all(written).map_err(|e| failure(1)(e.to_string()))?;
+        print_line(&format!("Colors used : {colors}"))?;
+        for p in paths {
+            eprintln!("vesaray: wrote {}", p.display());
+        }
         return Ok(());
     }
     // A first reading checks the whole file before a window opens, and

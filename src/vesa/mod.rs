@@ -55,4 +55,4 @@ pub use dac::Dac;
 pub use info::{ModeInfo, VbeInfo};
 pub use modes::{MemoryModel, VesaMode, MODES};
 pub mod raysvga;
-pub use raysvga::{Capture, RayScreen, RaySvga, SetModeError};
+pub use raysvga::{Call, CallLog, Capture, RayScreen, RaySvga, SetModeError};

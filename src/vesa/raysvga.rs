@@ -376,6 +376,8 @@ pub enum Call {
     Row(u16),
     /// `Beep`.
     Beep,
+    /// The key wait (`getchar`).
+    WaitKey,
     /// `VESA_ShowPalette`.
     ShowPalette,
     /// `VESA_Close`.
@@ -391,6 +393,23 @@ impl Call {
             Call::Activate => Some("activate".to_string()),
             Call::Row(y) => Some(format!("row {y}")),
             _ => None,
+        }
+    }
+
+    /// The call's line in the style of the reference call log, for every
+    /// call: the reference lines as [`log_line`](Self::log_line) gives
+    /// them, and `setmode M` (decimal), `blackpalette`, `bwpalette`,
+    /// `beep`, `waitkey`, `showpalette`, `close` for the calls it lacks.
+    pub fn line(&self) -> String {
+        match *self {
+            Call::SetMode(mode) => format!("setmode {mode}"),
+            Call::LoadBlackPalette => "blackpalette".to_string(),
+            Call::LoadBwPalette => "bwpalette".to_string(),
+            Call::Beep => "beep".to_string(),
+            Call::WaitKey => "waitkey".to_string(),
+            Call::ShowPalette => "showpalette".to_string(),
+            Call::Close => "close".to_string(),
+            _ => self.log_line().unwrap_or_default(),
         }
     }
 }
@@ -456,6 +475,7 @@ impl<S: RayScreen> RayScreen for CallLog<S> {
         self.inner.beep();
     }
     fn wait_key(&mut self) {
+        self.calls.push(Call::WaitKey);
         self.inner.wait_key();
     }
     fn show_palette(&mut self) {

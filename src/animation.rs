@@ -1,0 +1,348 @@
+//! A run as an animated GIF (`replay --gif`, `render --gif`): what the
+//! screen showed, frame by frame, at the pace of the cost model.
+//!
+//! - Each frame is the 8-bit screen with the DAC of its moment as the
+//!   frame's own palette (entry `i` is DAC register `i` through the PEL
+//!   mask, 6-bit values widened as the screen shows them): no
+//!   quantising, the pixels are the bytes of video memory.
+//! - Time is the cost model's estimate of the run ([`Speed::model`])
+//!   over the speed's factor (default 20x the 486DX-33); a frame is taken
+//!   every 1/fps of it (default 10 per second). A frame shows the screen
+//!   before the row whose estimated time spans its moment. `instant`
+//!   takes no time: only the finished picture (and the palette bands).
+//! - The finished picture (the screen just before `VESA_ShowPalette`, or
+//!   before `VESA_Close` without it) is held [`HOLD_CS`] (3 s), and so are
+//!   the palette bands when the run shows them. The text screen after
+//!   `VESA_Close` is not part of the animation.
+//! - A frame equal to the one before is not written again: the one
+//!   before is shown longer. When the DAC did not change, only the band
+//!   of rows that changed is encoded (drawn over the frame before).
+//!
+//! Frames go to the GIF encoder (the `gif` crate, which the image
+//! crate's GIF codec is built on: it takes indexed frames with their own
+//! palette, which the image crate's encoder would rebuild from RGBA) as
+//! they are taken: the memory held is three screens, whatever the length
+//! of the run.
+
+use std::borrow::Cow;
+use std::io::Write;
+
+use gif::{DisposalMethod, Encoder, EncodingError, Repeat};
+
+use crate::cost::Work;
+use crate::moment::snapshot;
+use crate::pace::Speed;
+use crate::palette::PaletteSink;
+use crate::vesa::{Capture, Dac, RayScreen, RaySvga, SetModeError, VesaMode};
+
+/// How long the finished picture (and the palette bands) are held, in
+/// hundredths of a second: 3 s.
+pub const HOLD_CS: u64 = 300;
+
+/// The speed of an animation when none is asked for: 20 times the
+/// 486DX-33.
+pub const DEFAULT_SPEED: Speed = Speed::Times(20.0);
+
+/// Frames per second when none are asked for.
+pub const DEFAULT_FPS: u32 = 10;
+
+/// The most frames per second: a GIF's delays are hundredths of a second
+/// and viewers show delays under 2 as 10.
+pub const MAX_FPS: u32 = 50;
+
+/// What the encoder said when a frame could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("the GIF encoder: {0}")]
+pub struct AnimationError(#[from] pub EncodingError);
+
+/// A screen taken for a frame: the indices and the palette.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Still {
+    width: u16,
+    height: u16,
+    indices: Vec<u8>,
+    palette: Vec<u8>,
+}
+
+impl Still {
+    fn of(capture: &Capture) -> Still {
+        let (w, h) = (capture.mode.width as usize, capture.mode.height as usize);
+        let bpl = capture.mode.bytes_per_scan_line() as usize;
+        let mut indices = vec![0u8; w * h];
+        for (y, row) in indices.chunks_exact_mut(w).enumerate() {
+            if let Some(src) = capture.vram.get(y * bpl..y * bpl + w) {
+                row.copy_from_slice(src);
+            }
+        }
+        let dac = Dac {
+            regs: capture.dac,
+            ..Dac::default()
+        };
+        let palette = (0..=255u8)
+            .flat_map(|i| {
+                let p = dac.rgb(i);
+                [(p >> 16) as u8, (p >> 8) as u8, p as u8]
+            })
+            .collect();
+        Still {
+            width: capture.mode.width,
+            height: capture.mode.height,
+            indices,
+            palette,
+        }
+    }
+}
+
+/// RAYSVGA that writes what its screen shows as an animated GIF to `W`.
+/// Give it the cost of each row with [`cost`](Self::cost) before the row
+/// (as [`crate::record::replay`] does with a recording's cost records),
+/// then [`finish`](Self::finish).
+pub struct Animation<W: Write> {
+    svga: RaySvga,
+    out: Option<W>,
+    encoder: Option<Encoder<W>>,
+    speed: Speed,
+    fps: u32,
+    mode: Option<VesaMode>,
+    seconds: f64,
+    tick: u64,
+    /// The still not yet written, and when (cs) it appears.
+    pending: Option<(Still, u64)>,
+    /// The still written last.
+    written: Option<Still>,
+    /// When the picture (and the palette bands) stop being held.
+    hold_until: Option<u64>,
+    frames: u64,
+    error: Option<EncodingError>,
+}
+
+impl<W: Write> std::fmt::Debug for Animation<W> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Animation")
+            .field("speed", &self.speed)
+            .field("fps", &self.fps)
+            .field("seconds", &self.seconds)
+            .field("frames", &self.frames)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<W: Write> Animation<W> {
+    /// An animation of the run on `svga`, into `out`, at `speed` and
+    /// `fps` frames per second (1 to [`MAX_FPS`]).
+    pub fn new(svga: RaySvga, out: W, speed: Speed, fps: u32) -> Animation<W> {
+        Animation {
+            svga,
+            out: Some(out),
+            encoder: None,
+            speed,
+            fps: fps.clamp(1, MAX_FPS),
+            mode: None,
+            seconds: 0.0,
+            tick: 0,
+            pending: None,
+            written: None,
+            hold_until: None,
+            frames: 0,
+            error: None,
+        }
+    }
+
+    /// The frames written so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// The paced time of the run so far, in seconds.
+    pub fn seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    /// The card.
+    pub fn svga(&self) -> &RaySvga {
+        &self.svga
+    }
+
+    /// When tick `k` is, in hundredths of a second.
+    fn tick_cs(&self, k: u64) -> u64 {
+        (k * 100 + u64::from(self.fps) / 2) / u64::from(self.fps)
+    }
+
+    /// The cost of the next row: the frames whose moments come before
+    /// the row is written are taken now.
+    pub fn cost(&mut self, w: &Work) {
+        let Some(factor) = self.speed.factor() else {
+            return;
+        };
+        let end = self.seconds + self.speed.model().seconds(w) / factor;
+        while (self.tick as f64) / f64::from(self.fps) < end {
+            let at = self.tick_cs(self.tick);
+            self.take(at);
+            self.tick += 1;
+        }
+        self.seconds = end;
+    }
+
+    /// Takes the screen as the frame from `at` (cs) on.
+    fn take(&mut self, at: u64) {
+        let Some(capture) = snapshot(&mut self.svga, self.mode) else {
+            return;
+        };
+        let still = Still::of(&capture);
+        match &self.pending {
+            Some((p, _)) if *p == still => {}
+            _ => {
+                if let Some((p, from)) = self.pending.take() {
+                    if at > from {
+                        self.write(&p, at - from);
+                        self.written = Some(p);
+                    }
+                }
+                self.pending = Some((still, at));
+            }
+        }
+    }
+
+    /// The finished picture, held from the next tick on.
+    fn picture(&mut self) {
+        if self.hold_until.is_some() {
+            return;
+        }
+        let at = self.tick_cs(self.tick);
+        self.take(at);
+        self.hold_until = Some(at + HOLD_CS);
+    }
+
+    /// Writes `still` shown for `cs` hundredths of a second.
+    fn write(&mut self, still: &Still, mut cs: u64) {
+        if self.error.is_some() {
+            return;
+        }
+        if self.encoder.is_none() {
+            let Some(out) = self.out.take() else { return };
+            let made = Encoder::new(out, still.width, still.height, &[]).and_then(|mut e| {
+                e.set_repeat(Repeat::Infinite)?;
+                Ok(e)
+            });
+            match made {
+                Ok(e) => self.encoder = Some(e),
+                Err(e) => {
+                    self.error = Some(e);
+                    return;
+                }
+            }
+        }
+        // Only the rows that changed, when the palette did not.
+        let w = usize::from(still.width);
+        let (mut top, mut bottom) = (0, usize::from(still.height));
+        if let Some(before) = self.written.as_ref().filter(|b| b.palette == still.palette) {
+            let same = |y: usize| before.indices[y * w..][..w] == still.indices[y * w..][..w];
+            while top < bottom && same(top) {
+                top += 1;
+            }
+            while bottom > top + 1 && same(bottom - 1) {
+                bottom -= 1;
+            }
+            if top == bottom {
+                // The same picture (a repeat of a long delay): one row.
+                bottom = top.min(usize::from(still.height) - 1) + 1;
+                top = bottom - 1;
+            }
+        }
+        let Some(encoder) = self.encoder.as_mut() else {
+            return;
+        };
+        loop {
+            let delay = cs.min(u64::from(u16::MAX));
+            let frame = gif::Frame {
+                delay: delay as u16,
+                dispose: DisposalMethod::Keep,
+                top: top as u16,
+                left: 0,
+                width: still.width,
+                height: (bottom - top) as u16,
+                palette: Some(still.palette.clone()),
+                buffer: Cow::Borrowed(&still.indices[top * w..bottom * w]),
+                ..gif::Frame::default()
+            };
+            if let Err(e) = encoder.write_frame(&frame) {
+                self.error = Some(e);
+                return;
+            }
+            self.frames += 1;
+            cs -= delay;
+            if cs == 0 {
+                break;
+            }
+            // The rest of a delay longer than a GIF's: the same rows again.
+        }
+    }
+
+    /// Writes the last frame and the end of the GIF; gives back the card
+    /// and the output.
+    pub fn finish(mut self) -> Result<(RaySvga, W), AnimationError> {
+        self.picture();
+        if let (Some((p, from)), Some(until)) = (self.pending.take(), self.hold_until) {
+            self.write(&p, until.saturating_sub(from).max(1));
+        }
+        if let Some(e) = self.error.take() {
+            return Err(e.into());
+        }
+        let out = match (self.encoder.take(), self.out.take()) {
+            (Some(e), _) => e.into_inner()?,
+            (None, Some(out)) => out,
+            (None, None) => unreachable!("the output is either in the encoder or not yet"),
+        };
+        Ok((self.svga, out))
+    }
+}
+
+impl<W: Write> PaletteSink for Animation<W> {
+    fn load_color(&mut self, index: u8, r: i32, g: i32, b: i32) {
+        self.svga.load_color(index, r, g, b);
+    }
+    fn activate_palette(&mut self) {
+        self.svga.activate_palette();
+    }
+}
+
+impl<W: Write> RayScreen for Animation<W> {
+    fn set_mode(&mut self, mode: u16, width: u16, height: u16) -> Result<(), SetModeError> {
+        self.svga.set_mode(mode, width, height)?;
+        self.mode = VesaMode::find(mode);
+        Ok(())
+    }
+    fn load_black_palette(&mut self) {
+        self.svga.load_black_palette();
+    }
+    fn load_bw_palette(&mut self) {
+        self.svga.load_bw_palette();
+    }
+    fn write_pixel(&mut self, x: u16, y: u16, pixels: &[u8]) {
+        self.svga.write_pixel(x, y, pixels);
+    }
+    fn beep(&mut self) {
+        self.svga.beep();
+    }
+    fn wait_key(&mut self) {
+        self.svga.wait_key();
+    }
+    fn show_palette(&mut self) {
+        self.picture();
+        self.svga.show_palette();
+        if let Some(at) = self.hold_until {
+            self.take(at);
+            self.hold_until = Some(at + HOLD_CS);
+        }
+    }
+    fn close(&mut self) {
+        self.picture();
+        // The last screen is held until `finish`, which writes it.
+        if let (Some((p, from)), Some(until)) = (self.pending.take(), self.hold_until) {
+            self.write(&p, until.saturating_sub(from).max(1));
+            self.written = Some(p);
+        }
+        self.svga.close();
+        self.mode = None;
+    }
+}

@@ -1,0 +1,233 @@
+//! A moment of a recorded run (`replay --at`), and the screen at it.
+//!
+//! | moment | the screen |
+//! |---|---|
+//! | `picture` | after the final palette activation: just before `VESA_ShowPalette` (or before `VESA_Close` in a run that does not show the palette). For Figure 1 it is what `render --screen-png` writes. |
+//! | `palette` | just after `VESA_ShowPalette`: the palette bands. |
+//! | `row:N` | just after the `VESA_WritePixel` of screen row N. |
+//! | `call:N` | just after call N, counted from 1 in the order of the calls: the call on line N of `replay --log`. |
+//!
+//! The recording is read through to its end (every record checked)
+//! before the screen is handed back, so a damaged recording writes
+//! nothing.
+
+use std::fmt;
+use std::io::BufRead;
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use crate::call_listing::call_of;
+use crate::record::{Event, RecordError, RecordReader};
+use crate::vesa::{Capture, RayScreen, RaySvga, VesaMode};
+
+/// A moment of a run (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Moment {
+    /// The finished picture, before the palette bands.
+    #[default]
+    Picture,
+    /// The palette bands of `VESA_ShowPalette`.
+    Palette,
+    /// Just after screen row N is written.
+    Row(u16),
+    /// Just after call N (from 1).
+    Call(u64),
+}
+
+/// A `--at` value that is not one of the accepted forms.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is not a moment: use picture, palette, row:N (a screen row from 0) or call:N (a call from 1)")]
+pub struct MomentSyntaxError(pub String);
+
+impl FromStr for Moment {
+    type Err = MomentSyntaxError;
+    fn from_str(s: &str) -> Result<Moment, MomentSyntaxError> {
+        let bad = || MomentSyntaxError(s.to_string());
+        match s {
+            "picture" => return Ok(Moment::Picture),
+            "palette" => return Ok(Moment::Palette),
+            _ => {}
+        }
+        let digits = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
+        if let Some(n) = s.strip_prefix("row:").filter(|t| digits(t)) {
+            return n.parse().map(Moment::Row).map_err(|_| bad());
+        }
+        if let Some(n) = s.strip_prefix("call:").filter(|t| digits(t)) {
+            return match n.parse() {
+                Ok(0) | Err(_) => Err(bad()),
+                Ok(n) => Ok(Moment::Call(n)),
+            };
+        }
+        Err(bad())
+    }
+}
+
+impl fmt::Display for Moment {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Moment::Picture => write!(f, "picture"),
+            Moment::Palette => write!(f, "palette"),
+            Moment::Row(n) => write!(f, "row:{n}"),
+            Moment::Call(n) => write!(f, "call:{n}"),
+        }
+    }
+}
+
+/// Why the screen at a moment cannot be given.
+#[derive(Debug, thiserror::Error)]
+pub enum MomentError {
+    /// The recording is damaged or cannot be read.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// The run never reaches the moment.
+    #[error("{}: no screen at --at {moment}: the recording {why}", path.display())]
+    Never {
+        /// The recording.
+        path: PathBuf,
+        /// The moment asked for.
+        moment: Moment,
+        /// What the recording lacks.
+        why: String,
+    },
+}
+
+impl MomentError {
+    /// Whether the error is bad input (exit 2) rather than a failure to
+    /// read (exit 1).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            MomentError::Record(e) => e.is_bad_input(),
+            MomentError::Never { .. } => true,
+        }
+    }
+}
+
+/// Makes the call `event` records on `screen` (nothing for the cost and
+/// end records).
+pub fn play_event<S: RayScreen>(
+    screen: &mut S,
+    event: &Event,
+) -> Result<(), crate::vesa::SetModeError> {
+    match event {
+        Event::SetMode {
+            mode,
+            width,
+            height,
+        } => screen.set_mode(*mode, *width, *height)?,
+        Event::LoadBlackPalette => screen.load_black_palette(),
+        Event::LoadBwPalette => screen.load_bw_palette(),
+        Event::LoadColor(i, r, g, b) => screen.load_color(*i, *r, *g, *b),
+        Event::Activate => screen.activate_palette(),
+        Event::Row { x, y, bytes } => screen.write_pixel(*x, *y, bytes),
+        Event::Beep => screen.beep(),
+        Event::WaitKey => screen.wait_key(),
+        Event::ShowPalette => screen.show_palette(),
+        Event::Close => screen.close(),
+        Event::Cost(_) | Event::End(_) => {}
+    }
+    Ok(())
+}
+
+/// The screen RAYSVGA shows now (`None` outside a graphics mode): the
+/// displayed page read back through the window, and the DAC.
+pub fn snapshot(svga: &mut RaySvga, mode: Option<VesaMode>) -> Option<Capture> {
+    let mode = mode?;
+    let vram = svga.read_page();
+    Some(Capture {
+        mode,
+        vram,
+        dac: svga.machine.card.dac.regs,
+    })
+}
+
+/// Plays the recording of `reader` on a fresh card and gives the screen
+/// at `moment`, after checking the whole recording.
+pub fn screen_at<R: BufRead>(
+    reader: &mut RecordReader<R>,
+    moment: Moment,
+) -> Result<Capture, MomentError> {
+    let mut svga = RaySvga::new(reader.card());
+    let mut mode = None;
+    let mut calls = 0u64;
+    let mut shot: Option<Capture> = None;
+    let mut shown_palette = false;
+    while let Some(event) = reader.next_event()? {
+        let before = shot.is_none()
+            && moment == Moment::Picture
+            && matches!(event, Event::ShowPalette | Event::Close);
+        if before {
+            shot = snapshot(&mut svga, mode);
+        }
+        play_event(&mut svga, &event).map_err(|source| RecordError::SetMode {
+            path: reader.path().to_path_buf(),
+            offset: reader.record_offset(),
+            source,
+        })?;
+        match event {
+            Event::SetMode { mode: m, .. } => mode = VesaMode::find(m),
+            Event::Close => mode = None,
+            _ => {}
+        }
+        if call_of(&event).is_some() {
+            calls += 1;
+        }
+        shown_palette |= event == Event::ShowPalette;
+        let after = shot.is_none()
+            && match (moment, &event) {
+                (Moment::Palette, Event::ShowPalette) => true,
+                (Moment::Row(n), Event::Row { y, .. }) => *y == n,
+                (Moment::Call(n), _) => calls == n && call_of(&event).is_some(),
+                _ => false,
+            };
+        if after {
+            // After VESA_Close the card is in text mode: no VESA screen.
+            shot = snapshot(&mut svga, mode).or_else(|| svga.capture().cloned());
+        }
+    }
+    shot.ok_or_else(|| MomentError::Never {
+        path: reader.path().to_path_buf(),
+        moment,
+        why: match moment {
+            Moment::Picture => "never leaves graphics (no VESA_Close)".to_string(),
+            Moment::Palette if !shown_palette => "never shows the palette (no \
+                 VESA_ShowPalette: RAY shows it only when it writes no file)"
+                .to_string(),
+            Moment::Palette => "shows the palette outside a graphics mode".to_string(),
+            Moment::Row(n) => format!("never writes row {n}"),
+            Moment::Call(n) => format!("has {calls} calls, not {n}"),
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moments_parse_and_print() {
+        for (s, m) in [
+            ("picture", Moment::Picture),
+            ("palette", Moment::Palette),
+            ("row:0", Moment::Row(0)),
+            ("row:479", Moment::Row(479)),
+            ("call:1", Moment::Call(1)),
+        ] {
+            assert_eq!(s.parse::<Moment>().unwrap(), m);
+            assert_eq!(m.to_string(), s);
+        }
+        for bad in [
+            "",
+            "Picture",
+            "row:",
+            "row:-1",
+            "row:65536",
+            "call:0",
+            "call:x",
+            "row: 3",
+            "end",
+        ] {
+            let e = bad.parse::<Moment>().unwrap_err().to_string();
+            assert!(e.contains(&format!("`{bad}` is not a moment")), "{e}");
+        }
+    }
+}

@@ -29,11 +29,14 @@ use std::io::Write;
 
 use gif::{DisposalMethod, Encoder, EncodingError, Repeat};
 
-use crate::cost::Work;
+use crate::cost::{MeteredRows, Work, WorkSlot};
 use crate::moment::snapshot;
 use crate::pace::Speed;
 use crate::palette::PaletteSink;
-use crate::vesa::{Capture, Dac, RayScreen, RaySvga, SetModeError, VesaMode};
+use crate::raytrace::{ray_trace, Ending, RayTraceError};
+use crate::scene::Scene;
+use crate::trace::World;
+use crate::vesa::{Capture, CardConfig, Dac, RayScreen, RaySvga, SetModeError, VesaMode};
 
 /// How long the finished picture (and the palette bands) are held, in
 /// hundredths of a second: 3 s.
@@ -50,10 +53,63 @@ pub const DEFAULT_FPS: u32 = 10;
 /// and viewers show delays under 2 as 10.
 pub const MAX_FPS: u32 = 50;
 
-/// What the encoder said when a frame could not be written.
+/// Why an animation could not be made.
 #[derive(Debug, thiserror::Error)]
-#[error("the GIF encoder: {0}")]
-pub struct AnimationError(#[from] pub EncodingError);
+pub enum AnimationError {
+    /// The encoder could not write a frame (an I/O error, or a frame it
+    /// refused).
+    #[error("the GIF encoder: {0}")]
+    Encode(#[from] EncodingError),
+    /// The run failed ([`animate_run`]).
+    #[error(transparent)]
+    Run(#[from] RayTraceError),
+}
+
+/// The pace of an animation: `--speed` and `--fps`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GifPace {
+    /// The speed (time is the cost model's estimate over its factor).
+    pub speed: Speed,
+    /// Frames per second, 1 to [`MAX_FPS`].
+    pub fps: u32,
+}
+
+/// Speeds are never NaN (`Speed`'s parser refuses it).
+impl Eq for GifPace {}
+
+impl Default for GifPace {
+    fn default() -> GifPace {
+        GifPace {
+            speed: DEFAULT_SPEED,
+            fps: DEFAULT_FPS,
+        }
+    }
+}
+
+/// Traces `scene` on a card built as `card`, metered as `play` meters it
+/// (the faithful `f32` rows, the same bytes as every engine), as RAY runs
+/// with an output file, and writes the run as an animated GIF into
+/// `out`: the frames `replay --gif` makes of a recording of that run.
+pub fn animate_run<W: Write>(
+    scene: &Scene,
+    card: CardConfig,
+    out: W,
+    pace: &GifPace,
+) -> Result<W, AnimationError> {
+    let world: World<f32> = scene.world();
+    let slot = WorkSlot::default();
+    let mut animation =
+        Animation::new(RaySvga::new(card), out, pace.speed, pace.fps).with_work(slot.clone());
+    let mut rows = MeteredRows::new(scene, &world, move |w| slot.set(Some(w)));
+    ray_trace(
+        &scene.render,
+        &mut rows,
+        &mut animation,
+        &mut (),
+        Ending::File,
+    )?;
+    Ok(animation.finish()?.1)
+}
 
 /// A screen taken for a frame: the indices and the palette.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -114,6 +170,7 @@ pub struct Animation<W: Write> {
     hold_until: Option<u64>,
     frames: u64,
     error: Option<EncodingError>,
+    work: Option<WorkSlot>,
 }
 
 impl<W: Write> std::fmt::Debug for Animation<W> {
@@ -145,7 +202,15 @@ impl<W: Write> Animation<W> {
             hold_until: None,
             frames: 0,
             error: None,
+            work: None,
         }
+    }
+
+    /// Takes the cost of each row from `slot` (taken when the row is
+    /// written), as [`cost`](Self::cost) would be given it.
+    pub fn with_work(mut self, slot: WorkSlot) -> Self {
+        self.work = Some(slot);
+        self
     }
 
     /// The frames written so far.
@@ -319,6 +384,9 @@ impl<W: Write> RayScreen for Animation<W> {
         self.svga.load_bw_palette();
     }
     fn write_pixel(&mut self, x: u16, y: u16, pixels: &[u8]) {
+        if let Some(w) = self.work.as_ref().and_then(|s| s.take()) {
+            self.cost(&w);
+        }
         self.svga.write_pixel(x, y, pixels);
     }
     fn beep(&mut self) {

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 
+use crate::animation::{animate_run, AnimationError, GifPace};
 use crate::engine::Engine;
 use crate::output::{commit_all, OutputError, PendingFile, Plan, PlanError};
 use crate::raytrace::{ray_trace, Ending, KeepTrueColor, RayTraceError, RunSummary, TgaRows};
@@ -35,6 +36,10 @@ pub struct Outputs {
     pub vram: Option<PathBuf>,
     /// The DAC's 768 six-bit values.
     pub dac: Option<PathBuf>,
+    /// The run as an animated GIF ([`crate::animation`]).
+    pub gif: Option<PathBuf>,
+    /// The pace of the GIF.
+    pub gif_pace: GifPace,
 }
 
 impl Outputs {
@@ -46,6 +51,7 @@ impl Outputs {
             ("--screen-png", &self.screen_png),
             ("--vram", &self.vram),
             ("--dac", &self.dac),
+            ("--gif", &self.gif),
         ]
         .into_iter()
         .filter_map(|(name, p)| p.as_ref().map(|p| (name, p)))
@@ -166,6 +172,7 @@ pub fn render_reading(
     let mut screen_file = files.take("--screen-png");
     let mut vram_file = files.take("--vram");
     let mut dac_file = files.take("--dac");
+    let mut gif_file = files.take("--gif");
 
     let mut svga = RaySvga::new(card);
     let (width, height) = scene.render.resolution();
@@ -233,16 +240,50 @@ pub fn render_reading(
         let bytes: Vec<u8> = capture.dac.iter().flatten().copied().collect();
         file.write_all(&bytes).map_err(|e| file.error(e))?;
     }
+    if let Some(file) = gif_file.as_mut() {
+        write_gif(scene, card, file, &outputs.gif_pace)?;
+    }
     commit_all(
-        [tga_file, png_file, screen_file, vram_file, dac_file]
-            .into_iter()
-            .flatten(),
+        [
+            tga_file,
+            png_file,
+            screen_file,
+            vram_file,
+            dac_file,
+            gif_file,
+        ]
+        .into_iter()
+        .flatten(),
     )?;
     Ok(Rendered {
         summary,
         capture,
         true_color,
     })
+}
+
+/// Writes the run of `scene` as an animated GIF into `file` (not
+/// committed).
+fn write_gif(
+    scene: &Scene,
+    card: CardConfig,
+    file: &mut PendingFile,
+    pace: &GifPace,
+) -> Result<(), RenderError> {
+    let path = file.path().to_path_buf();
+    let output = |source| {
+        RenderError::Output(OutputError {
+            path: path.clone(),
+            source,
+        })
+    };
+    let out = std::io::BufWriter::with_capacity(1 << 16, &mut *file);
+    let mut out = animate_run(scene, card, out, pace).map_err(|e| match e {
+        AnimationError::Run(e) => RenderError::Run(e),
+        AnimationError::Encode(gif::EncodingError::Io(e)) => output(e),
+        AnimationError::Encode(e) => output(std::io::Error::other(e.to_string())),
+    })?;
+    out.flush().map_err(output)
 }
 
 /// Encodes R,G,B bytes as a PNG into `file` and commits it.

@@ -352,11 +352,11 @@ fn gif_of_the_run() {
         .unwrap();
     assert_eq!(decoded.len(), n);
     let rgba = decoded[n - 2].buffer();
-    let rgb: Vec<u8> = rgba
+    let last: Vec<u8> = rgba
         .pixels()
         .flat_map(|p| [p.0[0], p.0[1], p.0[2]])
         .collect();
-    assert_eq!(rgb, f.rendered);
+    assert_eq!(last, f.rendered);
 
     // Fewer frames per second, a faster speed: fewer frames, the same end.
     let slow = write(&f.interactive, &["--fps", "2", "--speed", "80x"]);
@@ -366,5 +366,41 @@ fn gif_of_the_run() {
     let file = write(&f.file, &["--speed", "instant"]);
     assert_eq!(file.len(), 1);
     assert_eq!((file[0].0, &file[0].2), (300, &f.rendered));
+
+    // `render --gif` needs no recording: the same GIF, byte for byte, as
+    // the replay of a recording of the same run, with the other outputs.
+    for extra in [vec![], vec!["--speed", "5x", "--fps", "25"]] {
+        write(&f.file, &extra);
+        let replayed = std::fs::read(f.dir.join("run.gif")).unwrap();
+        let (gif, png) = (f.dir.join("render.gif"), f.dir.join("render2.png"));
+        let mut args = vec![
+            "render".as_ref(),
+            "--gif".as_ref(),
+            gif.as_os_str(),
+            "--screen-png".as_ref(),
+            png.as_os_str(),
+        ];
+        args.extend(extra.iter().map(std::ffi::OsStr::new));
+        let out = vesaray(&args, &f.dir);
+        ok(&out);
+        assert_eq!(String::from_utf8_lossy(&out.stdout), "Colors used : 255\n");
+        assert_eq!(std::fs::read(&gif).unwrap(), replayed, "{extra:?}");
+        assert_eq!(rgb(&png), f.rendered);
+        let frames = gif_frames(&gif);
+        assert_eq!(frames.last().unwrap().2, f.rendered);
+    }
+    // The GIF may not be another output.
+    let out = vesaray(
+        &[
+            "render".as_ref(),
+            "--gif".as_ref(),
+            "same".as_ref(),
+            "--tga".as_ref(),
+            "same".as_ref(),
+        ],
+        &f.dir,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!f.dir.join("same").exists());
     let _ = std::fs::remove_dir_all(&f.dir);
 }

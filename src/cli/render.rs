@@ -6,7 +6,9 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::stdout::print_line;
+use vesaray::animation::{GifPace, DEFAULT_FPS, MAX_FPS};
 use vesaray::engine::{Engine, Precision};
+use vesaray::pace::Speed;
 use vesaray::render::{render, render_reading, Outputs};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
@@ -31,6 +33,18 @@ pub struct RenderArgs {
     /// Write the DAC at the end of the run (768 bytes of 6-bit R, G, B).
     #[arg(long, value_name = "FILE")]
     dac: Option<PathBuf>,
+    /// Write the run as an animated GIF: the screen with the DAC of each
+    /// moment, paced by the cost model at --speed, the picture held 3 s.
+    #[arg(long, value_name = "FILE")]
+    gif: Option<PathBuf>,
+    /// The pace of --gif: instant, 486dx33, 486sx25 or Nx (N times the
+    /// 486DX-33 estimate).
+    #[arg(long, default_value = "20x", requires = "gif", value_parser = super::play::parse_speed)]
+    speed: Speed,
+    /// Frames per second of --gif.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_FPS, requires = "gif",
+          value_parser = clap::value_parser!(u32).range(1..=MAX_FPS as i64))]
+    fps: u32,
     #[command(flatten)]
     card: CardArgs,
     #[command(flatten)]
@@ -83,6 +97,11 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         screen_png: args.screen_png.clone(),
         vram: args.vram.clone(),
         dac: args.dac.clone(),
+        gif: args.gif.clone(),
+        gif_pace: GifPace {
+            speed: args.speed,
+            fps: args.fps,
+        },
     };
     let inputs: Vec<(&str, &std::path::Path)> = args
         .scene

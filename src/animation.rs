@@ -339,7 +339,9 @@ impl<W: Write> Animation<W> {
             if cs == 0 {
                 break;
             }
-            // The rest of a delay longer than a GIF's: the same rows again.
+            // The rest of a delay longer than a GIF's: one row of the
+            // same still again.
+            bottom = top + 1;
         }
     }
 
@@ -412,5 +414,115 @@ impl<W: Write> RayScreen for Animation<W> {
         }
         self.svga.close();
         self.mode = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cost::CostModel;
+
+    /// The frames of `gif`: (top, rows, delay, palette).
+    fn frames(gif: &[u8]) -> Vec<(u16, u16, u16, Vec<u8>)> {
+        let mut options = gif::DecodeOptions::new();
+        options.set_color_output(gif::ColorOutput::Indexed);
+        let mut decoder = options.read_info(gif).unwrap();
+        let mut out = Vec::new();
+        while let Some(f) = decoder.read_next_frame().unwrap() {
+            out.push((f.top, f.height, f.delay, f.palette.clone().unwrap()));
+        }
+        out
+    }
+
+    #[test]
+    fn frames_are_taken_at_their_ticks_and_the_picture_is_held() {
+        let work = Work {
+            pixels: 640,
+            add: 100_000,
+            vram_bytes: 640,
+            ..Work::default()
+        };
+        // Each row takes 0.33 s at this speed: the rows end at 0.33,
+        // 0.66, 0.99 and 1.32 s, between the ticks of 10 frames a second.
+        let factor = CostModel::I486DX_33.seconds(&work) / 0.33;
+        let mut a = Animation::new(
+            RaySvga::new(CardConfig::default()),
+            Vec::new(),
+            Speed::Times(factor),
+            10,
+        );
+        a.set_mode(0x100, 640, 400).unwrap();
+        a.load_black_palette();
+        a.load_color(1, 63, 0, 0);
+        a.activate_palette();
+        for y in 0..4 {
+            a.cost(&work);
+            a.write_pixel(0, y, &[1; 640]);
+        }
+        a.load_color(2, 0, 63, 0);
+        a.activate_palette();
+        a.beep();
+        a.close();
+        assert!((a.seconds() - 1.32).abs() < 1e-9);
+        let (_, gif) = a.finish().unwrap();
+        let f = frames(&gif);
+        let delays: Vec<u16> = f.iter().map(|f| f.2).collect();
+        // Black to 0.4 s; row 0 to 0.7; rows 0-1 to 1.0; rows 0-2 to 1.4;
+        // the picture (its last palette) for 3 s.
+        assert_eq!(delays, [40, 30, 30, 40, 300]);
+        // The whole screen first, then only the row that changed; the
+        // picture's DAC changed, so it is whole again.
+        let bands: Vec<(u16, u16)> = f.iter().map(|f| (f.0, f.1)).collect();
+        assert_eq!(bands, [(0, 400), (0, 1), (1, 1), (2, 1), (0, 400)]);
+        let red = |p: &[u8]| p[3..6] == [255, 0, 0];
+        assert!(f.iter().all(|f| red(&f.3)));
+        assert_eq!(f[3].3[6..9], [0, 0, 0]);
+        assert_eq!(f[4].3[6..9], [0, 255, 0]);
+    }
+
+    #[test]
+    fn instant_is_the_picture_only_and_long_delays_are_split() {
+        let mut a = Animation::new(
+            RaySvga::new(CardConfig::default()),
+            Vec::new(),
+            Speed::Instant,
+            10,
+        );
+        a.set_mode(0x101, 640, 480).unwrap();
+        a.cost(&max_work());
+        a.write_pixel(0, 0, &[7; 640]);
+        a.close();
+        let (_, gif) = a.finish().unwrap();
+        assert_eq!(frames(&gif).iter().map(|f| f.2).collect::<Vec<_>>(), [300]);
+
+        // A row of 1,000 s at 1 frame a second: the black screen is
+        // shown for 1,000 s, in two frames (a GIF's delay is at most
+        // 655.35 s).
+        let w = Work {
+            pixels: 640,
+            ..Work::default()
+        };
+        let factor = CostModel::I486DX_33.seconds(&w) / 1000.0;
+        let mut a = Animation::new(
+            RaySvga::new(CardConfig::default()),
+            Vec::new(),
+            Speed::Times(factor),
+            1,
+        );
+        a.set_mode(0x101, 640, 480).unwrap();
+        a.load_color(9, 1, 2, 3);
+        a.activate_palette();
+        a.cost(&w);
+        a.write_pixel(0, 0, &[9; 640]);
+        a.close();
+        let (_, gif) = a.finish().unwrap();
+        let f = frames(&gif);
+        let delays: Vec<u16> = f.iter().map(|f| f.2).collect();
+        assert_eq!(delays, [65535, 34465, 300]);
+        assert_eq!((f[1].0, f[1].1), (0, 1));
+    }
+
+    fn max_work() -> Work {
+        crate::record::max_row_work(640)
     }
 }

@@ -171,6 +171,8 @@ pub struct Animation<W: Write> {
     frames: u64,
     error: Option<EncodingError>,
     work: Option<WorkSlot>,
+    /// Whether the screen may have changed since it was taken last.
+    dirty: bool,
 }
 
 impl<W: Write> std::fmt::Debug for Animation<W> {
@@ -203,6 +205,7 @@ impl<W: Write> Animation<W> {
             frames: 0,
             error: None,
             work: None,
+            dirty: true,
         }
     }
 
@@ -240,16 +243,31 @@ impl<W: Write> Animation<W> {
             return;
         };
         let end = self.seconds + self.speed.model().seconds(w) / factor;
-        while (self.tick as f64) / f64::from(self.fps) < end {
+        let fps = f64::from(self.fps);
+        let due = |k: u64| (k as f64) / fps < end;
+        if due(self.tick) {
+            // Every tick before the row shows the same screen: it is
+            // taken once, and the ticks up to the row are skipped.
             let at = self.tick_cs(self.tick);
             self.take(at);
-            self.tick += 1;
+            let mut next = ((end * fps).ceil() as u64).max(self.tick + 1);
+            while due(next) {
+                next += 1;
+            }
+            while next > self.tick + 1 && !due(next - 1) {
+                next -= 1;
+            }
+            self.tick = next;
         }
         self.seconds = end;
     }
 
     /// Takes the screen as the frame from `at` (cs) on.
     fn take(&mut self, at: u64) {
+        if !self.dirty && self.pending.is_some() {
+            return;
+        }
+        self.dirty = false;
         let Some(capture) = snapshot(&mut self.svga, self.mode) else {
             return;
         };
@@ -369,12 +387,14 @@ impl<W: Write> PaletteSink for Animation<W> {
         self.svga.load_color(index, r, g, b);
     }
     fn activate_palette(&mut self) {
+        self.dirty = true;
         self.svga.activate_palette();
     }
 }
 
 impl<W: Write> RayScreen for Animation<W> {
     fn set_mode(&mut self, mode: u16, width: u16, height: u16) -> Result<(), SetModeError> {
+        self.dirty = true;
         self.svga.set_mode(mode, width, height)?;
         self.mode = VesaMode::find(mode);
         Ok(())
@@ -389,6 +409,7 @@ impl<W: Write> RayScreen for Animation<W> {
         if let Some(w) = self.work.as_ref().and_then(|s| s.take()) {
             self.cost(&w);
         }
+        self.dirty = true;
         self.svga.write_pixel(x, y, pixels);
     }
     fn beep(&mut self) {
@@ -399,6 +420,7 @@ impl<W: Write> RayScreen for Animation<W> {
     }
     fn show_palette(&mut self) {
         self.picture();
+        self.dirty = true;
         self.svga.show_palette();
         if let Some(at) = self.hold_until {
             self.take(at);

@@ -35,6 +35,9 @@
 //!   (cargo feature `window`): the minifb window it draws in.
 //! - [`record`]: recordings of RAY's screen calls (`--record`, `vesaray
 //!   replay`).
+//! - [`moment`]: the screen at a moment of a recording (`replay --at`);
+//!   [`call_listing`]: its calls as the reference call log writes them
+//!   (`replay --log`); [`animation`]: a run as an animated GIF (`--gif`).
 //! - [`inspect`]: the story of one pixel (`vesaray inspect`).
 //! - [`quantize`]: the associative palette against modern quantisers
 //!   (`vesaray palette`).

@@ -35,17 +35,23 @@
 //!   (cargo feature `window`): the minifb window it draws in.
 //! - [`record`]: recordings of RAY's screen calls (`--record`, `vesaray
 //!   replay`).
+//! - [`moment`]: the screen at a moment of a recording (`replay --at`);
+//!   [`call_listing`]: its calls as the reference call log writes them
+//!   (`replay --log`); [`animation`]: a run as an animated GIF (`--gif`).
 //! - [`inspect`]: the story of one pixel (`vesaray inspect`).
 //! - [`quantize`]: the associative palette against modern quantisers
 //!   (`vesaray palette`).
 //! - [`fast`], [`engine`], [`robust`]: the byte-identical fast path, the
 //!   `f64` reference and the robust path; [`mod@bench`]: run time against error.
 
+pub mod animation;
 pub mod bench;
+pub mod call_listing;
 pub mod cost;
 pub mod engine;
 pub mod fast;
 pub mod inspect;
+pub mod moment;
 pub mod output;
 pub mod pace;
 pub mod palette;

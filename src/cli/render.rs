@@ -7,8 +7,10 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::stdout::print_line;
+use vesaray::animation::{GifPace, DEFAULT_FPS, MAX_FPS};
 use vesaray::cost::{picture_work, Work};
 use vesaray::engine::{Engine, Precision};
+use vesaray::pace::Speed;
 use vesaray::render::{render, render_reading, Outputs, Rendered};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
@@ -37,6 +39,18 @@ pub struct RenderArgs {
     /// written, wall time, the 486 estimate) instead of `Colors used : N`.
     #[arg(long)]
     json: bool,
+    /// Write the run as an animated GIF: the screen with the DAC of each
+    /// moment, paced by the cost model at --speed, the picture held 3 s.
+    #[arg(long, value_name = "FILE")]
+    gif: Option<PathBuf>,
+    /// The pace of --gif: instant, 486dx33, 486sx25 or Nx (N times the
+    /// 486DX-33 estimate).
+    #[arg(long, default_value = "20x", requires = "gif", value_parser = super::play::parse_speed)]
+    speed: Speed,
+    /// Frames per second of --gif.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_FPS, requires = "gif",
+          value_parser = clap::value_parser!(u32).range(1..=MAX_FPS as i64))]
+    fps: u32,
     #[command(flatten)]
     card: CardArgs,
     #[command(flatten)]
@@ -113,6 +127,11 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         screen_png: args.screen_png.clone(),
         vram: args.vram.clone(),
         dac: args.dac.clone(),
+        gif: args.gif.clone(),
+        gif_pace: GifPace {
+            speed: args.speed,
+            fps: args.fps,
+        },
     };
     let inputs: Vec<(&str, &std::path::Path)> = args
         .scene
@@ -156,7 +175,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     if named.is_empty() {
         eprintln!(
             "vesaray: wrote no file; name one with --tga FILE, --png FILE, --screen-png FILE, \
-             --vram FILE or --dac FILE"
+             --vram FILE, --dac FILE or --gif FILE"
         );
     }
     Ok(())

@@ -251,7 +251,7 @@ mod tests {
     #[test]
     fn the_saved_screen_is_named_without_a_dot_directory() {
         let show = ShowArgs {
-            speed: Speed::Instant,
+            speed: Some(Speed::Instant),
             hold: None,
         };
         let options = show.options("Figure 1".into(), 480, TotalWork::default());

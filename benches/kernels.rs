@@ -4,10 +4,10 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
-use vesaray::fast::{Faithful, FastTracer};
-use vesaray::robust::sphere_intersect_robust;
+use vesaray::paths::fast::{Faithful, FastTracer};
+use vesaray::paths::robust::sphere_intersect_robust;
+use vesaray::ray::trace::{sphere_intersect, Vector, World};
 use vesaray::scene::Scene;
-use vesaray::trace::{sphere_intersect, Vector, World};
 
 fn kernels(c: &mut Criterion) {
     let world: World<f32> = Scene::figure1().world();

@@ -11,10 +11,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use vesaray::inspect::Run;
-use vesaray::output::PendingFile;
-use vesaray::render::write_png;
+use vesaray::run::output::PendingFile;
+use vesaray::run::render::write_png;
 use vesaray::scene::Scene;
+use vesaray::study::inspect::Run;
 use vesaray::vesa::CardConfig;
 
 const W: i64 = 40;

@@ -22,8 +22,8 @@ fn main() -> ExitCode {
         .and_then(|bytes| xwd::parse(&bytes).map_err(|e| format!("{input}: {e}")))
         .and_then(|dump| {
             let rgb = dump.crop_rgb(0, 0, dump.width, dump.height);
-            let file =
-                vesaray::output::PendingFile::create(output.as_ref()).map_err(|e| e.to_string())?;
+            let file = vesaray::run::output::PendingFile::create(output.as_ref())
+                .map_err(|e| e.to_string())?;
             let mut file = file;
             PngEncoder::new(&mut file)
                 .write_image(

@@ -8,7 +8,7 @@
 //!
 //! ```
 //! use vesaray::scene::Scene;
-//! use vesaray::trace::World;
+//! use vesaray::ray::trace::World;
 //!
 //! let scene = Scene::figure1();
 //! let world: World<f32> = scene.world();
@@ -17,53 +17,30 @@
 //! assert!(c.g > c.r);
 //! ```
 //!
-//! The pieces, from scene to screen:
+//! The rooms, in the order the data flows (docs/architecture.md draws it):
 //!
-//! - [`scene`]: scene files and the built-in Figure 1 scene; [`quote`]:
-//!   their text made safe to quote in error messages.
-//! - [`trace`]: `Vector`, `Color`, `Sphere`, `Plane`, `Scene::Ray`.
-//! - [`palette`]: the associative palette (`Color::Associate`).
-//! - [`raytrace`]: the `RayTrace` loop.
-//! - [`vesa`]: the card, its BIOS, and RAY's own VESA layer (RAYSVGA).
+//! - [`scene`]: scene files and the built-in Figure 1 scene, and their text
+//!   made safe to quote in error messages.
+//! - [`ray`]: the port itself: `Vector`, `Color`, `Sphere`, `Plane`,
+//!   `Scene::Ray`, the associative palette, the `RayTrace` loop, RAYSVGA.
+//! - [`vesa`]: the PC only: the card, its BIOS, the monitor (`screen`).
 //! - [`tga`]: the TARGA writer (and a small reader).
-//! - [`screen`]: video memory through the DAC, as the monitor shows it.
-//! - [`testcard`]: a test card drawn through BIOS calls and ports.
-//! - [`render`]: a whole run with its output files (`vesaray render`).
-//! - [`cost`]: the 486 cost model (operations counted per row, weighted
-//!   with the 486's cycle counts); [`pace`]: `--speed`.
-//! - [`play`]: a run shown live on a display (`vesaray play`); `window`
-//!   (cargo feature `window`): the minifb window it draws in.
-//! - [`record`]: recordings of RAY's screen calls (`--record`, `vesaray
-//!   replay`).
-//! - [`inspect`]: the story of one pixel (`vesaray inspect`).
-//! - [`quantize`]: the associative palette against modern quantisers
-//!   (`vesaray palette`).
-//! - [`fast`], [`engine`], [`robust`]: the byte-identical fast path, the
-//!   `f64` reference and the robust path; [`mod@bench`]: run time against error.
+//! - [`paths`]: the byte-identical fast path, the `f64` reference and the
+//!   robust path, and which one a run uses.
+//! - [`run`]: a whole run with its output files (`vesaray render`).
+//! - [`live`]: a run shown live (`vesaray play`), paced by the 486 cost
+//!   model, recorded and replayed (`--record`, `vesaray replay`).
+//! - [`study`]: the story of one pixel (`vesaray inspect`), the palette
+//!   against modern quantisers (`vesaray palette`), run time against error
+//!   (`vesaray bench`), a test card.
 
-pub mod bench;
-pub mod cost;
-pub mod engine;
-pub mod fast;
-pub mod inspect;
-pub mod output;
-pub mod pace;
-pub mod palette;
-pub mod play;
-pub mod quantize;
-pub mod quote;
-pub mod raytrace;
-pub mod real;
-pub mod record;
-pub mod render;
-pub mod robust;
+pub mod live;
+pub mod paths;
+pub mod ray;
+pub mod run;
 pub mod scene;
-pub mod screen;
+pub mod study;
 #[cfg(test)]
 mod test_rng;
-pub mod testcard;
 pub mod tga;
-pub mod trace;
 pub mod vesa;
-#[cfg(feature = "window")]
-pub mod window;

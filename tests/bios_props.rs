@@ -106,7 +106,7 @@ proptest! {
                 }
             }
             // The screen of any state is drawable.
-            let f = vesaray::screen::frame(&m.card);
+            let f = vesaray::vesa::screen::frame(&m.card);
             prop_assert_eq!(f.pixels.len(), f.width * f.height);
         }
     }

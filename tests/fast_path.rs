@@ -3,11 +3,12 @@
 
 use std::path::PathBuf;
 
-use vesaray::engine::{Engine, Precision};
-use vesaray::raytrace::Ending;
+use vesaray::paths::engine::{Engine, Precision};
+use vesaray::ray::raytrace::Ending;
+use vesaray::ray::RaySvga;
 use vesaray::scene::Scene;
 use vesaray::tga;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 fn fixture(name: &str) -> Vec<u8> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -85,7 +86,7 @@ fn f64_fast_path_equals_f64_plain_port() {
 
 #[test]
 fn f64_is_the_same_image_and_robust_within_one_percent_at_every_scale() {
-    use vesaray::bench::{scale_about_camera, ErrorStats};
+    use vesaray::study::bench::{scale_about_camera, ErrorStats};
     // The scales of issue 5's stability target.
     let base = run(&Scene::figure1(), &Engine::fast(Precision::F64)).4;
     for s in [0.01, 1.0, 3.7, 10.0, 1000.0, 1e5] {
@@ -165,9 +166,9 @@ fn spheres_scene(n: usize, lights: usize, far: bool, seed: u64) -> Scene {
 /// every list within its budget, which is `O(objects + pixels)`.
 #[test]
 fn far_sphere_and_many_lights_keep_the_lists_within_budget() {
-    use vesaray::fast::budget::MemoryBudget;
-    use vesaray::fast::{Faithful, FastTracer};
-    use vesaray::trace::World;
+    use vesaray::paths::fast::budget::MemoryBudget;
+    use vesaray::paths::fast::{Faithful, FastTracer};
+    use vesaray::ray::trace::World;
     let pixels = 640 * 480;
     for (n, lights, far) in [(1000, 1, false), (1000, 1, true), (10_000, 10, true)] {
         let scene = spheres_scene(n, lights, far, 0x2545_f491_4f6c_dd1d);

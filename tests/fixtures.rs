@@ -8,12 +8,13 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use vesaray::raytrace::Ending;
-use vesaray::render::trace_on;
+use vesaray::ray::raysvga::CallLog;
+use vesaray::ray::raytrace::Ending;
+use vesaray::ray::RaySvga;
+use vesaray::run::render::trace_on;
 use vesaray::scene::Scene;
 use vesaray::tga;
-use vesaray::vesa::raysvga::CallLog;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 fn fixture(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

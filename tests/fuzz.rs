@@ -32,14 +32,15 @@ use std::time::Duration;
 use contract::{check_run, names_offset, one_short_line, scene_message, Expect, Tally};
 use mutate::Mutation;
 
-use vesaray::cost::{MeteredRows, WorkSlot};
-use vesaray::output::PendingFile;
-use vesaray::raytrace::{ray_trace, Ending};
-use vesaray::record::{replay, RecordReader, Recorder};
+use vesaray::live::cost::{MeteredRows, WorkSlot};
+use vesaray::live::record::{replay, RecordReader, Recorder};
+use vesaray::ray::raytrace::{ray_trace, Ending};
+use vesaray::ray::trace::World;
+use vesaray::ray::RaySvga;
+use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
-use vesaray::screen::capture_frame;
-use vesaray::trace::World;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::screen::capture_frame;
+use vesaray::vesa::CardConfig;
 
 /// The seed when `VESARAY_FUZZ_SEED` is not set.
 const DEFAULT_SEED: u64 = 0x1994_0011;

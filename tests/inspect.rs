@@ -3,8 +3,8 @@
 
 use std::process::Command;
 
-use vesaray::inspect::{PaletteStep, Run};
 use vesaray::scene::Scene;
+use vesaray::study::inspect::{PaletteStep, Run};
 use vesaray::vesa::CardConfig;
 
 const VRAM: &[u8] = include_bytes!("../fixtures/ray1/ray1.vram");
@@ -137,8 +137,8 @@ fn cli_rejects_a_pixel_outside_the_screen() {
 /// changes the tree's shape.
 #[test]
 fn observed_trace_is_the_plain_trace() {
-    use vesaray::inspect::trace_pixel;
-    use vesaray::trace::{Features, World};
+    use vesaray::ray::trace::{Features, World};
+    use vesaray::study::inspect::trace_pixel;
     let subsets = [
         Features::all(),
         Features::all() - Features::SHADOW,

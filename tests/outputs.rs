@@ -12,12 +12,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use vesaray::output::PendingFile;
-use vesaray::raytrace::{ray_trace, Ending};
-use vesaray::record::Recorder;
+use vesaray::live::record::Recorder;
+use vesaray::ray::raytrace::{ray_trace, Ending};
+use vesaray::ray::trace::World;
+use vesaray::ray::RaySvga;
+use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
-use vesaray::trace::World;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 use common::{bin, fixture, names, run, stderr};
 

@@ -3,10 +3,10 @@
 
 use std::process::Command;
 
-use vesaray::quantize::metrics::Reference;
-use vesaray::quantize::picture::{Indexed, Picture};
-use vesaray::quantize::study::{self, Sweep};
 use vesaray::scene::Scene;
+use vesaray::study::quantize::metrics::Reference;
+use vesaray::study::quantize::picture::{Indexed, Picture};
+use vesaray::study::quantize::study::{self, Sweep};
 
 const VRAM: &[u8] = include_bytes!("../fixtures/ray1/ray1.vram");
 const DAC: &[u8] = include_bytes!("../fixtures/ray1/ray1.dac");

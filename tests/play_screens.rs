@@ -1,12 +1,13 @@
 //! What the window shows while Figure 1 is traced, without a display: the
 //! screen (`screen::frame`) at each palette activation and each row.
 
-use vesaray::palette::PaletteSink;
-use vesaray::raytrace::Ending;
-use vesaray::render::trace_on;
+use vesaray::ray::palette::PaletteSink;
+use vesaray::ray::raytrace::Ending;
+use vesaray::ray::{RayScreen, RaySvga, SetModeError};
+use vesaray::run::render::trace_on;
 use vesaray::scene::Scene;
-use vesaray::screen::{self, Frame};
-use vesaray::vesa::{CardConfig, RayScreen, RaySvga, SetModeError};
+use vesaray::vesa::screen::{self, Frame};
+use vesaray::vesa::CardConfig;
 
 /// One screen seen at an activation.
 struct Shot {

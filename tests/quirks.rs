@@ -7,9 +7,9 @@
 
 use std::collections::BTreeMap;
 
-use vesaray::inspect::{trace_pixel, Inspection, PaletteStep, Run};
-use vesaray::palette::{AssociativePalette, Decision, PaletteSink};
+use vesaray::ray::palette::{AssociativePalette, Decision, PaletteSink};
 use vesaray::scene::Scene;
+use vesaray::study::inspect::{trace_pixel, Inspection, PaletteStep, Run};
 use vesaray::vesa::CardConfig;
 
 const CATALOGUE: &str = include_str!("../docs/quirks.md");
@@ -220,7 +220,7 @@ fn check(id: &str, run: &Run, scene: &Scene, i: &Inspection) -> Result<(), Strin
                 .ok_or(format!("plane y=0 at {at:?}, half angle {half}"))
         }
         "x87" => {
-            let w64: vesaray::trace::World<f64> = scene.world();
+            let w64: vesaray::ray::trace::World<f64> = scene.world();
             let c64 = w64.pixel(i.x as i32, i.z);
             let b64 = c64.tga_bgr();
             (b64[..] != i.tga[..])

@@ -6,11 +6,12 @@
 use std::path::Path;
 use std::process::Command;
 
-use vesaray::raytrace::{Ending, RayTraceError};
-use vesaray::render::trace_on;
+use vesaray::ray::raytrace::{Ending, RayTraceError};
+use vesaray::ray::{RayScreen, RaySvga};
+use vesaray::run::render::trace_on;
 use vesaray::scene::Scene;
 use vesaray::tga;
-use vesaray::vesa::{CardConfig, RayScreen, RaySvga};
+use vesaray::vesa::CardConfig;
 
 fn fixture(name: &str) -> Vec<u8> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -4,13 +4,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use vesaray::cost::MeteredRows;
-use vesaray::output::PendingFile;
-use vesaray::raytrace::{ray_trace, Ending};
-use vesaray::record::{replay, Event, RecordReader, Recorder, Recording};
+use vesaray::live::cost::MeteredRows;
+use vesaray::live::record::{replay, Event, RecordReader, Recorder, Recording};
+use vesaray::ray::raytrace::{ray_trace, Ending};
+use vesaray::ray::trace::World;
+use vesaray::ray::RaySvga;
+use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
-use vesaray::trace::World;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("vesaray-rec-{}-{name}", std::process::id()));
@@ -31,7 +32,7 @@ fn fixture(name: &str) -> Vec<u8> {
 /// recorded run's screen at `VESA_Close`.
 fn record(scene: &Scene, card: CardConfig, path: &Path, ending: Ending) -> (Vec<u8>, Vec<u8>) {
     let world: World<f32> = scene.world();
-    let slot = vesaray::cost::WorkSlot::default();
+    let slot = vesaray::live::cost::WorkSlot::default();
     let file = PendingFile::create(path).unwrap();
     let mut rec = Recorder::new(RaySvga::new(card), Some(file), card).with_work(slot.clone());
     let mut rows = MeteredRows::new(scene, &world, move |w| slot.set(Some(w)));
@@ -202,7 +203,7 @@ fn recording_around(middle: &[u8]) -> (Vec<u8>, usize) {
     .to_bytes();
     let mut tail = Vec::new();
     for y in 0..480u16 {
-        tail.push(Event::Cost(vesaray::cost::Work {
+        tail.push(Event::Cost(vesaray::live::cost::Work {
             pixels: 640,
             add: 76 * 640,
             vram_bytes: 640,
@@ -395,11 +396,15 @@ fn impossible_records_fail_naming_file_and_offset_and_write_nothing() {
 #[derive(Default)]
 struct Counter {
     frames: usize,
-    last: Option<vesaray::screen::Frame>,
+    last: Option<vesaray::vesa::screen::Frame>,
 }
 
-impl vesaray::play::Display for Counter {
-    fn show(&mut self, frame: &vesaray::screen::Frame, _title: &str) -> Vec<vesaray::play::Input> {
+impl vesaray::live::play::Display for Counter {
+    fn show(
+        &mut self,
+        frame: &vesaray::vesa::screen::Frame,
+        _title: &str,
+    ) -> Vec<vesaray::live::play::Input> {
         self.frames += 1;
         self.last = Some(frame.clone());
         Vec::new()
@@ -408,7 +413,7 @@ impl vesaray::play::Display for Counter {
 
 #[test]
 fn a_window_replay_streams_and_shows_a_run_of_activations_once() {
-    use vesaray::play::{Live, PlayOptions, TotalWork};
+    use vesaray::live::play::{Live, PlayOptions, TotalWork};
     let dir = scratch("live");
     // 100,000 activations in a row, then the rows.
     let (bytes, _) = recording_around(&vec![0x05; 100_000]);
@@ -418,7 +423,7 @@ fn a_window_replay_streams_and_shows_a_run_of_activations_once() {
     assert_eq!((summary.width, summary.height), (640, 480));
     assert_eq!(summary.traced_rows, 480);
     let options = PlayOptions {
-        speed: vesaray::pace::Speed::Instant,
+        speed: vesaray::live::pace::Speed::Instant,
         hold: Some(std::time::Duration::ZERO),
         save_dir: dir.clone(),
         label: "test".into(),

@@ -11,13 +11,14 @@ use std::fs::{self, File};
 use std::path::Path;
 use std::process::{Output, Stdio};
 
-use vesaray::cost::{MeteredRows, WorkSlot};
-use vesaray::output::PendingFile;
-use vesaray::raytrace::{ray_trace, Ending};
-use vesaray::record::Recorder;
+use vesaray::live::cost::{MeteredRows, WorkSlot};
+use vesaray::live::record::Recorder;
+use vesaray::ray::raytrace::{ray_trace, Ending};
+use vesaray::ray::trace::World;
+use vesaray::ray::RaySvga;
+use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
-use vesaray::trace::World;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 use common::{bin, fixture, scratch, stderr};
 

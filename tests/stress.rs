@@ -5,14 +5,15 @@
 
 use proptest::prelude::*;
 
-use vesaray::engine::{Engine, Precision};
-use vesaray::fast::budget::MemoryBudget;
-use vesaray::fast::{Faithful, FastTracer};
-use vesaray::raytrace::Ending;
-use vesaray::robust::{sphere_intersect_robust, Robust};
+use vesaray::paths::engine::{Engine, Precision};
+use vesaray::paths::fast::budget::MemoryBudget;
+use vesaray::paths::fast::{Faithful, FastTracer};
+use vesaray::paths::robust::{sphere_intersect_robust, Robust};
+use vesaray::ray::raytrace::Ending;
+use vesaray::ray::trace::{sphere_intersect, Color, Features, Vector, World};
+use vesaray::ray::RaySvga;
 use vesaray::scene::{LightDesc, ObjectDesc, RenderSettings, Scene, ShapeDesc};
-use vesaray::trace::{sphere_intersect, Color, Features, Vector, World};
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 /// A value `m * 10^e`, `e` in `lo..hi`: log-uniform magnitudes.
 fn mag(lo: i32, hi: i32) -> impl Strategy<Value = f64> {
@@ -243,7 +244,7 @@ fn same(a: Color<f32>, b: Color<f32>) -> bool {
         && a.b.to_bits() == b.b.to_bits()
 }
 
-fn has_nan<R: vesaray::real::Real>(c: Color<R>) -> bool {
+fn has_nan<R: vesaray::ray::real::Real>(c: Color<R>) -> bool {
     c.r.is_nan() || c.g.is_nan() || c.b.is_nan()
 }
 
@@ -313,7 +314,7 @@ proptest! {
             // Half the rays aim at an object's centre or edge.
             let d = match world.objects.get(target) {
                 Some(obj) if u < 0.5 => match obj.shape {
-                    vesaray::trace::Shape::Sphere { center, radius } => {
+                    vesaray::ray::trace::Shape::Sphere { center, radius } => {
                         let edge = radius as f64 * (1.0 - u * 1e-3);
                         [center[0] as f64 - o[0] + edge, center[1] as f64 - o[1], center[2] as f64 - o[2]]
                     }

@@ -2,7 +2,7 @@
 //! DAC index behaviour (notes section 4.1), palette calls, attribute
 //! palette, PEL mask, display start, planar pixels, text mode.
 
-use vesaray::screen::frame;
+use vesaray::vesa::screen::frame;
 use vesaray::vesa::{CardConfig, Machine, Regs, VBE_OK};
 
 fn int10(m: &mut Machine, r: Regs) -> Regs {

@@ -4,9 +4,10 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use vesaray::ray::raysvga::SetModeReason;
+use vesaray::ray::SetModeError;
 use vesaray::scene::{check_mode, parse_features, Scene};
-use vesaray::vesa::raysvga::SetModeReason;
-use vesaray::vesa::{CardConfig, SetModeError};
+use vesaray::vesa::CardConfig;
 
 /// Options shared by commands that run RAY on the card.
 #[derive(Args, Debug, Clone)]
@@ -115,10 +116,10 @@ impl Failure {
     }
 }
 
-impl From<vesaray::output::PlanError> for Failure {
+impl From<vesaray::run::output::PlanError> for Failure {
     /// An output that is an input or another output (exit status 2), or
     /// that cannot be created (1).
-    fn from(e: vesaray::output::PlanError) -> Failure {
+    fn from(e: vesaray::run::output::PlanError) -> Failure {
         Failure {
             code: e.exit_code(),
             message: e.to_string(),
@@ -128,8 +129,8 @@ impl From<vesaray::output::PlanError> for Failure {
 
 impl SceneArgs {
     /// The plan of a run that reads this scene file (if one is named).
-    pub fn plan(&self) -> vesaray::output::Plan {
-        let mut plan = vesaray::output::Plan::new();
+    pub fn plan(&self) -> vesaray::run::output::Plan {
+        let mut plan = vesaray::run::output::Plan::new();
         if let Some(path) = &self.scene {
             plan.input("the scene file", path);
         }

@@ -8,11 +8,11 @@ use clap::Args;
 
 use super::args::{parse_seconds, Failure};
 use super::stdout::print_line;
-use vesaray::bench::{self, BenchPath, BenchScene, Repeats};
-use vesaray::output::Plan;
-use vesaray::quote::quote;
-use vesaray::render::write_png;
+use vesaray::run::output::Plan;
+use vesaray::run::render::write_png;
+use vesaray::scene::quote::quote;
 use vesaray::scene::Scene;
+use vesaray::study::bench::{self, BenchPath, BenchScene, Repeats};
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {

@@ -10,7 +10,7 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure};
 use super::stdout::print;
-use vesaray::output::Plan;
+use vesaray::run::output::Plan;
 use vesaray::vesa::script::{Op, Script};
 use vesaray::vesa::Machine;
 

@@ -4,8 +4,8 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::stdout::print;
-use vesaray::inspect::Run;
-use vesaray::quote::quote;
+use vesaray::scene::quote::quote;
+use vesaray::study::inspect::Run;
 
 #[derive(Args, Debug)]
 #[command(override_usage = "vesaray inspect [OPTIONS] [SCENE] <X> <Y>")]
@@ -64,7 +64,7 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
             height - 1
         )));
     }
-    let fail = |e: vesaray::inspect::InspectError| Failure {
+    let fail = |e: vesaray::study::inspect::InspectError| Failure {
         code: e.exit_code() as u8,
         message: e.to_string(),
     };

@@ -6,9 +6,9 @@ use clap::Args;
 
 use super::args::{Failure, SceneArgs};
 use super::stdout::print;
-use vesaray::quantize::sheet::sheet;
-use vesaray::quantize::study::{self, Sweep};
-use vesaray::render::write_png;
+use vesaray::run::render::write_png;
+use vesaray::study::quantize::sheet::sheet;
+use vesaray::study::quantize::study::{self, Sweep};
 
 #[derive(Args, Debug)]
 pub struct PaletteArgs {
@@ -68,7 +68,7 @@ pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
         result.to_text()
     };
     if let (Some(path), false) = (&args.sheet, args.json) {
-        let names: Vec<String> = vesaray::quantize::sheet::tiles(&pictures)
+        let names: Vec<String> = vesaray::study::quantize::sheet::tiles(&pictures)
             .into_iter()
             .map(|(n, _)| n)
             .collect();

@@ -7,15 +7,18 @@ use clap::Args;
 
 use super::args::{parse_seconds, CardArgs, Failure, SceneArgs};
 use super::stdout::print_line;
-use vesaray::cost::MeteredRows;
-use vesaray::output::PendingFile;
-use vesaray::pace::Speed;
-use vesaray::play::{total_work_in_background, Display, Live, PlayOptions, Stoppable, TotalWork};
-use vesaray::raytrace::{ray_trace, Ending, RayTraceError};
-use vesaray::record::Recorder;
+use vesaray::live::cost::MeteredRows;
+use vesaray::live::pace::Speed;
+use vesaray::live::play::{
+    total_work_in_background, Display, Live, PlayOptions, Stoppable, TotalWork,
+};
+use vesaray::live::record::Recorder;
+use vesaray::ray::raytrace::{ray_trace, Ending, RayTraceError};
+use vesaray::ray::trace::World;
+use vesaray::ray::RaySvga;
+use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
-use vesaray::trace::World;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 /// Options of the live display, shared by `play` and `replay`.
 #[derive(Args, Debug, Clone)]
@@ -68,8 +71,9 @@ pub fn open_display(
     width: u16,
     height: u16,
     title: &str,
-) -> Result<vesaray::window::Window, String> {
-    vesaray::window::Window::open(width as usize, height as usize, title).map_err(|e| e.to_string())
+) -> Result<vesaray::live::window::Window, String> {
+    vesaray::live::window::Window::open(width as usize, height as usize, title)
+        .map_err(|e| e.to_string())
 }
 
 /// The display, or the failure that says to use `render`.
@@ -84,7 +88,11 @@ pub enum NoWindow {}
 
 #[cfg(not(feature = "window"))]
 impl Display for NoWindow {
-    fn show(&mut self, _: &vesaray::screen::Frame, _: &str) -> Vec<vesaray::play::Input> {
+    fn show(
+        &mut self,
+        _: &vesaray::vesa::screen::Frame,
+        _: &str,
+    ) -> Vec<vesaray::live::play::Input> {
         match *self {}
     }
 }

@@ -6,8 +6,8 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::stdout::print_line;
-use vesaray::engine::{Engine, Precision};
-use vesaray::render::{render, render_reading, Outputs};
+use vesaray::paths::engine::{Engine, Precision};
+use vesaray::run::render::{render, render_reading, Outputs};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
@@ -69,7 +69,7 @@ impl EngineArgs {
 
 fn parse_precision(s: &str) -> Result<Precision, String> {
     s.parse()
-        .map_err(|e: vesaray::engine::PrecisionError| e.to_string())
+        .map_err(|e: vesaray::paths::engine::PrecisionError| e.to_string())
 }
 
 /// Runs `vesaray render`.

@@ -7,12 +7,12 @@ use clap::Args;
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
 use super::stdout::print_line;
-use vesaray::output::Plan;
-use vesaray::play::{Live, TotalWork};
-use vesaray::record::{replay, RecordError, RecordReader};
-use vesaray::render::write_png;
-use vesaray::screen::capture_frame;
-use vesaray::vesa::RaySvga;
+use vesaray::live::play::{Live, TotalWork};
+use vesaray::live::record::{replay, RecordError, RecordReader};
+use vesaray::ray::RaySvga;
+use vesaray::run::output::Plan;
+use vesaray::run::render::write_png;
+use vesaray::vesa::screen::capture_frame;
 
 #[derive(Args, Debug)]
 pub struct ReplayArgs {

@@ -7,10 +7,10 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure};
 use super::stdout::print_line;
-use vesaray::output::Plan;
-use vesaray::render::write_png;
-use vesaray::screen::frame;
-use vesaray::testcard::draw;
+use vesaray::run::output::Plan;
+use vesaray::run::render::write_png;
+use vesaray::study::testcard::draw;
+use vesaray::vesa::screen::frame;
 use vesaray::vesa::{Machine, VesaMode};
 
 #[derive(Args, Debug)]

@@ -17,7 +17,7 @@
 //! A program drives it as a DOS program would:
 //!
 //! ```
-//! use vesaray::screen::frame;
+//! use vesaray::vesa::screen::frame;
 //! use vesaray::vesa::{CardConfig, Machine, Regs, VBE_OK};
 //!
 //! let mut pc = Machine::new(CardConfig::new(1024, 16).unwrap());
@@ -46,6 +46,7 @@ mod indexed;
 pub mod info;
 pub mod modes;
 pub mod probe;
+pub mod screen;
 pub mod script;
 pub mod sequencer;
 
@@ -54,5 +55,3 @@ pub use card::{Card, CardConfig, ConfigError, DisplayError, VideoMode};
 pub use dac::Dac;
 pub use info::{ModeInfo, VbeInfo};
 pub use modes::{MemoryModel, VesaMode, MODES};
-pub mod raysvga;
-pub use raysvga::{Capture, RayScreen, RaySvga, SetModeError};

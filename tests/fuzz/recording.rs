@@ -1,4 +1,4 @@
-//! The recording format as its documentation (src/record.rs) states it,
+//! The recording format as its documentation (src/live/record.rs) states it,
 //! written down again here so the fuzzer can build and take apart
 //! recordings without the reader it is testing: a header, then records of
 //! a tag byte and a payload, little-endian.

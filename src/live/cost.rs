@@ -1,0 +1,700 @@
+//! How long RAY took on a 486: a cost model built from the operations each
+//! row really performs, weighted with the 486's published cycle counts.
+//!
+//! # How the operations are counted
+//!
+//! The tracer ([`crate::ray::trace`]) is generic over its float type. [`Counted`]
+//! is an `f32` that performs exactly the `f32` operation of each call (so a
+//! [`World<Counted>`] traces the same bits as the faithful `World<f32>`; a
+//! test checks every pixel of Figure 1) and counts it, by kind, in a
+//! per-thread counter: additions and subtractions, multiplications,
+//! divisions, square roots, `pow` calls, comparisons, negations, and
+//! `int`/`float` conversions. The arithmetic of `trace.rs` is untouched;
+//! only the instance of the generic code differs. [`RowMeter`] traces each
+//! row a second time with `World<Counted>` to get the row's [`Work`]; the
+//! bytes that reach the card always come from the faithful `World<f32>`.
+//!
+//! The palette's work is counted from the decisions of a shadow copy of the
+//! associative palette fed the same colours ([`PaletteMeter`]): one table
+//! lookup per pixel, the cells an allocation spreads into, the cells a
+//! search visits once the palette is full, palette loads and activations
+//! (768 `OUT`s to port 3C9h each), and the bytes written to video memory.
+//!
+//! # How the operations are weighted
+//!
+//! [`CostModel::I486DX_33`] uses the clock counts of Intel's *i486
+//! Microprocessor Programmer's Reference Manual* (1990) for the on-chip
+//! FPU: `FADD`/`FSUB` 8-20 (10 taken), `FMUL` 11 (m32real) to 16
+//! (register; 14 taken), `FDIV` 73, `FSQRT` 83-87 (85), `FCOM` 4 plus
+//! `FSTSW AX` 3, `SAHF` 2 and a conditional jump 3 (12 together), `FCHS` 6,
+//! `FILD` 9-12 (10), `FISTP` 29-34 plus the control-word switch a 1994
+//! compiler emits around it for C's truncating `(int)` (`FSTCW`/`FLDCW`
+//! twice: about 45 together). `pow(x, 20.0)` of the runtime library goes
+//! through `FYL2X` (196-329), `F2XM1` (140-279), `FSCALE` (30-32),
+//! `FRNDINT` (21-30) and argument checks: 700 taken. Every `Vector` and
+//! `Color` operator of the listing returns a new object, so each operand
+//! passes through memory: an `FLD m32real` (3) and an `FSTP m32real` (7)
+//! per arithmetic operation, 10 cycles.
+//!
+//! Integer work: about 260 cycles per pixel outside the FPU (the loop, the
+//! call of `Scene::Ray`, the virtual `Intersect`/`GetNormal` calls and the
+//! copies of `Vector` objects, 6 floats each; the associative table index
+//! `(R0*(A+1)+G0)*(A+1)+B0` with two `IMUL`s at 13-26), 12 cycles per
+//! table cell spread into or searched, 1 µs per ISA bus access to video
+//! memory (one per 16-bit word written) and to the DAC port.
+//!
+//! **Calibration.** The article reports that Figure 1 takes one to three
+//! minutes on a 486DX-33. With the published weights above and an
+//! estimated integer overhead of 260 cycles per pixel, the model gives 84 s
+//! for Figure 1 (35.7 M additions, 38.4 M multiplications, 6.3 M
+//! divisions, 2.35 M square roots, 173 k `pow` calls, 8.1 M comparisons):
+//! inside the reported range without any fitted factor. The integer
+//! overhead is the least certain weight, but it is small (2.4 s of the
+//! 84 s). A unit test keeps the estimate between 60 and 180 s.
+//!
+//! [`CostModel::I486SX_25`] has no FPU: every floating-point instruction
+//! goes to the compiler's 8087 emulator (an interrupt per instruction, then
+//! the arithmetic in 16/32-bit integer code). No cycle table for it was
+//! published; the weights are assumptions of the right order of magnitude
+//! (about 10 to 15 times the FPU's for arithmetic, trap overhead included),
+//! on a 25 MHz clock.
+
+use std::cell::Cell;
+use std::fmt;
+
+use crate::ray::palette::{AssociativePalette, Decision, PaletteSink};
+use crate::ray::raytrace::RowSource;
+use crate::ray::real::{c_max, c_min, Real};
+use crate::ray::trace::{Color, World};
+use crate::scene::{RenderSettings, Scene};
+
+/// The kinds of floating-point operation [`Counted`] counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Op {
+    Add = 0,
+    Mul,
+    Div,
+    Sqrt,
+    Pow,
+    Cmp,
+    Neg,
+    ToInt,
+    FromInt,
+}
+
+const OPS: usize = 9;
+
+thread_local! {
+    static COUNTS: [Cell<u64>; OPS] = const {
+        [const { Cell::new(0) }; OPS]
+    };
+}
+
+#[inline(always)]
+fn bump(op: Op) {
+    COUNTS.with(|c| c[op as usize].set(c[op as usize].get() + 1));
+}
+
+fn take_counts() -> [u64; OPS] {
+    COUNTS.with(|c| {
+        let mut out = [0; OPS];
+        for (o, cell) in out.iter_mut().zip(c.iter()) {
+            *o = cell.replace(0);
+        }
+        out
+    })
+}
+
+/// An `f32` that counts the operations performed on it (per thread).
+///
+/// Every operation is the `f32` operation itself: a `World<Counted>`
+/// computes the same bits as the faithful `World<f32>`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Counted(pub f32);
+
+macro_rules! counted_binop {
+    ($trait:ident, $method:ident, $op:expr, $sym:tt) => {
+        impl std::ops::$trait for Counted {
+            type Output = Counted;
+            #[inline(always)]
+            fn $method(self, rhs: Counted) -> Counted {
+                bump($op);
+                Counted(self.0 $sym rhs.0)
+            }
+        }
+    };
+}
+
+counted_binop!(Add, add, Op::Add, +);
+counted_binop!(Sub, sub, Op::Add, -);
+counted_binop!(Mul, mul, Op::Mul, *);
+counted_binop!(Div, div, Op::Div, /);
+
+impl std::ops::Neg for Counted {
+    type Output = Counted;
+    #[inline(always)]
+    fn neg(self) -> Counted {
+        bump(Op::Neg);
+        Counted(-self.0)
+    }
+}
+
+impl PartialEq for Counted {
+    #[inline(always)]
+    fn eq(&self, other: &Counted) -> bool {
+        bump(Op::Cmp);
+        self.0 == other.0
+    }
+}
+
+impl PartialOrd for Counted {
+    #[inline(always)]
+    fn partial_cmp(&self, other: &Counted) -> Option<std::cmp::Ordering> {
+        bump(Op::Cmp);
+        self.0.partial_cmp(&other.0)
+    }
+}
+
+impl Real for Counted {
+    const ZERO: Self = Counted(0.0);
+    const ONE: Self = Counted(1.0);
+    const NO_INTERSECTION: Self = Counted(f32::INFINITY);
+    const NAME: &'static str = "f32 (counted)";
+
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        Counted(<f32 as Real>::from_f64(v))
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self.0 as f64
+    }
+    #[inline(always)]
+    fn from_i32(v: i32) -> Self {
+        bump(Op::FromInt);
+        Counted(<f32 as Real>::from_i32(v))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        bump(Op::Sqrt);
+        Counted(<f32 as Real>::sqrt(self.0))
+    }
+    #[inline(always)]
+    fn to_c_int(self) -> i32 {
+        bump(Op::ToInt);
+        self.0.to_c_int()
+    }
+    #[inline(always)]
+    fn pow20(self) -> Self {
+        bump(Op::Pow);
+        Counted(self.0.pow20())
+    }
+    #[inline(always)]
+    fn is_nan(self) -> bool {
+        self.0.is_nan()
+    }
+}
+
+/// The operations of a piece of a run (a row, a whole picture), by kind.
+///
+/// The field order is the order of the counters in a recording's cost
+/// record ([`crate::live::record`]), and must not change within a format version.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Work {
+    /// Pixels traced.
+    pub pixels: u64,
+    /// Floating-point additions and subtractions.
+    pub add: u64,
+    /// Floating-point multiplications.
+    pub mul: u64,
+    /// Floating-point divisions.
+    pub div: u64,
+    /// Square roots.
+    pub sqrt: u64,
+    /// `pow` calls (the specular exponent).
+    pub pow: u64,
+    /// Floating-point comparisons (each with its status-word test).
+    pub cmp: u64,
+    /// Negations.
+    pub neg: u64,
+    /// `float` to `int` conversions.
+    pub to_int: u64,
+    /// `int` to `float` conversions.
+    pub from_int: u64,
+    /// Associative palette cells written by a spread or read by a search.
+    pub palette_cells: u64,
+    /// `VESA_LoadColor` calls.
+    pub palette_loads: u64,
+    /// `VESA_ActivatePalette` calls made by the palette.
+    pub activations: u64,
+    /// Bytes written to video memory.
+    pub vram_bytes: u64,
+}
+
+impl Work {
+    /// The number of counters, as stored in a recording.
+    pub const FIELDS: usize = 14;
+
+    /// The counters in field order.
+    pub fn to_array(&self) -> [u64; Self::FIELDS] {
+        [
+            self.pixels,
+            self.add,
+            self.mul,
+            self.div,
+            self.sqrt,
+            self.pow,
+            self.cmp,
+            self.neg,
+            self.to_int,
+            self.from_int,
+            self.palette_cells,
+            self.palette_loads,
+            self.activations,
+            self.vram_bytes,
+        ]
+    }
+
+    /// The counters from field order.
+    pub fn from_array(a: [u64; Self::FIELDS]) -> Work {
+        Work {
+            pixels: a[0],
+            add: a[1],
+            mul: a[2],
+            div: a[3],
+            sqrt: a[4],
+            pow: a[5],
+            cmp: a[6],
+            neg: a[7],
+            to_int: a[8],
+            from_int: a[9],
+            palette_cells: a[10],
+            palette_loads: a[11],
+            activations: a[12],
+            vram_bytes: a[13],
+        }
+    }
+
+    /// The sum of two counts (saturating).
+    pub fn plus(&self, other: &Work) -> Work {
+        let (a, b) = (self.to_array(), other.to_array());
+        let mut s = [0; Self::FIELDS];
+        for i in 0..Self::FIELDS {
+            s[i] = a[i].saturating_add(b[i]);
+        }
+        Work::from_array(s)
+    }
+
+    fn add_fpu(&mut self, c: [u64; OPS]) {
+        self.add += c[Op::Add as usize];
+        self.mul += c[Op::Mul as usize];
+        self.div += c[Op::Div as usize];
+        self.sqrt += c[Op::Sqrt as usize];
+        self.pow += c[Op::Pow as usize];
+        self.cmp += c[Op::Cmp as usize];
+        self.neg += c[Op::Neg as usize];
+        self.to_int += c[Op::ToInt as usize];
+        self.from_int += c[Op::FromInt as usize];
+    }
+}
+
+/// Clock counts of one machine for each kind of work (see the module
+/// documentation for where they come from).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostModel {
+    /// Name shown in the title bar, e.g. `486DX-33`.
+    pub name: &'static str,
+    /// Clock frequency in Hz.
+    pub clock_hz: f64,
+    /// Cycles per addition or subtraction.
+    pub add: f64,
+    /// Cycles per multiplication.
+    pub mul: f64,
+    /// Cycles per division.
+    pub div: f64,
+    /// Cycles per square root.
+    pub sqrt: f64,
+    /// Cycles per `pow` call.
+    pub pow: f64,
+    /// Cycles per comparison (compare, status word, branch).
+    pub cmp: f64,
+    /// Cycles per negation.
+    pub neg: f64,
+    /// Cycles per `float` to `int` conversion.
+    pub to_int: f64,
+    /// Cycles per `int` to `float` conversion.
+    pub from_int: f64,
+    /// Cycles of memory traffic per arithmetic operation (operand load,
+    /// result store).
+    pub operand: f64,
+    /// Integer cycles per pixel (loop, calls, object copies, table index).
+    pub pixel: f64,
+    /// Cycles per palette cell spread into or searched.
+    pub palette_cell: f64,
+    /// Cycles per `VESA_LoadColor`.
+    pub palette_load: f64,
+    /// Seconds per ISA bus access (video memory word, DAC port).
+    pub bus_access_s: f64,
+}
+
+impl CostModel {
+    /// An Intel 486DX at 33 MHz with its on-chip FPU.
+    pub const I486DX_33: CostModel = CostModel {
+        name: "486DX-33",
+        clock_hz: 33.0e6,
+        add: 10.0,
+        mul: 14.0,
+        div: 73.0,
+        sqrt: 85.0,
+        pow: 700.0,
+        cmp: 12.0,
+        neg: 6.0,
+        to_int: 45.0,
+        from_int: 10.0,
+        operand: 10.0,
+        pixel: 260.0,
+        palette_cell: 12.0,
+        palette_load: 40.0,
+        bus_access_s: 1.0e-6,
+    };
+
+    /// An Intel 486SX at 25 MHz: no FPU, floating point emulated in
+    /// software (assumed weights).
+    pub const I486SX_25: CostModel = CostModel {
+        name: "486SX-25",
+        clock_hz: 25.0e6,
+        add: 140.0,
+        mul: 170.0,
+        div: 420.0,
+        sqrt: 900.0,
+        pow: 9000.0,
+        cmp: 110.0,
+        neg: 60.0,
+        to_int: 200.0,
+        from_int: 120.0,
+        operand: 80.0,
+        pixel: 260.0,
+        palette_cell: 12.0,
+        palette_load: 40.0,
+        bus_access_s: 1.0e-6,
+    };
+
+    /// Clock cycles of `w` (bus time excluded).
+    pub fn cycles(&self, w: &Work) -> f64 {
+        let f = |n: u64| n as f64;
+        let arithmetic = w.add + w.mul + w.div + w.sqrt + w.neg;
+        f(w.add) * self.add
+            + f(w.mul) * self.mul
+            + f(w.div) * self.div
+            + f(w.sqrt) * self.sqrt
+            + f(w.pow) * self.pow
+            + f(w.cmp) * self.cmp
+            + f(w.neg) * self.neg
+            + f(w.to_int) * self.to_int
+            + f(w.from_int) * self.from_int
+            + f(arithmetic) * self.operand
+            + f(w.pixels) * self.pixel
+            + f(w.palette_cells) * self.palette_cell
+            + f(w.palette_loads) * self.palette_load
+    }
+
+    /// Seconds `w` takes on this machine: cycles over the clock, plus the
+    /// ISA bus accesses (one per 16-bit word of video memory, 768 per
+    /// palette activation).
+    pub fn seconds(&self, w: &Work) -> f64 {
+        let bus = w.vram_bytes.div_ceil(2) + w.activations * 768;
+        self.cycles(w) / self.clock_hz + bus as f64 * self.bus_access_s
+    }
+}
+
+/// Where the work of the row being written waits for the screen
+/// wrappers (recorder, pacer) that need it: set by the row source, read
+/// when the row reaches the screen.
+pub type WorkSlot = std::rc::Rc<Cell<Option<Work>>>;
+
+/// A duration in seconds as `m:ss` (or `h:mm:ss`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clock(pub f64);
+
+impl fmt::Display for Clock {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = if self.0.is_finite() && self.0 > 0.0 {
+            self.0.round() as u64
+        } else {
+            0
+        };
+        if s >= 3600 {
+            write!(f, "{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+        } else {
+            write!(f, "{}:{:02}", s / 60, s % 60)
+        }
+    }
+}
+
+/// Counts the palette's work by feeding a shadow copy of the associative
+/// palette the same colours as RAY's (same settings, so the same
+/// decisions).
+#[derive(Debug, Clone)]
+pub struct PaletteMeter {
+    palette: Option<AssociativePalette>,
+    spread: i32,
+    search: i32,
+}
+
+/// A palette sink that counts its calls.
+#[derive(Default)]
+struct CountingSink {
+    loads: u64,
+    activations: u64,
+}
+
+impl PaletteSink for CountingSink {
+    fn load_color(&mut self, _: u8, _: i32, _: i32, _: i32) {
+        self.loads += 1;
+    }
+    fn activate_palette(&mut self) {
+        self.activations += 1;
+    }
+}
+
+impl PaletteMeter {
+    /// A meter for a run with `settings` (no palette work in grey mode).
+    pub fn new(settings: &RenderSettings) -> PaletteMeter {
+        let palette = if settings.bw {
+            None
+        } else {
+            AssociativePalette::new(settings.palette_size, settings.visibility).ok()
+        };
+        PaletteMeter {
+            palette,
+            spread: settings.spread,
+            search: settings.search,
+        }
+    }
+
+    /// Adds the palette work of one row of colours to `w`.
+    pub fn row<R: Real>(&mut self, colors: &[Color<R>], w: &mut Work) {
+        let Some(p) = self.palette.as_mut() else {
+            return;
+        };
+        let a = p.size() as i64;
+        let mut sink = CountingSink::default();
+        for c in colors {
+            let assoc = p.associate_explained(c, self.spread, self.search, &mut sink);
+            let [r0, g0, b0] = assoc.cell.map(|v| v as i64);
+            let span = |c0: i64, d: i64| (c_min(a, c0 + d) - c0 + 1).max(0) as u64;
+            w.palette_cells += match assoc.decision {
+                Decision::Hit => 0,
+                Decision::Allocated { .. } => {
+                    let d = self.spread as i64;
+                    span(r0, d) * span(g0, d) * span(b0, d)
+                }
+                Decision::Approximate { cell } => {
+                    search_visits([r0, g0, b0], a, self.search as i64, Some(cell))
+                }
+                Decision::Black => search_visits([r0, g0, b0], a, self.search as i64, None),
+            };
+        }
+        w.palette_loads += sink.loads;
+        w.activations += sink.activations;
+    }
+}
+
+/// The cells `Associate`'s search reads from cell `c0` (table size `a`,
+/// radius `search`) until it reaches `found` (all of both boxes when
+/// nothing is found): the order of RAYOBJ.CPP, the box above first, then
+/// the box below, nested R, G, B.
+fn search_visits(c0: [i64; 3], a: i64, search: i64, found: Option<[usize; 3]>) -> u64 {
+    let upper = |c: i64| c..=c_min(a, c + search);
+    let lower = |c: i64| c_max(0, c - search)..=c;
+    let mut n = 0;
+    for (rs, gs, bs) in [
+        (upper(c0[0]), upper(c0[1]), upper(c0[2])),
+        (lower(c0[0]), lower(c0[1]), lower(c0[2])),
+    ] {
+        for r in rs {
+            for g in gs.clone() {
+                for b in bs.clone() {
+                    n += 1;
+                    if found == Some([r as usize, g as usize, b as usize]) {
+                        return n;
+                    }
+                }
+            }
+        }
+    }
+    n
+}
+
+/// Measures the [`Work`] of each row: traces it with a `World<Counted>`
+/// and runs the palette meter on the colours.
+#[derive(Debug, Clone)]
+pub struct RowMeter {
+    world: World<Counted>,
+    palette: PaletteMeter,
+    colors: Vec<Color<Counted>>,
+    bw: bool,
+}
+
+impl RowMeter {
+    /// A meter for `scene` (its render settings included).
+    pub fn new(scene: &Scene) -> RowMeter {
+        RowMeter {
+            world: scene.world(),
+            palette: PaletteMeter::new(&scene.render),
+            colors: Vec::new(),
+            bw: scene.render.bw,
+        }
+    }
+
+    /// The work of row `z` (`width` pixels), rows taken in RAY's order.
+    pub fn row(&mut self, z: i32, width: usize) -> Work {
+        self.colors.resize(width, Color::default());
+        take_counts();
+        for (x, c) in self.colors.iter_mut().enumerate() {
+            *c = self.world.pixel(x as i32, z);
+        }
+        let mut w = Work {
+            pixels: width as u64,
+            vram_bytes: width as u64,
+            ..Work::default()
+        };
+        if self.bw {
+            // GrayScale: three products and two sums in double, one
+            // conversion to int per pixel.
+            COUNTS.with(|c| {
+                let n = width as u64;
+                c[Op::Mul as usize].set(c[Op::Mul as usize].get() + 3 * n);
+                c[Op::Add as usize].set(c[Op::Add as usize].get() + 2 * n);
+                c[Op::Cmp as usize].set(c[Op::Cmp as usize].get() + n);
+                c[Op::ToInt as usize].set(c[Op::ToInt as usize].get() + n);
+            });
+        } else {
+            self.palette.row(&self.colors, &mut w);
+        }
+        w.add_fpu(take_counts());
+        w
+    }
+
+    /// The traced colours of the last row measured (the same bits as the
+    /// faithful tracer's).
+    pub fn colors(&self) -> impl Iterator<Item = Color<f32>> + '_ {
+        self.colors.iter().map(|c| Color::new(c.r.0, c.g.0, c.b.0))
+    }
+}
+
+/// The work of a whole picture.
+pub fn picture_work(scene: &Scene) -> Work {
+    let (w, h) = scene.render.resolution();
+    let mut meter = RowMeter::new(scene);
+    (1..=h as i32).rev().fold(Work::default(), |acc, z| {
+        acc.plus(&meter.row(z, w as usize))
+    })
+}
+
+/// A [`RowSource`] that gives the faithful `f32` rows of `world` and, for
+/// each row, hands its measured [`Work`] to `sink` before returning.
+pub struct MeteredRows<'a, F> {
+    world: &'a World<f32>,
+    meter: RowMeter,
+    sink: F,
+}
+
+impl<'a, F: FnMut(Work)> MeteredRows<'a, F> {
+    /// Rows of `world` (built from `scene`), metered.
+    pub fn new(scene: &Scene, world: &'a World<f32>, sink: F) -> Self {
+        MeteredRows {
+            world,
+            meter: RowMeter::new(scene),
+            sink,
+        }
+    }
+}
+
+impl<F: FnMut(Work)> RowSource<f32> for MeteredRows<'_, F> {
+    fn row(&mut self, z: i32, out: &mut [Color<f32>]) {
+        let mut faithful = self.world;
+        faithful.row(z, out);
+        let work = self.meter.row(z, out.len());
+        (self.sink)(work);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counted_world_traces_the_same_bits() {
+        let scene = Scene::figure1();
+        let faithful: World<f32> = scene.world();
+        let mut meter = RowMeter::new(&scene);
+        for z in [480, 400, 300, 240, 120, 30, 1] {
+            meter.row(z, 640);
+            for (x, c) in meter.colors().enumerate() {
+                let f = faithful.pixel(x as i32, z);
+                assert_eq!(
+                    (c.r.to_bits(), c.g.to_bits(), c.b.to_bits()),
+                    (f.r.to_bits(), f.g.to_bits(), f.b.to_bits()),
+                    "pixel ({x}, {z})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn counts_one_primary_ray() {
+        take_counts();
+        let a = Counted(3.0);
+        let b = Counted(4.0);
+        let n = (a * a + b * b).sqrt();
+        assert_eq!(n.0, 5.0);
+        let c = take_counts();
+        assert_eq!(c[Op::Mul as usize], 2);
+        assert_eq!(c[Op::Add as usize], 1);
+        assert_eq!(c[Op::Sqrt as usize], 1);
+    }
+
+    #[test]
+    fn figure1_takes_one_to_three_minutes_on_the_dx() {
+        let w = picture_work(&Scene::figure1());
+        let dx = CostModel::I486DX_33.seconds(&w);
+        let sx = CostModel::I486SX_25.seconds(&w);
+        eprintln!("Figure 1: {w:?}\n486DX-33 {dx:.1} s, 486SX-25 {sx:.1} s");
+        assert!((60.0..=180.0).contains(&dx), "486DX-33 estimate {dx} s");
+        assert!(sx > 3.0 * dx, "the SX emulates floating point: {sx} s");
+        assert_eq!(w.pixels, 640 * 480);
+        assert_eq!(w.palette_loads, 254);
+        assert_eq!(w.activations, 26);
+    }
+
+    #[test]
+    fn search_visits_follow_the_listing_order() {
+        // Both 2x2x2 boxes when nothing is found.
+        assert_eq!(search_visits([10, 10, 10], 63, 1, None), 16);
+        // Clipped at A above and at 0 below.
+        assert_eq!(search_visits([63, 0, 0], 63, 1, None), 2 * 2 + 2);
+        // Stops at the cell found: (10,10,11) is the second of the box above,
+        // (9,9,9) the first of the box below.
+        assert_eq!(search_visits([10, 10, 10], 63, 1, Some([10, 10, 11])), 2);
+        assert_eq!(search_visits([10, 10, 10], 63, 1, Some([9, 9, 9])), 9);
+    }
+
+    #[test]
+    fn work_round_trips_through_its_array() {
+        let w = Work {
+            pixels: 1,
+            add: 2,
+            vram_bytes: 14,
+            ..Work::default()
+        };
+        assert_eq!(Work::from_array(w.to_array()), w);
+    }
+
+    #[test]
+    fn clock_formats_minutes_and_hours() {
+        assert_eq!(Clock(125.4).to_string(), "2:05");
+        assert_eq!(Clock(3725.0).to_string(), "1:02:05");
+        assert_eq!(Clock(f64::NAN).to_string(), "0:00");
+    }
+}

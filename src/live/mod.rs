@@ -1,0 +1,9 @@
+//! A run as it happens: shown on a display ([`play`]), paced ([`pace`]) by the 486 [`cost`] model, recorded and replayed ([`record`]), in a minifb `window`.
+//! May use: [`crate::ray`], [`crate::vesa`] (its screen), [`crate::paths`] and [`crate::scene`]; nothing here changes what RAY computes.
+
+pub mod cost;
+pub mod pace;
+pub mod play;
+pub mod record;
+#[cfg(feature = "window")]
+pub mod window;

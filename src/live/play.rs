@@ -1,0 +1,602 @@
+//! Watching a run: RAY's screen calls go to the card, and after each one
+//! the screen ([`crate::vesa::screen::frame`]) is shown on a [`Display`], paced
+//! by the [cost model](crate::live::cost) when asked; the key waits of the end of
+//! the run wait for a key (or `--hold` seconds).
+//!
+//! All the emulation stays here and in the card; a [`Display`] (the minifb
+//! window, or a test double) only draws the frames it is given and reports
+//! the keys pressed.
+
+use std::cell::Cell;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::thread::sleep;
+use std::time::{Duration, Instant};
+
+use std::sync::{Arc, OnceLock};
+
+use crate::live::cost::{picture_work, Clock, Work, WorkSlot};
+use crate::live::pace::{Pacer, Speed};
+use crate::ray::palette::PaletteSink;
+use crate::ray::raytrace::RowSource;
+use crate::ray::real::Real;
+use crate::ray::trace::Color;
+use crate::ray::{RayScreen, RaySvga, SetModeError};
+use crate::run::output::PendingFile;
+use crate::run::render::write_png;
+use crate::scene::Scene;
+use crate::vesa::screen::{self, Frame};
+
+/// What the user did, as a [`Display`] reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Input {
+    /// Esc, or the window was closed: stop now.
+    Quit,
+    /// Space: pause or resume.
+    Pause,
+    /// S: save the current screen as PNG.
+    Save,
+    /// Any other key (ends a key wait).
+    Key,
+}
+
+/// Where frames are shown.
+pub trait Display {
+    /// Shows `frame` with `title`; returns what the user did since the last
+    /// call.
+    fn show(&mut self, frame: &Frame, title: &str) -> Vec<Input>;
+}
+
+/// How a run is shown.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayOptions {
+    /// Pacing.
+    pub speed: Speed,
+    /// Each key wait becomes a pause of this long.
+    pub hold: Option<Duration>,
+    /// Where S saves screens.
+    pub save_dir: PathBuf,
+    /// What is shown (scene name) in the title.
+    pub label: String,
+    /// Rows the picture has (for the progress).
+    pub total_rows: u32,
+    /// The work of the whole picture, once known (computed beside the
+    /// run by [`total_work_in_background`], or summed from a recording).
+    pub total_work: TotalWork,
+    /// Print hints and notices on stderr.
+    pub verbose: bool,
+}
+
+/// The work of a whole picture, filled in when it is known.
+pub type TotalWork = Arc<OnceLock<Work>>;
+
+/// Measures the work of the whole of `scene` on another thread (the
+/// title bar's total estimate); the result lands in the returned cell.
+pub fn total_work_in_background(scene: &Scene) -> TotalWork {
+    let cell = TotalWork::default();
+    let out = cell.clone();
+    let scene = scene.clone();
+    let spawned = std::thread::Builder::new()
+        .name("vesaray-cost".into())
+        .spawn(move || {
+            let _ = out.set(picture_work(&scene));
+        });
+    // Without a thread the title shows the estimate so far only.
+    drop(spawned);
+    cell
+}
+
+/// How often the screen is refreshed (about 60 frames a second).
+const FRAME: Duration = Duration::from_millis(16);
+/// How long the beep's flash lasts.
+const FLASH: Duration = Duration::from_millis(120);
+/// How long the text screen is shown after `VESA_Close`.
+const TEXT_SCREEN: Duration = Duration::from_millis(600);
+
+/// RAYSVGA on the card, shown live on a [`Display`].
+pub struct Live<D> {
+    /// RAYSVGA and the card.
+    pub svga: RaySvga,
+    display: D,
+    options: PlayOptions,
+    pacer: Pacer,
+    work: WorkSlot,
+    quit: Rc<Cell<bool>>,
+    start: Instant,
+    paused: Duration,
+    last_frame: Option<Instant>,
+    rows: u32,
+    tracing: bool,
+    phase: &'static str,
+    saved: Vec<PathBuf>,
+}
+
+impl<D: Display> Live<D> {
+    /// `svga` shown on `display`.
+    pub fn new(svga: RaySvga, display: D, options: PlayOptions) -> Live<D> {
+        Live {
+            svga,
+            display,
+            pacer: Pacer::new(options.speed),
+            options,
+            work: WorkSlot::default(),
+            quit: Rc::new(Cell::new(false)),
+            start: Instant::now(),
+            paused: Duration::ZERO,
+            last_frame: None,
+            rows: 0,
+            tracing: true,
+            phase: "tracing",
+            saved: Vec::new(),
+        }
+    }
+
+    /// Where the row source puts the work of each row (taken when the row
+    /// is written, for pacing).
+    pub fn work_slot(&self) -> WorkSlot {
+        self.work.clone()
+    }
+
+    /// Set when the user quits (shared with the row source, which then
+    /// stops tracing).
+    pub fn quit_flag(&self) -> Rc<Cell<bool>> {
+        self.quit.clone()
+    }
+
+    /// Whether the user quit.
+    pub fn quit(&self) -> bool {
+        self.quit.get()
+    }
+
+    /// The screens saved with S.
+    pub fn saved(&self) -> &[PathBuf] {
+        &self.saved
+    }
+
+    /// The display.
+    pub fn display(&self) -> &D {
+        &self.display
+    }
+
+    /// The pacer (work and 486 estimate so far).
+    pub fn pacer(&self) -> &Pacer {
+        &self.pacer
+    }
+
+    /// What the screen shows now.
+    pub fn frame(&self) -> Frame {
+        screen::frame(&self.svga.machine.card)
+    }
+
+    fn elapsed(&self) -> Duration {
+        self.start.elapsed().saturating_sub(self.paused)
+    }
+
+    /// The title bar: mode, progress, elapsed time, 486 estimate.
+    pub fn title(&self, paused: bool) -> String {
+        let card = &self.svga.machine.card;
+        let mode = match card.vesa_mode() {
+            Some(m) => format!("mode {:#x} {}x{}", m.number, m.width, m.height),
+            None => "text mode".to_string(),
+        };
+        let total = self.options.total_rows.max(1);
+        let pct = self.rows.min(total) * 100 / total;
+        let model = self.pacer.speed().model();
+        let est = self.pacer.estimate_s();
+        let estimate = match self.options.total_work.get() {
+            Some(w) if self.tracing => {
+                format!(
+                    "{} {} of {}",
+                    model.name,
+                    Clock(est),
+                    Clock(model.seconds(w))
+                )
+            }
+            _ => format!("{} {}", model.name, Clock(est)),
+        };
+        format!(
+            "vesaray {} | {mode} | row {}/{total} ({pct}%) | {} | {estimate} | {}{}{}",
+            self.options.label,
+            self.rows.min(total),
+            Clock(self.elapsed().as_secs_f64()),
+            self.options.speed,
+            if self.phase == "tracing" {
+                String::new()
+            } else {
+                format!(" | {}", self.phase)
+            },
+            if paused { " | PAUSED (Space)" } else { "" },
+        )
+    }
+
+    fn say(&self, text: &str) {
+        if self.options.verbose {
+            eprintln!("vesaray: {text}");
+        }
+    }
+
+    /// Shows `frame` and handles the control keys; true if another key was
+    /// pressed.
+    fn show(&mut self, frame: &Frame) -> bool {
+        let title = self.title(false);
+        let inputs = self.display.show(frame, &title);
+        self.last_frame = Some(Instant::now());
+        let mut key = false;
+        for input in inputs {
+            match input {
+                Input::Quit => {
+                    self.quit.set(true);
+                    return false;
+                }
+                Input::Pause => self.pause(),
+                Input::Save => self.save(frame),
+                Input::Key => key = true,
+            }
+            if self.quit.get() {
+                return false;
+            }
+        }
+        key
+    }
+
+    /// Paused: shows the screen until Space (or quit).
+    fn pause(&mut self) {
+        let began = Instant::now();
+        let frame = self.frame();
+        self.say("paused (Space resumes)");
+        'wait: loop {
+            let title = self.title(true);
+            for input in self.display.show(&frame, &title) {
+                match input {
+                    Input::Quit => {
+                        self.quit.set(true);
+                        break 'wait;
+                    }
+                    Input::Pause => break 'wait,
+                    Input::Save => self.save(&frame),
+                    Input::Key => {}
+                }
+            }
+            sleep(FRAME);
+        }
+        self.paused += began.elapsed();
+    }
+
+    /// Saves `frame` as PNG in the save directory.
+    fn save(&mut self, frame: &Frame) {
+        let path = (1..)
+            .map(|n| {
+                self.options
+                    .save_dir
+                    .join(format!("vesaray-screen-{n}.png"))
+            })
+            .find(|p| !p.exists())
+            .unwrap_or_else(|| self.options.save_dir.join("vesaray-screen.png"));
+        let result = PendingFile::create(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|file| {
+                write_png(
+                    file,
+                    &frame.to_rgb(),
+                    frame.width as u32,
+                    frame.height as u32,
+                )
+                .map_err(|e| e.to_string())
+            });
+        match result {
+            Ok(()) => {
+                let shown = absolute(&path);
+                eprintln!("vesaray: saved the screen to {}", shown.display());
+                self.saved.push(shown);
+            }
+            Err(e) => eprintln!("vesaray: could not save the screen: {e}"),
+        }
+    }
+
+    /// Refreshes the screen if a frame is due (or `force`).
+    fn tick(&mut self, force: bool) {
+        if self.quit.get() {
+            return;
+        }
+        let due = self.last_frame.is_none_or(|t| t.elapsed() >= FRAME);
+        if force || due {
+            let frame = self.frame();
+            self.show(&frame);
+        }
+    }
+
+    /// Waits until the emulated clock has caught up (refreshing the screen
+    /// meanwhile), or just refreshes at 60 fps when not paced.
+    fn pace(&mut self) {
+        let Some(due) = self.pacer.due() else {
+            self.tick(false);
+            return;
+        };
+        loop {
+            if self.quit.get() {
+                return;
+            }
+            let now = self.elapsed();
+            if now >= due {
+                self.tick(false);
+                return;
+            }
+            self.tick(false);
+            sleep((due - now).min(FRAME));
+        }
+    }
+
+    /// Shows the screen for `d` (or until a key when `until_key`).
+    fn linger(&mut self, d: Option<Duration>, until_key: bool) {
+        let began = Instant::now();
+        let frame = self.frame();
+        loop {
+            if self.quit.get() {
+                return;
+            }
+            let key = self.show(&frame);
+            if until_key && key {
+                return;
+            }
+            if d.is_some_and(|d| began.elapsed() >= d) {
+                return;
+            }
+            sleep(FRAME);
+        }
+    }
+}
+
+/// The path made absolute against the current directory.
+fn absolute(path: &Path) -> PathBuf {
+    if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .map(|d| d.join(path))
+            .unwrap_or_else(|_| path.to_path_buf())
+    }
+}
+
+impl<D: Display> PaletteSink for Live<D> {
+    fn load_color(&mut self, index: u8, r: i32, g: i32, b: i32) {
+        self.svga.load_color(index, r, g, b);
+    }
+    fn activate_palette(&mut self) {
+        self.svga.activate_palette();
+        self.tick(true);
+    }
+}
+
+impl<D: Display> RayScreen for Live<D> {
+    fn set_mode(&mut self, mode: u16, width: u16, height: u16) -> Result<(), SetModeError> {
+        // The text screen RAY starts from, then the mode set.
+        self.tick(true);
+        let r = self.svga.set_mode(mode, width, height);
+        self.tick(true);
+        r
+    }
+    fn load_black_palette(&mut self) {
+        self.svga.load_black_palette();
+    }
+    fn load_bw_palette(&mut self) {
+        self.svga.load_bw_palette();
+    }
+    fn write_pixel(&mut self, x: u16, y: u16, pixels: &[u8]) {
+        self.svga.write_pixel(x, y, pixels);
+        if self.tracing {
+            if let Some(w) = self.work.take() {
+                self.pacer.add(&w);
+            }
+            self.rows += 1;
+            self.pace();
+        } else {
+            self.tick(false);
+        }
+    }
+    /// The terminal bell and a short flash of the window.
+    fn beep(&mut self) {
+        self.tracing = false;
+        self.phase = "done";
+        if self.quit.get() {
+            return;
+        }
+        eprint!("\x07");
+        let frame = self.frame();
+        let flash = Frame {
+            pixels: frame.pixels.iter().map(|p| p ^ 0x00FF_FFFF).collect(),
+            ..frame.clone()
+        };
+        let began = Instant::now();
+        while began.elapsed() < FLASH && !self.quit.get() {
+            self.show(&flash);
+            sleep(FRAME);
+        }
+        self.show(&frame);
+    }
+    /// A key wait, or a pause of `--hold` seconds.
+    fn wait_key(&mut self) {
+        self.tracing = false;
+        if self.quit.get() {
+            return;
+        }
+        match self.options.hold {
+            Some(d) => {
+                self.say(&format!(
+                    "holding {:.1} s ({})",
+                    d.as_secs_f64(),
+                    self.phase
+                ));
+                self.linger(Some(d), false);
+            }
+            None => {
+                self.say("press a key to go on (Esc quits)");
+                self.linger(None, true);
+            }
+        }
+    }
+    fn show_palette(&mut self) {
+        self.svga.show_palette();
+        self.phase = "palette";
+        self.tick(true);
+    }
+    fn close(&mut self) {
+        self.svga.close();
+        self.phase = "text mode";
+        if !self.quit.get() {
+            self.linger(Some(TEXT_SCREEN), false);
+        }
+    }
+}
+
+/// A row source that stops tracing once the user has quit (the rest of
+/// the rows come out black, and the run is thrown away).
+pub struct Stoppable<S> {
+    /// The rows.
+    pub inner: S,
+    /// The quit flag of the [`Live`] screen.
+    pub quit: Rc<Cell<bool>>,
+}
+
+impl<R: Real, S: RowSource<R>> RowSource<R> for Stoppable<S> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        if self.quit.get() {
+            out.fill(Color::default());
+        } else {
+            self.inner.row(z, out);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::live::cost::MeteredRows;
+    use crate::ray::raytrace::{ray_trace, Ending};
+    use crate::ray::trace::World;
+    use crate::scene::Scene;
+    use crate::vesa::CardConfig;
+
+    /// A display that keeps the frames it is shown and presses no key.
+    #[derive(Default)]
+    struct Film {
+        frames: Vec<(Frame, String)>,
+        script: Vec<(usize, Input)>,
+    }
+
+    impl Display for Film {
+        fn show(&mut self, frame: &Frame, title: &str) -> Vec<Input> {
+            self.frames.push((frame.clone(), title.to_string()));
+            let n = self.frames.len();
+            self.script
+                .iter()
+                .filter(|(at, _)| *at == n)
+                .map(|(_, i)| *i)
+                .collect()
+        }
+    }
+
+    fn options() -> PlayOptions {
+        PlayOptions {
+            speed: Speed::Instant,
+            hold: Some(Duration::ZERO),
+            save_dir: std::env::temp_dir(),
+            label: "test".into(),
+            total_rows: 480,
+            total_work: TotalWork::default(),
+            verbose: false,
+        }
+    }
+
+    #[test]
+    fn live_run_is_byte_identical_and_ends_in_text_mode() {
+        let scene = Scene::figure1();
+        let world: World<f32> = scene.world();
+        let mut live = Live::new(
+            RaySvga::new(CardConfig::default()),
+            Film::default(),
+            options(),
+        );
+        let slot = live.work_slot();
+        let mut rows = MeteredRows::new(&scene, &world, move |w| slot.set(Some(w)));
+        let summary = ray_trace(
+            &scene.render,
+            &mut rows,
+            &mut live,
+            &mut (),
+            Ending::Interactive,
+        )
+        .unwrap();
+        assert_eq!(summary.colors_used, 255);
+        assert!(!live.quit());
+        let est = live.pacer().estimate_s();
+        assert!((60.0..=180.0).contains(&est), "{est}");
+        let film = &live.display().frames;
+        // The first frame is the text screen, the last one too.
+        assert_eq!(film[0].0.height, 400);
+        assert_eq!(film.last().unwrap().0.height, 400);
+        assert!(film.last().unwrap().1.contains("text mode"));
+        // The frame shown at the first wait is the traced picture.
+        let traced = film
+            .iter()
+            .rev()
+            .find(|(_, t)| t.contains("| done"))
+            .unwrap();
+        let vram = std::fs::read("fixtures/ray1/ray1.vram").unwrap();
+        let dac = std::fs::read("fixtures/ray1/ray1.dac").unwrap();
+        let c = |v: u8| u32::from((v << 2) | (v >> 4));
+        for (p, &i) in traced.0.pixels.iter().zip(&vram) {
+            let e = &dac[3 * i as usize..3 * i as usize + 3];
+            assert_eq!(*p, (c(e[0]) << 16) | (c(e[1]) << 8) | c(e[2]));
+        }
+        assert!(traced.1.contains("row 480/480 (100%)"), "{}", traced.1);
+        assert!(traced.1.contains("486DX-33 1:24"), "{}", traced.1);
+    }
+
+    #[test]
+    fn space_pauses_and_s_saves_the_screen() {
+        let scene = Scene::figure1();
+        let world: World<f32> = scene.world();
+        let dir = std::env::temp_dir().join(format!("vesaray-save-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let film = Film {
+            script: vec![(3, Input::Pause), (5, Input::Save), (6, Input::Pause)],
+            ..Film::default()
+        };
+        let mut opts = options();
+        opts.save_dir = dir.clone();
+        let mut live = Live::new(RaySvga::new(CardConfig::default()), film, opts);
+        ray_trace(&scene.render, &mut &world, &mut live, &mut (), Ending::File).unwrap();
+        let frames = &live.display().frames;
+        assert!(frames[3].1.contains("PAUSED") && frames[4].1.contains("PAUSED"));
+        assert!(!frames[6].1.contains("PAUSED"));
+        assert_eq!(live.saved().len(), 1);
+        let png = image::open(&live.saved()[0]).unwrap().to_rgb8();
+        assert_eq!((png.width(), png.height()), (640, 480));
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn escape_stops_the_run() {
+        let scene = Scene::figure1();
+        let world: World<f32> = scene.world();
+        let film = Film {
+            script: vec![(5, Input::Quit)],
+            ..Film::default()
+        };
+        let mut live = Live::new(RaySvga::new(CardConfig::default()), film, options());
+        let mut rows = Stoppable {
+            inner: &world,
+            quit: live.quit_flag(),
+        };
+        ray_trace(
+            &scene.render,
+            &mut rows,
+            &mut live,
+            &mut (),
+            Ending::Interactive,
+        )
+        .unwrap();
+        assert!(live.quit());
+        assert_eq!(live.display().frames.len(), 5);
+    }
+}

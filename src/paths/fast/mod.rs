@@ -1,0 +1,250 @@
+//! The fast path: the same floating-point operations as the faithful port
+//! ([`crate::ray::trace`]), organised for speed, and byte-identical to it.
+//!
+//! What makes it fast, and why each step keeps every bit:
+//!
+//! - [`rows::pipelined`] traces blocks of rows ahead on all cores (worker
+//!   threads and the driver itself) and hands them to the `RayTrace`
+//!   driver in raster order; the palette, the screen writes and the TGA
+//!   rows stay sequential.
+//! - [`analysis::Plan`] removes work a scene cannot use: without
+//!   `#define Diffuse` a pixel is the ambient; shadow rays are traced only
+//!   when the light's contribution (diffuse plus specular, computed before
+//!   the test, as they do not depend on it) would change the pixel; the
+//!   `pow` of the specular term is skipped where its result rounds to 0.
+//! - Shadow rays are any-hit tests against the shadow casters only: the
+//!   listing's test `blocker == None || tshadow > Dist`, with `tshadow`
+//!   the closest caster, is false exactly when some caster has a valid `t`
+//!   with `!(t > Dist)`, so the search stops at the first such caster.
+//! - Primary rays start at the camera: per object, `OC`, `OC*OC`, `R*R`
+//!   and a plane's numerator are the same bits for every pixel and are
+//!   computed once ([`tracer`]).
+//! - [`packet`]: in `f32`, 32 neighbouring pixels of a row go through the
+//!   light model together, lane by lane the same IEEE operations (no FMA,
+//!   no estimates), compiled for AVX-512 or AVX2 where the CPU has them;
+//!   with a BVH, each lane's rays go through the tree and the pencils on
+//!   their own.
+//! - [`bvh::Bvh`] culls spheres of many-object scenes with boxes inflated
+//!   by a bound on the rounding error of the listing's sphere test, so it
+//!   never culls a sphere the listing would hit; leaves run the listing's
+//!   test and the result is the smallest valid `t`, ties going to the first
+//!   declared object, as `Scene::ClosestIntersect` gives. Planes are
+//!   unbounded and tested linearly. A leaf's spheres are tested together,
+//!   lane by lane the listing's operations.
+//! - [`tiles::Tiles`] lists, per block of pixels (a packet wide, 8 rows
+//!   high), the objects its primary rays can hit (the same rounding bound,
+//!   turned into a pixel rectangle per sphere); a primary ray tests only
+//!   those.
+//! - [`pencil::Pencil`] does the same for rays whose lines pass near one
+//!   point: shadow rays (through their light) and reflections off a plane
+//!   (through the camera's mirror image), with directions as cells of a
+//!   cube around the point. A ray is served only after its own line,
+//!   origin and direction are measured to be within the pencil's bounds;
+//!   other rays go through the BVH.
+//! - [`outliers`] keeps a far or huge sphere from stretching the bounds
+//!   of the trees and the pencils over the whole scene: the bulk of the
+//!   spheres gets a tree of its own, the outliers further trees or, when
+//!   few, a test each; a pencil's reach covers the bulk only.
+//! - [`budget::MemoryBudget`] holds the pencils' and the blocks' lists to
+//!   `O(objects + pixels)` bytes: a pencil that does not fit is not built
+//!   (the BVH serves its rays), objects that do not fit in the blocks'
+//!   lists are tested by every primary ray; both ways give the same hits,
+//!   the first declared object winning ties.
+//!
+//! The same machinery, generic over [`Real`] and a [`Kernel`], runs the
+//! `f64` reference ([`Faithful`] kernel on `f64`) and the robust `f32` path
+//! ([`crate::paths::robust::Robust`] kernel).
+
+pub mod analysis;
+pub mod budget;
+pub mod bvh;
+pub mod cells;
+pub mod outliers;
+pub mod packet;
+pub mod pencil;
+pub mod rows;
+pub mod tiles;
+pub mod tracer;
+
+pub use tracer::FastTracer;
+
+use crate::ray::real::Real;
+use crate::ray::trace::{sphere_intersect, Color, Shape, Vector};
+
+/// What the fast path needs to know about a float type beyond [`Real`].
+pub trait FastReal: Real {
+    /// The unit roundoff `u` (half an ulp of 1): `2^-24` or `2^-53`.
+    const UNIT_ROUNDOFF: f64;
+    /// Below this value of `max(0,Spec)`, `(Col)pow((double)x, 20.0)` is
+    /// `+0` in this type (the power underflows), so the call can be
+    /// skipped. Chosen with a wide margin: `0.005^20` is `9.5e-47`, far
+    /// under half the smallest `f32` subnormal (`7e-46`); `1e-17^20` is
+    /// `1e-340`, under half the smallest `f64` subnormal.
+    const POW20_ZERO_BELOW: Self;
+    /// The bit pattern, for "adds nothing" tests.
+    fn bits(self) -> u64;
+    /// [`Real::pow20`], the same bits, possibly by a faster route.
+    #[inline(always)]
+    fn pow20_fast(self) -> Self {
+        self.pow20()
+    }
+    /// How many pixels of a row the listing's fast tracer traces together:
+    /// 1, or (`f32`) a packet's [`packet::LANES`].
+    const FAITHFUL_ROW_LANES: usize = 1;
+    /// A row of the listing's fast tracer: pixel by pixel, or a packet at a
+    /// time ([`packet`]), as [`FastReal::FAITHFUL_ROW_LANES`] says.
+    fn trace_row_faithful(tracer: &FastTracer<Self, Faithful>, z: i32, row: &mut [Color<Self>]) {
+        for (x, c) in row.iter_mut().enumerate() {
+            *c = tracer.pixel(x as i32, z);
+        }
+    }
+}
+
+impl FastReal for f32 {
+    const UNIT_ROUNDOFF: f64 = 1.0 / 16_777_216.0;
+    const POW20_ZERO_BELOW: Self = 0.005;
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        self.to_bits() as u64
+    }
+    /// `(Col)pow((double)x, 20.0)` without the call where that is safe:
+    /// `y = ((x²)²·x)²)²` in `double` is `x^20` within a relative `19.1u`
+    /// (`u = 2^-53`, one rounding per multiplication, 19 in all counted
+    /// with their powers), glibc's `pow` within 0.52 ulp, so the two are
+    /// less than `2^-47` apart relatively. When no rounding boundary of
+    /// `float` (a midpoint between neighbours, exact in `double`) lies
+    /// within `2^-40·y` of `y`, and `y` is a normal `float`, both round to
+    /// the same `float`; otherwise (and for NaN, 0, overflow) `pow` itself
+    /// is called.
+    #[inline(always)]
+    fn pow20_fast(self) -> Self {
+        let x = self as f64;
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        let x5 = x4 * x;
+        let x10 = x5 * x5;
+        let y = x10 * x10;
+        if y >= f32::MIN_POSITIVE as f64 && y < f32::MAX as f64 {
+            let r = y as f32;
+            let below = (r as f64 + f32::from_bits(r.to_bits() - 1) as f64) * 0.5;
+            let above = (r as f64 + f32::from_bits(r.to_bits() + 1) as f64) * 0.5;
+            let margin = y * (1.0 / 1_099_511_627_776.0);
+            if y - margin > below && y + margin < above {
+                return r;
+            }
+        }
+        self.pow20()
+    }
+    /// With a BVH too: its hits are found lane by lane, but the light
+    /// model in lanes took less CPU than pixel by pixel (many-64 15%,
+    /// many-256 4%, many-1024 9%, many-4096 6%; with eight lanes it was
+    /// the other way round).
+    const FAITHFUL_ROW_LANES: usize = packet::LANES;
+    fn trace_row_faithful(tracer: &FastTracer<f32, Faithful>, z: i32, row: &mut [Color<f32>]) {
+        for (k, chunk) in row.chunks_mut(packet::LANES).enumerate() {
+            let colors = tracer.packet((k * packet::LANES) as i32, z);
+            chunk.copy_from_slice(&colors[..chunk.len()]);
+        }
+    }
+}
+
+impl FastReal for f64 {
+    const UNIT_ROUNDOFF: f64 = 1.0 / 9_007_199_254_740_992.0;
+    const POW20_ZERO_BELOW: Self = 1e-17;
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        self.to_bits()
+    }
+}
+
+/// The ray/object arithmetic a tracer uses: the listing's ([`Faithful`])
+/// or an improved one ([`crate::paths::robust::Robust`]).
+pub trait Kernel<R: FastReal>: Send + Sync + Sized + 'static {
+    /// The name used in reports (`fast`, `robust`).
+    const NAME: &'static str;
+    /// `true` when [`Kernel::sphere`] is the listing's `Sphere::Intersect`,
+    /// so that the per-sphere values of primary rays may be hoisted.
+    const LISTING_SPHERE: bool;
+    /// The `t` of the hit of ray `v` with a sphere, or `NO_INTERSECTION`.
+    fn sphere(center: [R; 3], radius: R, v: &Vector<R>) -> R;
+    /// The hit point `V^t` on `shape` (the listing: `v.advance(t)`).
+    fn hit_point(shape: &Shape<R>, v: &Vector<R>, t: R) -> Vector<R>;
+    /// A secondary ray (shadow or reflection) whose direction `dir` has its
+    /// origin at the hit point `p` of `shape`, with unit normal `un`
+    /// (the listing: `dir ^ 0.01`).
+    fn spawn(shape: &Shape<R>, un: &Vector<R>, dir: Vector<R>) -> Vector<R>;
+    /// How many pixels of a row [`Kernel::trace_row`] traces together.
+    const ROW_LANES: usize = 1;
+    /// Row `z` of `tracer` (one colour per column): pixel by pixel unless
+    /// the kernel has a faster form with the same bits.
+    fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
+        for (x, c) in row.iter_mut().enumerate() {
+            *c = tracer.pixel(x as i32, z);
+        }
+    }
+}
+
+/// The listing's arithmetic: `Sphere::Intersect`, `V^t`, and the `^0.01`
+/// offset of shadow and reflection rays.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Faithful;
+
+impl<R: FastReal> Kernel<R> for Faithful {
+    const NAME: &'static str = "fast";
+    const LISTING_SPHERE: bool = true;
+    #[inline(always)]
+    fn sphere(center: [R; 3], radius: R, v: &Vector<R>) -> R {
+        sphere_intersect(center, radius, v)
+    }
+    #[inline(always)]
+    fn hit_point(_shape: &Shape<R>, v: &Vector<R>, t: R) -> Vector<R> {
+        v.advance(t)
+    }
+    #[inline(always)]
+    fn spawn(_shape: &Shape<R>, _un: &Vector<R>, dir: Vector<R>) -> Vector<R> {
+        dir.advance(R::from_f64(0.01))
+    }
+    const ROW_LANES: usize = R::FAITHFUL_ROW_LANES;
+    fn trace_row(tracer: &FastTracer<R, Self>, z: i32, row: &mut [Color<R>]) {
+        R::trace_row_faithful(tracer, z, row)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The call-free `pow(x, 20)` of `f32` gives `pow`'s bits: on a dense
+    /// grid of the arguments that occur (`max(0,Spec)` from the threshold
+    /// up to past 1), every `float` near 1, and random bit patterns.
+    #[test]
+    fn pow20_fast_is_pow20() {
+        let check = |x: f32| {
+            assert_eq!(x.pow20_fast().to_bits(), x.pow20().to_bits(), "{x:e}");
+        };
+        let mut x = 0.004f32;
+        while x < 1.5 {
+            check(x);
+            x = f32::from_bits(x.to_bits() + 7);
+        }
+        for b in 0x3f70_0000u32..0x3f80_0100 {
+            check(f32::from_bits(b));
+        }
+        let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+        for _ in 0..2_000_000 {
+            check(f32::from_bits(rng.next_u64() as u32));
+        }
+        for v in [
+            0.0f32,
+            -0.0,
+            1.0,
+            f32::NAN,
+            f32::INFINITY,
+            1e10,
+            88.0,
+            0.005,
+        ] {
+            check(v);
+        }
+    }
+}

@@ -1,0 +1,647 @@
+//! Packets of rays: the fast `f32` tracer over [`LANES`] neighbouring
+//! pixels of a row at a time, lane by lane the same operations as the scalar
+//! code (only `+ - * / sqrt`, comparisons and selects, each lane on its
+//! own; no fused multiply-add, no reciprocal estimates, no horizontal
+//! reductions), so every lane's bits are the scalar path's.
+//!
+//! `Scene::Ray` recurses only at its end (the reflection ray after all
+//! lights), so the recursion becomes a loop over depths with a mask of
+//! the lanes still active; the order of additions into each pixel is the
+//! scalar order.
+
+// `!(a > b)` is the listing's NaN semantics, not a style choice; lane
+// loops `for k in 0..LANES` over several arrays are what vectorises.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
+use super::tracer::{FastTracer, Primary};
+use super::Faithful;
+use crate::ray::trace::{Color, Shape, Vector};
+
+/// Lanes per packet. 32 measured faster than 8 and 16 (whole process,
+/// CPU time: Figure 1 17.7 ms with 8 lanes, 14.1 with 16, 12.2 with 32;
+/// many-16 28.5, 23.1, 17.2): with AVX2 each step is four independent
+/// 8-lane operations, which keep the divider and the square root unit
+/// busy while one result is awaited, and an object's values are loaded
+/// once for more rays. Every row width of the five modes is a multiple.
+pub const LANES: usize = 32;
+
+type L = [f32; LANES];
+type M = [bool; LANES];
+
+#[inline(always)]
+fn map1(a: L, f: impl Fn(f32) -> f32) -> L {
+    let mut o = [0.0; LANES];
+    for k in 0..LANES {
+        o[k] = f(a[k]);
+    }
+    o
+}
+
+#[inline(always)]
+fn map2(a: L, b: L, f: impl Fn(f32, f32) -> f32) -> L {
+    let mut o = [0.0; LANES];
+    for k in 0..LANES {
+        o[k] = f(a[k], b[k]);
+    }
+    o
+}
+
+#[inline(always)]
+fn add(a: L, b: L) -> L {
+    map2(a, b, |x, y| x + y)
+}
+#[inline(always)]
+fn sub(a: L, b: L) -> L {
+    map2(a, b, |x, y| x - y)
+}
+#[inline(always)]
+fn mul(a: L, b: L) -> L {
+    map2(a, b, |x, y| x * y)
+}
+#[inline(always)]
+fn div(a: L, b: L) -> L {
+    map2(a, b, |x, y| x / y)
+}
+#[inline(always)]
+fn splat(x: f32) -> L {
+    [x; LANES]
+}
+
+/// [`LANES`] `Vector`s, component by component.
+#[derive(Clone, Copy)]
+struct Rays {
+    x: L,
+    y: L,
+    z: L,
+    dx: L,
+    dy: L,
+    dz: L,
+}
+
+impl Rays {
+    /// `Vector::Length`.
+    #[inline(always)]
+    fn length(&self) -> L {
+        map1(
+            add(
+                add(mul(self.dx, self.dx), mul(self.dy, self.dy)),
+                mul(self.dz, self.dz),
+            ),
+            f32::sqrt,
+        )
+    }
+    /// `!V`.
+    #[inline(always)]
+    fn unit(&self) -> Rays {
+        let n = self.length();
+        Rays {
+            dx: div(self.dx, n),
+            dy: div(self.dy, n),
+            dz: div(self.dz, n),
+            ..*self
+        }
+    }
+    /// `V^f`.
+    #[inline(always)]
+    fn advance(&self, f: L) -> Rays {
+        let n = self.length();
+        Rays {
+            x: add(self.x, div(mul(f, self.dx), n)),
+            y: add(self.y, div(mul(f, self.dy), n)),
+            z: add(self.z, div(mul(f, self.dz), n)),
+            ..*self
+        }
+    }
+    /// `V*W`.
+    #[inline(always)]
+    fn dot(&self, w: &Rays) -> L {
+        add(
+            add(mul(self.dx, w.dx), mul(self.dy, w.dy)),
+            mul(self.dz, w.dz),
+        )
+    }
+    /// `V*f` (direction scaled by `f`: `f*dX`).
+    #[inline(always)]
+    fn scale(&self, f: L) -> Rays {
+        Rays {
+            dx: mul(f, self.dx),
+            dy: mul(f, self.dy),
+            dz: mul(f, self.dz),
+            ..*self
+        }
+    }
+    #[inline(always)]
+    fn lane(&self, k: usize) -> Vector<f32> {
+        Vector::new(
+            self.x[k], self.y[k], self.z[k], self.dx[k], self.dy[k], self.dz[k],
+        )
+    }
+}
+
+/// An object's values gathered per lane.
+#[derive(Clone, Copy, Default)]
+struct ObjLanes {
+    sphere: M,
+    /// Sphere centre, or plane `A, B, C`.
+    a: [L; 3],
+    color: [L; 3],
+    rd: L,
+    rs: L,
+    rr: L,
+    max_ref: [i32; LANES],
+}
+
+impl Default for Rays {
+    fn default() -> Self {
+        Rays {
+            x: splat(0.0),
+            y: splat(0.0),
+            z: splat(0.0),
+            dx: splat(0.0),
+            dy: splat(0.0),
+            dz: splat(0.0),
+        }
+    }
+}
+
+impl FastTracer<f32, Faithful> {
+    /// The true colours of pixels `x0 .. x0 + LANES` of row `z` (lanes past
+    /// `width` are traced too and ignored by the caller).
+    ///
+    /// On x86-64 with AVX-512 (or AVX2) the same code is compiled for
+    /// 512-bit (256-bit) registers: the same IEEE operations per lane
+    /// (neither implies FMA, and Rust never contracts `a*b+c`), so the same
+    /// bits. AVX-512 measured 5% less CPU than AVX2 on Figure 1, 12% on
+    /// many-4 and 15% on many-16.
+    pub fn packet(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked just above).
+                return unsafe { self.packet_avx512(x0, z) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                return unsafe { self.packet_avx2(x0, z) };
+            }
+        }
+        self.packet_generic(x0, z)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn packet_avx512(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        self.packet_generic(x0, z)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn packet_avx2(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        self.packet_generic(x0, z)
+    }
+
+    #[inline(always)]
+    fn packet_generic(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
+        let world = self.world();
+        let plan = *self.plan();
+        let mut out = [world.ambient; LANES];
+        if !plan.diffuse {
+            return out;
+        }
+        let [cx, cy, cz] = world.camera;
+        // The primary rays: `!Vector(Camera, X-CamX, 0-CamY, Z-CamZ)`.
+        let mut dx = [0.0; LANES];
+        for (k, d) in dx.iter_mut().enumerate() {
+            *d = (x0 + k as i32) as f32 - cx;
+        }
+        let mut v = Rays {
+            x: splat(cx),
+            y: splat(cy),
+            z: splat(cz),
+            dx,
+            dy: splat(0.0 - cy),
+            dz: splat(z as f32 - cz),
+        }
+        .unit();
+        let mut f = splat(1.0);
+        let mut active = [true; LANES];
+        let mut n = 0i32;
+        let objects = &world.objects;
+        let offset = splat(0.01f32);
+        let candidates = self.tiles.as_ref().and_then(|t| t.candidates(x0, z, LANES));
+        // Per lane, the object the rays of this depth leave (reflection
+        // rays: its mirror pencil, if any, may serve them).
+        let mut from = [u32::MAX; LANES];
+        loop {
+            let (t, hit) = if n == 0 && !self.primary.is_empty() {
+                match candidates {
+                    Some([block, wide]) => {
+                        let (mut t, mut hit) =
+                            self.primary_lanes(&v, block.iter().map(|&i| i as usize));
+                        if !wide.is_empty() {
+                            // The better of the two lists' closest hits.
+                            let (tw, hw) = self.primary_lanes(&v, wide.iter().map(|&i| i as usize));
+                            for k in 0..LANES {
+                                if hw[k] != u32::MAX
+                                    && (tw[k] < t[k] || (tw[k] == t[k] && hw[k] < hit[k]))
+                                {
+                                    (t[k], hit[k]) = (tw[k], hw[k]);
+                                }
+                            }
+                        }
+                        (t, hit)
+                    }
+                    None => self.primary_lanes(&v, 0..self.primary.len()),
+                }
+            } else {
+                self.closest_lanes(&v, &active, &from)
+            };
+            from = hit;
+            let mut any = false;
+            for k in 0..LANES {
+                active[k] &= hit[k] != u32::MAX;
+                any |= active[k];
+            }
+            if !any {
+                break;
+            }
+            // Gather the hit objects' values (lane 0's object, or the
+            // first active one, for inactive lanes: any valid values).
+            let first = (0..LANES)
+                .find(|&k| active[k])
+                .map_or(0, |k| hit[k] as usize);
+            let mut o = ObjLanes::default();
+            for k in 0..LANES {
+                let obj = &objects[if active[k] { hit[k] as usize } else { first }];
+                match obj.shape {
+                    Shape::Sphere { center, .. } => {
+                        o.sphere[k] = true;
+                        for a in 0..3 {
+                            o.a[a][k] = center[a];
+                        }
+                    }
+                    Shape::Plane { normal, .. } => {
+                        for a in 0..3 {
+                            o.a[a][k] = normal[a];
+                        }
+                    }
+                }
+                o.color[0][k] = obj.color.r;
+                o.color[1][k] = obj.color.g;
+                o.color[2][k] = obj.color.b;
+                o.rd[k] = obj.rd;
+                o.rs[k] = obj.rs;
+                o.rr[k] = obj.rr;
+                o.max_ref[k] = obj.max_ref;
+            }
+            let p = v.advance(t);
+            let mut nrm = p;
+            for k in 0..LANES {
+                if o.sphere[k] {
+                    nrm.dx[k] = p.x[k] - o.a[0][k];
+                    nrm.dy[k] = p.y[k] - o.a[1][k];
+                    nrm.dz[k] = p.z[k] - o.a[2][k];
+                } else {
+                    nrm.dx[k] = o.a[0][k];
+                    nrm.dy[k] = o.a[1][k];
+                    nrm.dz[k] = o.a[2][k];
+                }
+            }
+            let un = nrm.unit();
+            let mut specular = [false; LANES];
+            for k in 0..LANES {
+                specular[k] = plan.specular && n == 0 && o.rs[k] > 0.0;
+            }
+            let fr = [mul(f, o.color[0]), mul(f, o.color[1]), mul(f, o.color[2])];
+            let fr = fr.map(|c| mul(o.rd, c));
+            let neg_v = Rays {
+                dx: map1(v.dx, |x| -x),
+                dy: map1(v.dy, |x| -x),
+                dz: map1(v.dz, |x| -x),
+                ..v
+            };
+            for (light_index, light) in world.lights.iter().enumerate() {
+                let us = Rays {
+                    dx: sub(splat(light.position[0]), p.x),
+                    dy: sub(splat(light.position[1]), p.y),
+                    dz: sub(splat(light.position[2]), p.z),
+                    ..p
+                };
+                let usu = us.unit();
+                let diff = usu.dot(&un);
+                let m = map1(diff, |d| if 0.0 > d { 0.0 } else { d });
+                let mut j = [
+                    add(out_lane(&out, 0), mul(m, fr[0])),
+                    add(out_lane(&out, 1), mul(m, fr[1])),
+                    add(out_lane(&out, 2), mul(m, fr[2])),
+                ];
+                if specular.iter().any(|&s| s) {
+                    let two = splat(2.0);
+                    let ur = un.scale(two);
+                    let ur = ur.scale(us.dot(&un));
+                    let ur = Rays {
+                        dx: sub(ur.dx, us.dx),
+                        dy: sub(ur.dy, us.dy),
+                        dz: sub(ur.dz, us.dz),
+                        ..ur
+                    };
+                    let spec = ur.unit().dot(&neg_v);
+                    let ms = map1(spec, |s| if 0.0 > s { 0.0 } else { s });
+                    let mut pw = [0.0f32; LANES];
+                    for k in 0..LANES {
+                        if specular[k] && !(ms[k] < <f32 as super::FastReal>::POW20_ZERO_BELOW) {
+                            pw[k] = super::FastReal::pow20_fast(ms[k]);
+                        }
+                    }
+                    let lc = [light.color.r, light.color.g, light.color.b];
+                    for c in 0..3 {
+                        let s = mul(pw, mul(o.rs, mul(f, splat(lc[c]))));
+                        for k in 0..LANES {
+                            if specular[k] {
+                                j[c][k] += s[k];
+                            }
+                        }
+                    }
+                }
+                let mut need = [false; LANES];
+                let mut any_need = false;
+                for k in 0..LANES {
+                    let c = &out[k];
+                    need[k] = active[k]
+                        && (j[0][k].to_bits() != c.r.to_bits()
+                            || j[1][k].to_bits() != c.g.to_bits()
+                            || j[2][k].to_bits() != c.b.to_bits());
+                    any_need |= need[k];
+                }
+                if !any_need {
+                    continue;
+                }
+                if plan.shadow {
+                    let sv = usu.advance(offset);
+                    let dist = us.length();
+                    let blocked = self.any_hit_lanes(light_index, &sv, &dist, &need);
+                    for k in 0..LANES {
+                        need[k] &= !blocked[k];
+                    }
+                }
+                for k in 0..LANES {
+                    if need[k] {
+                        out[k] = Color::new(j[0][k], j[1][k], j[2][k]);
+                    }
+                }
+            }
+            if !plan.reflections {
+                break;
+            }
+            let mut next = [false; LANES];
+            let mut any_next = false;
+            for k in 0..LANES {
+                next[k] = active[k] && n < o.max_ref[k] && o.rr[k] > 0.0;
+                any_next |= next[k];
+            }
+            if !any_next {
+                break;
+            }
+            let neg_un = Rays {
+                dx: map1(un.dx, |x| -x),
+                dy: map1(un.dy, |x| -x),
+                dz: map1(un.dz, |x| -x),
+                ..un
+            };
+            let uw = neg_un.scale(splat(2.0)).scale(v.dot(&un));
+            let uw = Rays {
+                dx: add(uw.dx, v.dx),
+                dy: add(uw.dy, v.dy),
+                dz: add(uw.dz, v.dz),
+                ..uw
+            };
+            v = uw.advance(offset);
+            f = mul(f, o.rr);
+            active = next;
+            n += 1;
+        }
+        out
+    }
+
+    /// `ClosestIntersect` of a packet of primary rays from hoisted values, over
+    /// `candidates` (indices in declaration order, holding every object
+    /// that can give a valid `t`).
+    #[inline(always)]
+    fn primary_lanes(
+        &self,
+        v: &Rays,
+        candidates: impl Iterator<Item = usize>,
+    ) -> (L, [u32; LANES]) {
+        let mut tmin = splat(f32::INFINITY);
+        let mut hit = [u32::MAX; LANES];
+        for i in candidates {
+            let t = match self.primary[i] {
+                Primary::Sphere { oc, oc2, r2 } => {
+                    let tpp = add(
+                        add(mul(splat(oc[0]), v.dx), mul(splat(oc[1]), v.dy)),
+                        mul(splat(oc[2]), v.dz),
+                    );
+                    let tdc2 = sub(splat(r2), sub(splat(oc2), mul(tpp, tpp)));
+                    sphere_t(tpp, tdc2)
+                }
+                Primary::Plane { normal, num } => {
+                    let denom = add(
+                        add(mul(splat(normal[0]), v.dx), mul(splat(normal[1]), v.dy)),
+                        mul(splat(normal[2]), v.dz),
+                    );
+                    plane_t(splat(num), denom)
+                }
+            };
+            for k in 0..LANES {
+                if t[k] < tmin[k] && t[k] > 0.0 {
+                    tmin[k] = t[k];
+                    hit[k] = i as u32;
+                }
+            }
+        }
+        (tmin, hit)
+    }
+
+    /// `ClosestIntersect` of a packet of rays over all objects (with a
+    /// BVH lane by lane, each ray leaving object `from[k]`).
+    #[inline(always)]
+    fn closest_lanes(&self, v: &Rays, active: &M, from: &[u32; LANES]) -> (L, [u32; LANES]) {
+        let mut tmin = splat(f32::INFINITY);
+        let mut hit = [u32::MAX; LANES];
+        if self.all.accelerated() {
+            for k in 0..LANES {
+                if active[k] {
+                    let (t, h) = self.reflection_closest(from[k] as usize, &v.lane(k));
+                    if let Some(h) = h {
+                        tmin[k] = t;
+                        hit[k] = h as u32;
+                    }
+                }
+            }
+            return (tmin, hit);
+        }
+        for (i, shape) in &self.all.linear {
+            let t = shape_t(shape, v);
+            for k in 0..LANES {
+                if t[k] < tmin[k] && t[k] > 0.0 {
+                    tmin[k] = t[k];
+                    hit[k] = *i;
+                }
+            }
+        }
+        (tmin, hit)
+    }
+
+    /// The shadow test of a packet of shadow rays (lanes in `need` only).
+    #[inline(always)]
+    fn any_hit_lanes(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
+        let mut blocked = [false; LANES];
+        if self.casters.accelerated() {
+            for k in 0..LANES {
+                if need[k] {
+                    blocked[k] = self.shadowed_towards(light, &v.lane(k), dist[k]);
+                }
+            }
+            return blocked;
+        }
+        for (_, shape) in &self.casters.linear {
+            let t = shape_t(shape, v);
+            let mut all = true;
+            for k in 0..LANES {
+                blocked[k] |= t[k] > 0.0 && t[k] < f32::INFINITY && !(t[k] > dist[k]);
+                all &= blocked[k] || !need[k];
+            }
+            if all {
+                break;
+            }
+        }
+        blocked
+    }
+}
+
+#[inline(always)]
+fn out_lane(out: &[Color<f32>; LANES], c: usize) -> L {
+    let mut o = [0.0; LANES];
+    for k in 0..LANES {
+        o[k] = match c {
+            0 => out[k].r,
+            1 => out[k].g,
+            _ => out[k].b,
+        };
+    }
+    o
+}
+
+/// The end of `Sphere::Intersect`: `tdc2 > 0`, `t = min(tpp-s, tpp+s)`,
+/// `t > 0`.
+#[inline(always)]
+fn sphere_t(tpp: L, tdc2: L) -> L {
+    let s = map1(tdc2, f32::sqrt);
+    let mut t = [f32::INFINITY; LANES];
+    for k in 0..LANES {
+        let a = tpp[k] - s[k];
+        let b = tpp[k] + s[k];
+        let m = if a < b { a } else { b };
+        t[k] = if (tdc2[k] > 0.0) & (m > 0.0) {
+            m
+        } else {
+            f32::INFINITY
+        };
+    }
+    t
+}
+
+/// The end of `Plane::Intersect`: `Denom == 0` misses; `t = num/Denom`;
+/// `t > 0`.
+#[inline(always)]
+fn plane_t(num: L, denom: L) -> L {
+    let q = div(num, denom);
+    let mut t = [f32::INFINITY; LANES];
+    for k in 0..LANES {
+        if denom[k] != 0.0 && q[k] > 0.0 {
+            t[k] = q[k];
+        }
+    }
+    t
+}
+
+/// `Sphere::Intersect` / `Plane::Intersect` for a packet of rays.
+#[inline(always)]
+fn shape_t(shape: &Shape<f32>, v: &Rays) -> L {
+    match *shape {
+        Shape::Sphere { center, radius } => {
+            let oc = Rays {
+                dx: sub(splat(center[0]), v.x),
+                dy: sub(splat(center[1]), v.y),
+                dz: sub(splat(center[2]), v.z),
+                ..*v
+            };
+            let tpp = oc.dot(v);
+            let tdc2 = sub(splat(radius * radius), sub(oc.dot(&oc), mul(tpp, tpp)));
+            sphere_t(tpp, tdc2)
+        }
+        Shape::Plane { normal, d } => {
+            let denom = add(
+                add(mul(splat(normal[0]), v.dx), mul(splat(normal[1]), v.dy)),
+                mul(splat(normal[2]), v.dz),
+            );
+            let num = add(
+                add(
+                    add(mul(splat(normal[0]), v.x), mul(splat(normal[1]), v.y)),
+                    mul(splat(normal[2]), v.z),
+                ),
+                splat(d),
+            );
+            plane_t(map1(num, |x| -x), denom)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ray::trace::World;
+    use crate::scene::Scene;
+
+    #[test]
+    fn packets_equal_the_listing_on_figure1() {
+        let world: World<f32> = Scene::figure1().world();
+        let fast = FastTracer::<f32, Faithful>::new(&world);
+        for z in (1..=480).step_by(5) {
+            // Packets from unaligned columns too.
+            for x0 in (0..640).step_by(LANES + 8) {
+                // The dispatched form, each form this CPU can run, and the
+                // portable one give the same bits.
+                let got = fast.packet(x0, z);
+                let bits = |c: &[Color<f32>; LANES]| c.map(|c| [c.r, c.g, c.b].map(f32::to_bits));
+                assert!(
+                    bits(&got) == bits(&fast.packet_generic(x0, z)),
+                    "({x0},{z})"
+                );
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        // SAFETY: the CPU supports AVX2.
+                        let avx2 = unsafe { fast.packet_avx2(x0, z) };
+                        assert!(bits(&got) == bits(&avx2), "({x0},{z})");
+                    }
+                    if std::arch::is_x86_feature_detected!("avx512f") {
+                        // SAFETY: the CPU supports AVX-512F.
+                        let avx512 = unsafe { fast.packet_avx512(x0, z) };
+                        assert!(bits(&got) == bits(&avx512), "({x0},{z})");
+                    }
+                }
+                for (k, g) in got.iter().enumerate() {
+                    let want = world.pixel(x0 + k as i32, z);
+                    assert!(
+                        g.r.to_bits() == want.r.to_bits()
+                            && g.g.to_bits() == want.g.to_bits()
+                            && g.b.to_bits() == want.b.to_bits(),
+                        "({},{z}) {g:?} {want:?}",
+                        x0 + k as i32
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,467 @@
+//! [`Pencil`]: for the lines that pass near one point, the spheres each
+//! direction can meet, so that such a ray tests only those.
+//!
+//! Shadow rays start at a hit point and point at their light: their lines
+//! pass (as computed, within a few units of roundoff) through the light.
+//! Reflection rays of the primary rays off a plane pass near the camera's
+//! mirror image in that plane. A pencil is built around such a point `Q`
+//! with a distance `δ`, and serves a ray only after measuring (in `f64`,
+//! from the ray's own values) that its line passes within `δ` of `Q`, that
+//! its origin lies within `reach` of `Q`, and that its direction has
+//! `||v|² - 1| <= η`: nothing about how the ray was made is assumed.
+//!
+//! The listing's sphere test can only succeed when the ray's line passes
+//! within `sqrt(R² + err)` of the centre `c`, `err` the BVH's bound on the
+//! rounding error of `tdc2` ([`super::bvh`]) with `D = reach + |c - Q|`
+//! bounding `|OC|` and `η` bounding `||v|² - 1|`; so the parallel line through `Q` passes within `ρ =
+//! sqrt(R² + err) + δ` of the centre.
+//!
+//! Directions are cells of a cube around `Q`: face `m` holds the
+//! directions whose largest component (in absolute value) is axis `m`, at
+//! face coordinates `d_j/d_m`, `d_k/d_m` in `[-1, 1]` (the same for `d` and
+//! `-d`, as lines need). Projected onto the `(j, m)` plane (and the `(k,
+//! m)` plane), the line must still pass within `ρ` of the projected
+//! centre, which bounds each face coordinate to an interval (the
+//! computation [`super::tiles::Tiles`] makes for pixel columns and rows);
+//! the sphere goes into every cell of that rectangle (widened by `1e-9`
+//! for the `f64` arithmetic), in the order of the caller's list.
+
+// `!(a > b)` is true for NaN too, which must give no bound.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::bvh::Ball;
+use super::cells::CellLists;
+use super::outliers::{bulk_limit, extent};
+use super::tiles::interval;
+
+/// A pencil is not built when a ray could get more candidates than this
+/// plus an eighth of the spheres.
+pub const MAX_CANDIDATES_BASE: usize = 64;
+
+/// Cells per face side for `spheres` spheres: about four per sphere
+/// across the three faces' width.
+fn side(spheres: usize) -> usize {
+    ((spheres as f64).sqrt() * 4.0).clamp(16.0, 256.0) as usize
+}
+
+/// The spheres that the lines through a point can meet, per direction.
+#[derive(Debug, Clone)]
+pub struct Pencil {
+    point: [f64; 3],
+    /// Largest distance from `point` of the origin of a ray served.
+    reach: f64,
+    /// Largest distance from `point` of the line of a ray served.
+    delta: f64,
+    /// Largest `||v|² - 1|` of a ray served.
+    eta: f64,
+    side: usize,
+    /// Per cell `(m * side + i) * side + j`, positions in the caller's
+    /// sphere list, ascending.
+    lists: CellLists,
+    /// The spheres a served ray of any cell may meet (those in most
+    /// cells), ascending, in none of the cells' lists.
+    wide: Vec<u32>,
+}
+
+impl Pencil {
+    /// The pencil of lines within `delta` of `point` whose origin is at
+    /// most `reach` from it and whose direction has `||v|² - 1| <= eta`,
+    /// over `spheres`, for a float type of unit roundoff `u`; `None` when a
+    /// value is not finite, when its lists would take more than `budget`
+    /// bytes ([`Pencil::bytes`]), or when a cell would hold more than
+    /// [`MAX_CANDIDATES_BASE`] plus an eighth of the spheres: the caller's
+    /// rays then go through the BVH.
+    pub fn new(
+        point: [f64; 3],
+        bounds: PencilBounds,
+        spheres: &[Ball],
+        u: f64,
+        budget: usize,
+    ) -> Option<Pencil> {
+        let PencilBounds { reach, delta, eta } = bounds;
+        let finite = point.iter().all(|x| x.is_finite())
+            && reach.is_finite()
+            && delta.is_finite()
+            && eta.is_finite();
+        if !finite {
+            return None;
+        }
+        if spheres
+            .iter()
+            .any(|b| !b.center.iter().all(|x| x.is_finite()) || !b.radius.is_finite())
+        {
+            return None;
+        }
+        let side = side(spheres.len());
+        let cells = 3 * side * side;
+        // The fixed part first: a pencil whose cell starts alone do not
+        // fit is not built at all.
+        if 4 * (cells + 1) > budget {
+            return None;
+        }
+        let mut rects = Vec::with_capacity(spheres.len());
+        for &Ball {
+            center: c,
+            radius: r,
+        } in spheres
+        {
+            let p = [0, 1, 2].map(|a| c[a] - point[a]);
+            let dc = dist(c, point);
+            let d = (reach + dc) * (1.0 + 1e-9);
+            let r2 = r * r;
+            let err = 32.0 * u * (r2 + d * d) + 4.0 * eta * (d * d + r2);
+            let rho = (r2 + err).sqrt() * (1.0 + 1e-9) + delta;
+            if !rho.is_finite() {
+                return None;
+            }
+            let mut faces = [None; 3];
+            for (m, face) in faces.iter_mut().enumerate() {
+                *face = if !(dc > rho) {
+                    // The point is (nearly) inside the sphere.
+                    Some(((0, side - 1), (0, side - 1)))
+                } else {
+                    let (j, k) = others(m);
+                    face_range(p[j], p[m], rho, side).zip(face_range(p[k], p[m], rho, side))
+                };
+            }
+            rects.push(faces);
+        }
+        // A sphere in more than a quarter of the cells goes into the one
+        // list every served ray tests instead.
+        let wide: Vec<u32> = (0..spheres.len() as u32)
+            .filter(|&k| 4 * area(&rects[k as usize]) > cells)
+            .collect();
+        let mut entries = 0usize;
+        for (k, faces) in rects.iter_mut().enumerate() {
+            if wide.binary_search(&(k as u32)).is_ok() {
+                *faces = [None; 3];
+            }
+            entries += area(faces);
+        }
+        if 4 * (cells + 1 + entries + wide.len()) > budget {
+            return None;
+        }
+        let lists = CellLists::new(cells, |push| {
+            for (k, faces) in rects.iter().enumerate() {
+                for_cells(faces, side, |c| push(c, k as u32));
+            }
+        });
+        // A pencil whose rays may meet most spheres anyway (around a point
+        // far from all of them, each sphere's rectangle widened by the
+        // rounding there, they share a few cells) is slower than the BVH.
+        let longest = (0..cells).map(|c| lists.get(c).len()).max().unwrap_or(0);
+        if longest + wide.len() > MAX_CANDIDATES_BASE + spheres.len() / 8 {
+            return None;
+        }
+        Some(Pencil {
+            point,
+            reach,
+            delta,
+            eta,
+            side,
+            lists,
+            wide,
+        })
+    }
+
+    /// The pencil around `point` for rays from the spheres and what lies
+    /// among them: `reach` the farthest extent `|c - point| + |r|` of the
+    /// bulk of the spheres ([`super::outliers`]: a far or huge sphere does
+    /// not stretch it, rays from it are not served), and one more; `delta
+    /// = 64u(|point| + reach + 1)`, a generous bound on how far the
+    /// computed line of a shadow ray misses its light (the rounding of `L -
+    /// p`, of `!us` and of the `0.01` offset, each a few `u` of the
+    /// coordinates); `eta` and `budget` as [`Pencil::new`] takes them.
+    /// Rays outside these bounds are not served.
+    pub fn around(
+        point: [f64; 3],
+        spheres: &[Ball],
+        u: f64,
+        eta: f64,
+        budget: usize,
+    ) -> Option<Pencil> {
+        let extents: Vec<f64> = spheres.iter().map(|b| extent(b, point)).collect();
+        let reach = bulk_limit(&extents) + 1.0;
+        let delta = 64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0);
+        Pencil::new(
+            point,
+            PencilBounds { reach, delta, eta },
+            spheres,
+            u,
+            budget,
+        )
+    }
+
+    /// Bytes of the candidate lists (cell starts, entries and the wide
+    /// list), which [`Pencil::new`] keeps within its budget.
+    pub fn bytes(&self) -> usize {
+        4 * (3 * self.side * self.side + 1 + self.lists.entries() + self.wide.len())
+    }
+
+    /// The distance from the point of the farthest ray origin served.
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+
+    /// The spheres that the ray with origin `o` and direction `d` can
+    /// meet, as two lists (its cell's and the wide list, each ascending,
+    /// disjoint), or `None` when the ray is not one this pencil serves.
+    #[inline]
+    pub fn candidates(&self, o: [f64; 3], d: [f64; 3]) -> Option<[&[u32]; 2]> {
+        let w = [
+            o[0] - self.point[0],
+            o[1] - self.point[1],
+            o[2] - self.point[2],
+        ];
+        let d2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
+        let w2 = (w[0] * w[0] + w[1] * w[1]) + w[2] * w[2];
+        let x = [
+            w[1] * d[2] - w[2] * d[1],
+            w[2] * d[0] - w[0] * d[2],
+            w[0] * d[1] - w[1] * d[0],
+        ];
+        // The line's squared distance from the point, |w x d|² / |d|²,
+        // with a margin for this f64 arithmetic.
+        let x2 = (x[0] * x[0] + x[1] * x[1]) + x[2] * x[2];
+        let served = (d2 - 1.0).abs() <= self.eta
+            && w2 <= self.reach * self.reach * (1.0 - 1e-9)
+            && x2 * (1.0 + 1e-9) + 1e-18 * w2 <= self.delta * self.delta * d2;
+        if !served {
+            return None;
+        }
+        let (ax, ay, az) = (d[0].abs(), d[1].abs(), d[2].abs());
+        let m = if ax >= ay && ax >= az {
+            0
+        } else if ay >= az {
+            1
+        } else {
+            2
+        };
+        let (j, k) = others(m);
+        let (a, b) = (d[j] / d[m], d[k] / d[m]);
+        if !(a.abs() <= 1.0 && b.abs() <= 1.0) {
+            return None;
+        }
+        let c = (m * self.side + cell(a, self.side)) * self.side + cell(b, self.side);
+        Some([self.lists.get(c), &self.wide])
+    }
+}
+
+/// The cells along one face coordinate `d_a/d_m` whose lines can pass
+/// within `rho` of the point `(pa, pm)` of the `(a, m)` plane (the
+/// interval widened by `1e-9`); `None` when there is none.
+fn face_range(pa: f64, pm: f64, rho: f64, side: usize) -> Option<(usize, usize)> {
+    let Some(pieces) = interval(pa, pm, 1.0, rho) else {
+        return Some((0, side - 1));
+    };
+    let mut out: Option<(usize, usize)> = None;
+    for (lo, hi) in pieces.into_iter().flatten() {
+        let (lo, hi) = (lo.max(-1.0), hi.min(1.0));
+        if lo <= hi {
+            let c0 = cell(lo - 1e-9, side);
+            let c1 = cell(hi + 1e-9, side);
+            out = Some(out.map_or((c0, c1), |(a, b)| (a.min(c0), b.max(c1))));
+        }
+    }
+    out
+}
+
+/// Cells `(i0, i1)` by `(j0, j1)` of a face, inclusive.
+type CellRect = ((usize, usize), (usize, usize));
+
+/// The rays a [`Pencil`] serves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PencilBounds {
+    /// Largest distance of a ray's origin from the point.
+    pub reach: f64,
+    /// Largest distance of a ray's line from the point.
+    pub delta: f64,
+    /// Largest `||v|² - 1|` of a ray's direction.
+    pub eta: f64,
+}
+
+/// The two axes other than `m`, in order.
+#[inline]
+fn others(m: usize) -> (usize, usize) {
+    match m {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
+
+/// The cell of face coordinate `a` in `[-1, 1]`.
+#[inline]
+fn cell(a: f64, side: usize) -> usize {
+    (((a + 1.0) * 0.5 * side as f64) as usize).min(side - 1)
+}
+
+/// The number of cells of the per-face rectangles `faces`.
+fn area(faces: &[Option<CellRect>; 3]) -> usize {
+    faces
+        .iter()
+        .flatten()
+        .map(|&((i0, i1), (j0, j1))| (i1 - i0 + 1) * (j1 - j0 + 1))
+        .sum()
+}
+
+/// Calls `f` with every cell of the per-face rectangles `faces`.
+fn for_cells(faces: &[Option<CellRect>; 3], side: usize, mut f: impl FnMut(usize)) {
+    for (m, face) in faces.iter().enumerate() {
+        if let Some(((i0, i1), (j0, j1))) = *face {
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    f((m * side + i) * side + j);
+                }
+            }
+        }
+    }
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ray::trace::{sphere_intersect, Vector};
+    use crate::test_rng::XorShift;
+
+    fn point(rng: &mut XorShift, lo: f64, hi: f64) -> [f64; 3] {
+        [0; 3].map(|_| lo + (hi - lo) * rng.unit())
+    }
+
+    /// Shadow rays made as the listing makes them (`us = L - p`, `!us`,
+    /// `^0.01`) from points on the spheres and on a floor, towards a light
+    /// among them: for every ray the pencil serves, every sphere whose
+    /// listing test gives a valid `t` is a candidate; most rays are served
+    /// and their lists are short.
+    #[test]
+    fn served_shadow_rays_list_every_sphere_they_hit() {
+        let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
+        let spheres: Vec<Ball> = (0..300)
+            .map(|_| Ball {
+                center: point(&mut rng, -2000.0, 2000.0),
+                radius: 5.0 + 150.0 * rng.unit(),
+            })
+            .collect();
+        let light = [700.0, -400.0, 800.0];
+        let u = <f32 as crate::paths::fast::FastReal>::UNIT_ROUNDOFF;
+        let pencil = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        let s32: Vec<([f32; 3], f32)> = spheres
+            .iter()
+            .map(|b| (b.center.map(|x| x as f32), b.radius as f32))
+            .collect();
+        let (mut served, mut listed, mut hits) = (0usize, 0usize, 0usize);
+        let rays = 40_000;
+        for k in 0..rays {
+            // A point on a sphere's surface or on the floor z = -1500.
+            let p: [f32; 3] = if k % 3 == 0 {
+                let q = point(&mut rng, -3000.0, 3000.0);
+                [q[0] as f32, q[1] as f32, -1500.0]
+            } else {
+                let (c, r) = s32[k % s32.len()];
+                let d = point(&mut rng, -1.0, 1.0);
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                [0, 1, 2].map(|a| c[a] + r * (d[a] / n) as f32)
+            };
+            let l = light.map(|x| x as f32);
+            let us = Vector::new(p[0], p[1], p[2], l[0] - p[0], l[1] - p[1], l[2] - p[2]);
+            let v = us.unit().advance(0.01);
+            let o = [v.x, v.y, v.z].map(f64::from);
+            let d = [v.dx, v.dy, v.dz].map(f64::from);
+            let Some(c) = pencil.candidates(o, d) else {
+                continue;
+            };
+            served += 1;
+            listed += c[0].len() + c[1].len();
+            for (i, (center, radius)) in s32.iter().enumerate() {
+                let t = sphere_intersect(*center, *radius, &v);
+                if t > 0.0 && t < f32::INFINITY {
+                    hits += 1;
+                    let i = i as u32;
+                    assert!(
+                        c[0].contains(&i) || c[1].contains(&i),
+                        "ray {k}: sphere {i}"
+                    );
+                }
+            }
+        }
+        assert!(served * 10 > rays * 9, "{served} of {rays} served");
+        assert!(hits > 5_000, "{hits} hits");
+        assert!(listed < 4 * served, "{listed} candidates for {served} rays");
+    }
+
+    /// Rays whose line misses the point, whose origin is too far or whose
+    /// direction is not unit are not served.
+    #[test]
+    fn other_rays_are_not_served() {
+        let spheres = [Ball {
+            center: [0.0, 1000.0, 0.0],
+            radius: 50.0,
+        }];
+        let u = <f32 as crate::paths::fast::FastReal>::UNIT_ROUNDOFF;
+        let pencil = Pencil::around([0.0; 3], &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        assert!(pencil
+            .candidates([0.0, 500.0, 0.0], [0.0, -1.0, 0.0])
+            .is_some());
+        assert!(pencil
+            .candidates([1.0, 500.0, 0.0], [0.0, -1.0, 0.0])
+            .is_none());
+        assert!(pencil
+            .candidates([0.0, 5000.0, 0.0], [0.0, -1.0, 0.0])
+            .is_none());
+        assert!(pencil
+            .candidates([0.0, 500.0, 0.0], [0.0, -1.001, 0.0])
+            .is_none());
+        assert!(pencil
+            .candidates([0.0, 500.0, 0.0], [f64::NAN, -1.0, 0.0])
+            .is_none());
+        assert!(Pencil::around([f64::NAN; 3], &spheres, u, u, usize::MAX).is_none());
+    }
+
+    /// One far sphere among many does not stretch the pencil (its reach,
+    /// and so every sphere's rectangle); a sphere around the light is in
+    /// the wide list, not in every cell; the budget is kept, and a pencil
+    /// that does not fit is not built.
+    #[test]
+    fn far_and_enclosing_spheres_keep_the_lists_small() {
+        let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+        let light = [700.0, -400.0, 800.0];
+        let mut spheres: Vec<Ball> = (0..1000)
+            .map(|_| Ball {
+                center: point(&mut rng, -2000.0, 2000.0),
+                radius: 5.0 + 100.0 * rng.unit(),
+            })
+            .collect();
+        let u = <f32 as crate::paths::fast::FastReal>::UNIT_ROUNDOFF;
+        let near = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        spheres.insert(
+            500,
+            Ball {
+                center: [320.0, 1e9, 240.0],
+                radius: 1.0,
+            },
+        );
+        spheres.push(Ball {
+            center: light,
+            radius: 10.0,
+        });
+        let far = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        assert!(far.reach() < 1e4, "{}", far.reach());
+        assert_eq!(far.wide, vec![1001]);
+        let cells = 4 * (3 * far.side * far.side + 1);
+        let (a, b) = (near.bytes() - cells, far.bytes() - cells);
+        assert!(b < a + a / 10 + 64, "{a} bytes, with the far sphere {b}");
+        let fits = Pencil::around(light, &spheres, u, 8.0 * u, far.bytes()).unwrap();
+        assert_eq!(fits.bytes(), far.bytes());
+        assert!(Pencil::around(light, &spheres, u, 8.0 * u, far.bytes() - 1).is_none());
+        // A ray served before the light's own sphere: its lists name it.
+        let c = far
+            .candidates([700.0, -400.0, 0.0], [0.0, 0.0, 1.0])
+            .unwrap();
+        assert!(c[1].contains(&1001));
+    }
+}

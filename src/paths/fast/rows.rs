@@ -1,0 +1,464 @@
+//! [`pipelined`]: rows traced ahead on worker threads while the
+//! `RayTrace` driver consumes them, one by one, in raster order.
+//!
+//! The picture is cut into blocks of a few rows, numbered from the top.
+//! Worker threads claim blocks in order from one atomic counter and trace
+//! each into a slot of a small ring of reusable buffers; the driver reads
+//! the blocks in order and frees each slot when it has read its last row.
+//! When the block the driver needs has not been claimed yet (the workers
+//! are behind), the driver claims and traces it itself instead of
+//! waiting. It never traces further ahead: a block the driver traces is
+//! on the critical path of the raster order, and a driver busy tracing
+//! (or preempted while it traces) would hold up everything behind it.
+//! A thread waits only when it has nothing to do: a worker whose slot is
+//! still being read, the driver whose block a worker is tracing (a short
+//! spin, two yields, then it parks until the other side wakes it).
+//!
+//! Every row is a pure function of its `Z` ([`PixelSource`]), so which
+//! thread traced it, and when, never shows in the result.
+
+use std::hint;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard, PoisonError};
+use std::thread::{self, Thread};
+
+use crate::ray::raytrace::RowSource;
+use crate::ray::real::Real;
+use crate::ray::trace::Color;
+
+/// Something that gives the true colour of pixel `(X, Z)` and may be
+/// shared between threads.
+pub trait PixelSource<R>: Sync {
+    /// The colour of column `x` at world height `z`.
+    fn pixel(&self, x: i32, z: i32) -> Color<R>;
+    /// The colours of row `z`, one per column.
+    fn row_into(&self, z: i32, row: &mut [Color<R>]) {
+        for (x, c) in row.iter_mut().enumerate() {
+            *c = self.pixel(x as i32, z);
+        }
+    }
+}
+
+impl<R: super::FastReal, K: super::Kernel<R>> PixelSource<R> for super::FastTracer<R, K> {
+    #[inline]
+    fn pixel(&self, x: i32, z: i32) -> Color<R> {
+        super::FastTracer::pixel(self, x, z)
+    }
+    fn row_into(&self, z: i32, row: &mut [Color<R>]) {
+        super::FastTracer::row_into(self, z, row)
+    }
+}
+
+impl<R: Real> PixelSource<R> for crate::ray::trace::World<R> {
+    #[inline]
+    fn pixel(&self, x: i32, z: i32) -> Color<R> {
+        crate::ray::trace::World::pixel(self, x, z)
+    }
+}
+
+/// About this many pixels per block: a block is the unit threads claim,
+/// so a few hundred microseconds of work at most (a waiting driver waits
+/// for one block), and a row at least.
+const BLOCK_PIXELS: usize = 1024;
+
+/// Ring slots per worker: how far the workers may run ahead of the
+/// driver.
+const SLOTS_PER_WORKER: usize = 4;
+
+/// Spins (`PAUSE`) before a waiting thread starts yielding.
+const SPINS: u32 = 64;
+
+/// Yields before a waiting thread parks (few: under load, a thread that
+/// yields gives its core away for a whole time slice, and one that sleeps
+/// is scheduled promptly when woken).
+const YIELDS: u32 = 2;
+
+/// The number of worker threads `--threads` asks for by default: the
+/// available cores.
+pub fn default_threads() -> usize {
+    thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Rows traced ahead on other threads while the driver consumes them:
+/// `threads` workers (at least one) trace while the caller's thread, the
+/// driver, runs the palette, screen and TGA work, and traces a block
+/// itself only when no worker has claimed it by the time it is needed.
+///
+/// `consume` gets the [`RowSource`]; rows must be asked for in the
+/// driver's order (`Z` from `height` down to 1). A row asked for out of
+/// that order, or of another width, is traced on the spot, so the result
+/// never depends on the pipeline.
+pub fn pipelined<R, P, T>(
+    source: &P,
+    width: usize,
+    height: usize,
+    threads: usize,
+    consume: impl FnOnce(&mut dyn RowSource<R>) -> T,
+) -> T
+where
+    R: Real,
+    P: PixelSource<R>,
+{
+    if height == 0 || width == 0 {
+        return consume(&mut OnTheSpot(source));
+    }
+    let block = BLOCK_PIXELS.div_ceil(width).clamp(1, height);
+    let blocks = height.div_ceil(block);
+    let workers = threads.clamp(1, blocks);
+    let slots = (SLOTS_PER_WORKER * workers).min(blocks);
+    let shared = Shared {
+        source,
+        width,
+        height,
+        block,
+        blocks,
+        slots: (0..slots)
+            .map(|s| Slot {
+                rows: Mutex::new(Vec::new()),
+                done: AtomicUsize::new(0),
+                free: AtomicUsize::new(s),
+            })
+            .collect(),
+        next: AtomicUsize::new(0),
+        stop: AtomicBool::new(false),
+        driver: thread::current(),
+        driver_waiting: AtomicUsize::new(0),
+        workers: Mutex::new(Vec::with_capacity(workers)),
+        workers_waiting: AtomicUsize::new(0),
+    };
+    thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| shared.work());
+        }
+        let mut rows = DriverRows {
+            shared: &shared,
+            next_z: height as i32,
+            current: None,
+        };
+        consume(&mut rows)
+        // Dropping `rows` stops the workers that are still waiting.
+    })
+}
+
+/// Rows traced on the calling thread as they are asked for.
+struct OnTheSpot<'a, P>(&'a P);
+
+impl<R: Real, P: PixelSource<R>> RowSource<R> for OnTheSpot<'_, P> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        self.0.row_into(z, out);
+    }
+}
+
+/// One buffer of the ring.
+struct Slot<R> {
+    /// The block's rows, top row first, `width` colours each (reused from
+    /// block to block). Only the thread the counters below make its owner
+    /// locks it, so the lock is never contended.
+    rows: Mutex<Vec<Color<R>>>,
+    /// `b + 1` once block `b` has been traced into `rows`.
+    done: AtomicUsize,
+    /// The block this slot may be traced into next: `b + slots` once the
+    /// driver has read block `b`.
+    free: AtomicUsize,
+}
+
+/// What the driver and the workers share.
+struct Shared<'a, R, P> {
+    source: &'a P,
+    width: usize,
+    height: usize,
+    /// Rows per block.
+    block: usize,
+    /// Blocks in the picture.
+    blocks: usize,
+    slots: Vec<Slot<R>>,
+    /// The next block to claim.
+    next: AtomicUsize,
+    /// Set when the driver is done (or a worker panicked): threads stop
+    /// waiting.
+    stop: AtomicBool,
+    /// The driver's thread, to wake it when a block is done.
+    driver: Thread,
+    /// Non-zero while the driver is about to park.
+    driver_waiting: AtomicUsize,
+    /// The workers' threads, to wake them when a slot is freed.
+    workers: Mutex<Vec<Thread>>,
+    /// How many workers are about to park.
+    workers_waiting: AtomicUsize,
+}
+
+/// Sets [`Shared::stop`] and wakes everybody when dropped: at the end of
+/// a worker (a panicking one included) and of the driver.
+struct StopOnDrop<'s, 'a, R, P>(&'s Shared<'a, R, P>, bool);
+
+impl<R, P> Drop for StopOnDrop<'_, '_, R, P> {
+    fn drop(&mut self) {
+        let shared = self.0;
+        if self.1 || thread::panicking() {
+            shared.stop.store(true, Ordering::SeqCst);
+            shared.driver.unpark();
+            shared.wake_workers();
+        }
+    }
+}
+
+impl<R, P> Shared<'_, R, P> {
+    /// Wakes the workers that are about to park.
+    fn wake_workers(&self) {
+        if self.workers_waiting.load(Ordering::SeqCst) != 0 {
+            for t in lock(&self.workers).iter() {
+                t.unpark();
+            }
+        }
+    }
+}
+
+impl<R: Real, P: PixelSource<R>> Shared<'_, R, P> {
+    /// The slot of block `b`.
+    fn slot(&self, b: usize) -> &Slot<R> {
+        &self.slots[b % self.slots.len()]
+    }
+
+    /// `Z` of the first row of block `b`, and its number of rows.
+    fn rows_of(&self, b: usize) -> (i32, usize) {
+        let top = b * self.block;
+        (
+            (self.height - top) as i32,
+            self.block.min(self.height - top),
+        )
+    }
+
+    /// Traces block `b` into its slot (which the caller owns) and
+    /// publishes it.
+    fn trace(&self, b: usize) {
+        let slot = self.slot(b);
+        {
+            let mut rows = lock(&slot.rows);
+            let (z, n) = self.rows_of(b);
+            rows.resize(self.block * self.width, Color::default());
+            for (k, row) in rows.chunks_exact_mut(self.width).take(n).enumerate() {
+                self.source.row_into(z - k as i32, row);
+            }
+        }
+        slot.done.store(b + 1, Ordering::SeqCst);
+        if self.driver_waiting.load(Ordering::SeqCst) != 0 {
+            self.driver.unpark();
+        }
+    }
+
+    /// A worker: claims blocks in order and traces each once its slot is
+    /// free, until there are none left or the driver is gone.
+    fn work(&self) {
+        let _stop_if_panicking = StopOnDrop(self, false);
+        lock(&self.workers).push(thread::current());
+        while !self.stop.load(Ordering::SeqCst) {
+            let b = self.next.fetch_add(1, Ordering::SeqCst);
+            if b >= self.blocks {
+                return;
+            }
+            let slot = self.slot(b);
+            wait_until(
+                || slot.free.load(Ordering::SeqCst) == b || self.stop.load(Ordering::SeqCst),
+                &self.workers_waiting,
+            );
+            if self.stop.load(Ordering::SeqCst) {
+                return;
+            }
+            self.trace(b);
+        }
+    }
+}
+
+/// The driver's side of [`pipelined`].
+struct DriverRows<'s, 'a, R, P> {
+    shared: &'s Shared<'a, R, P>,
+    /// The row the driver asks for next, in raster order.
+    next_z: i32,
+    /// The block being read and its rows (its slot locked).
+    current: Option<(usize, MutexGuard<'s, Vec<Color<R>>>)>,
+}
+
+impl<'s, R: Real, P: PixelSource<R>> DriverRows<'s, '_, R, P> {
+    /// Block `b`, traced (by a worker or here); `None` if a worker
+    /// panicked.
+    fn acquire(&self, b: usize) -> Option<MutexGuard<'s, Vec<Color<R>>>> {
+        let shared = self.shared;
+        let slot = shared.slot(b);
+        let done = || slot.done.load(Ordering::SeqCst) == b + 1;
+        // Not claimed yet (the workers are behind): trace it here.
+        if !done()
+            && shared
+                .next
+                .compare_exchange(b, b + 1, Ordering::SeqCst, Ordering::SeqCst)
+                .is_ok()
+        {
+            shared.trace(b);
+        }
+        // Being traced by a worker: wait for it.
+        let stop = || shared.stop.load(Ordering::SeqCst);
+        wait_until(|| done() || stop(), &shared.driver_waiting);
+        if !done() {
+            return None;
+        }
+        Some(lock(&slot.rows))
+    }
+
+    /// Frees the slot of the block being read.
+    fn release(&mut self) {
+        if let Some((b, rows)) = self.current.take() {
+            drop(rows);
+            let shared = self.shared;
+            shared
+                .slot(b)
+                .free
+                .store(b + shared.slots.len(), Ordering::SeqCst);
+            shared.wake_workers();
+        }
+    }
+}
+
+impl<R: Real, P: PixelSource<R>> DriverRows<'_, '_, R, P> {
+    /// Makes row `z` available: the offset of its first colour in the
+    /// current block, or `None` once it has been traced into `out`
+    /// instead (a row out of order, of another width, or after a worker
+    /// panicked).
+    fn locate(&mut self, z: i32, out: &mut [Color<R>]) -> Option<usize> {
+        let shared = self.shared;
+        if z != self.next_z || z < 1 || out.len() != shared.width {
+            shared.source.row_into(z, out);
+            return None;
+        }
+        self.next_z -= 1;
+        let k = shared.height - z as usize;
+        let (b, row) = (k / shared.block, k % shared.block);
+        if self.current.as_ref().is_none_or(|(c, _)| *c != b) {
+            self.release();
+            match self.acquire(b) {
+                Some(rows) => self.current = Some((b, rows)),
+                None => {
+                    shared.source.row_into(z, out);
+                    return None;
+                }
+            }
+        }
+        Some(row * shared.width)
+    }
+}
+
+impl<R: Real, P: PixelSource<R>> RowSource<R> for DriverRows<'_, '_, R, P> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        if let (Some(at), Some((_, rows))) = (self.locate(z, out), &self.current) {
+            out.copy_from_slice(&rows[at..at + out.len()]);
+        }
+    }
+
+    /// The row in its slot of the ring, not copied.
+    fn row_ref<'r>(&'r mut self, z: i32, scratch: &'r mut [Color<R>]) -> &'r [Color<R>] {
+        match (self.locate(z, scratch), &self.current) {
+            (Some(at), Some((_, rows))) => &rows[at..at + scratch.len()],
+            _ => scratch,
+        }
+    }
+}
+
+impl<R, P> Drop for DriverRows<'_, '_, R, P> {
+    fn drop(&mut self) {
+        self.current = None;
+        drop(StopOnDrop(self.shared, true));
+    }
+}
+
+/// Locks a slot or the worker list (never poisoned in practice: a
+/// panicking tracer stops the run anyway).
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Waits until `ready()`: a short spin, two yields, then parks until the
+/// thread that makes `ready()` true wakes it. `waiting` counts the
+/// threads about to park; the waker stores its condition, then reads
+/// `waiting` (both `SeqCst`, as `ready` must be), so a wake-up is never
+/// lost: either the waiter sees the condition, or the waker sees the
+/// waiter.
+fn wait_until(ready: impl Fn() -> bool, waiting: &AtomicUsize) {
+    for _ in 0..SPINS {
+        if ready() {
+            return;
+        }
+        hint::spin_loop();
+    }
+    for _ in 0..YIELDS {
+        if ready() {
+            return;
+        }
+        thread::yield_now();
+    }
+    loop {
+        waiting.fetch_add(1, Ordering::SeqCst);
+        if ready() {
+            waiting.fetch_sub(1, Ordering::SeqCst);
+            return;
+        }
+        thread::park();
+        waiting.fetch_sub(1, Ordering::SeqCst);
+        if ready() {
+            return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A source whose pixel says where it is.
+    struct Coords;
+    impl PixelSource<f32> for Coords {
+        fn pixel(&self, x: i32, z: i32) -> Color<f32> {
+            Color::new(x as f32, z as f32, (x * 7 + z) as f32)
+        }
+    }
+
+    fn expected(width: usize, z: i32) -> Vec<Color<f32>> {
+        (0..width).map(|x| Coords.pixel(x as i32, z)).collect()
+    }
+
+    /// Every row comes out as traced on the spot, for any thread count
+    /// and size, in order, out of order and of another width.
+    #[test]
+    fn rows_are_the_sources_whatever_the_threads() {
+        for threads in [1, 2, 3, 8] {
+            for (width, height) in [(1, 1), (3, 2), (640, 7), (100, 480), (1000, 33)] {
+                pipelined(&Coords, width, height, threads, |rows| {
+                    let mut out = vec![Color::default(); width];
+                    for z in (1..=height as i32).rev() {
+                        rows.row(z, &mut out);
+                        assert_eq!(out, expected(width, z), "{threads} {width} {height} {z}");
+                        if z % 5 == 0 {
+                            rows.row(z + 3, &mut out);
+                            assert_eq!(out, expected(width, z + 3));
+                            let mut other = vec![Color::default(); width + 1];
+                            rows.row(z, &mut other);
+                            assert_eq!(other, expected(width + 1, z));
+                        }
+                    }
+                });
+            }
+        }
+    }
+
+    /// A driver that stops early leaves no thread waiting.
+    #[test]
+    fn early_end_stops_the_workers() {
+        for stop_at in [480, 300, 1] {
+            let got = pipelined(&Coords, 64, 480, 4, |rows| {
+                let mut out = vec![Color::default(); 64];
+                for z in (stop_at..=480).rev() {
+                    rows.row(z, &mut out);
+                }
+                out
+            });
+            assert_eq!(got, expected(64, stop_at));
+        }
+    }
+}

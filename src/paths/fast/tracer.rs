@@ -1,0 +1,924 @@
+//! [`FastTracer`]: `Scene::Ray` with the scene's unused work removed,
+//! hoisted primary-ray values, any-hit shadow rays and a BVH.
+
+// `!(a > b)` is the listing's NaN semantics (true when either is NaN),
+// not a style choice.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::marker::PhantomData;
+
+use super::analysis::Plan;
+use super::budget::MemoryBudget;
+use super::bvh::{Ball, Bvh, Visit};
+use super::outliers::split;
+use super::pencil::Pencil;
+use super::tiles::{Tiles, SCALAR_WIDTH};
+use super::{FastReal, Kernel};
+use crate::ray::real::{c_max, c_min, Real};
+use crate::ray::trace::{plane_intersect, plane_t, sphere_t, Color, Object, Shape, Vector, World};
+
+/// Scenes with at least this many spheres (in a set: all objects, or the
+/// shadow casters) get a BVH; below it, the linear loop over packets of
+/// rays measured faster (with eight lanes: 16 spheres 2x, 64 even; with
+/// 32: the packets took 26% less CPU on many-64, the same on the first
+/// 64 spheres of many-256, 9% more on its first 80).
+pub const DEFAULT_BVH_THRESHOLD: usize = 64;
+
+/// At most this many trees per set of objects: the bulk of the spheres,
+/// the bulk of the outliers, and so on ([`super::outliers`]); the last
+/// takes all that is left.
+pub const MAX_GROUPS: usize = 4;
+
+/// A set of objects to intersect (all objects, or the shadow casters).
+#[derive(Debug, Clone)]
+pub(super) struct Accel<R> {
+    /// `(index in World::objects, shape)`, in declaration order.
+    pub(super) linear: Vec<(u32, Shape<R>)>,
+    /// The spheres as `(index, centre, radius)`, in declaration order.
+    spheres: Vec<(u32, [R; 3], R)>,
+    /// The planes as `(index, normal, d)`, in declaration order.
+    planes: Vec<(u32, [R; 3], R)>,
+    /// Trees over the spheres, when there are enough of them: over their
+    /// bulk, then over the bulk of the outliers, and so on. Empty: the
+    /// listing's loop over `linear`.
+    groups: Vec<Group<R>>,
+    /// With `groups`, the spheres in none of them (fewer outliers than
+    /// make a tree), tested one by one.
+    loose: Vec<(u32, [R; 3], R)>,
+}
+
+/// A tree over some of a set's spheres.
+#[derive(Debug, Clone)]
+struct Group<R> {
+    bvh: Bvh,
+    /// Its spheres as `(index, centre, radius)`, in declaration order:
+    /// item `k` of the tree is `spheres[k]`.
+    spheres: Vec<(u32, [R; 3], R)>,
+    /// The tree's spheres in its item order, for whole-leaf tests.
+    leaves: LeafSpheres<R>,
+}
+
+/// The spheres of a [`Bvh`] in its item order, component by component,
+/// padded so that every leaf can be read as [`Bvh::LEAF`] lanes: the
+/// listing's `Sphere::Intersect` runs on a whole leaf at once, lane by lane
+/// the same operations.
+#[derive(Debug, Clone, Default)]
+struct LeafSpheres<R> {
+    x: Vec<R>,
+    y: Vec<R>,
+    z: Vec<R>,
+    /// `R*R`.
+    r2: Vec<R>,
+    /// Index in `World::objects`.
+    index: Vec<u32>,
+}
+
+impl<R: FastReal> LeafSpheres<R> {
+    fn new(bvh: &Bvh, spheres: &[(u32, [R; 3], R)]) -> Self {
+        let mut out = LeafSpheres::default();
+        let pad = (u32::MAX, [R::ZERO; 3], R::ZERO);
+        let items = bvh.items().iter().map(|&k| spheres[k as usize]);
+        for (i, c, r) in items.chain(std::iter::repeat_n(pad, Bvh::LEAF - 1)) {
+            out.x.push(c[0]);
+            out.y.push(c[1]);
+            out.z.push(c[2]);
+            out.r2.push(r * r);
+            out.index.push(i);
+        }
+        out
+    }
+
+    /// `Sphere::Intersect` of ray `v` with the spheres `first ..
+    /// first + LEAF` (lanes past the leaf hold other spheres' values).
+    #[inline(always)]
+    fn leaf_t(&self, first: usize, v: &Vector<R>) -> [R; Bvh::LEAF] {
+        const N: usize = Bvh::LEAF;
+        let lane = |a: &[R]| -> [R; N] { a[first..first + N].try_into().unwrap() };
+        let (x, y, z, r2) = (lane(&self.x), lane(&self.y), lane(&self.z), lane(&self.r2));
+        let mut t = [R::NO_INTERSECTION; N];
+        for k in 0..N {
+            let (ox, oy, oz) = (x[k] - v.x, y[k] - v.y, z[k] - v.z);
+            let tpp = (ox * v.dx + oy * v.dy) + oz * v.dz;
+            let tdc2 = r2[k] - (((ox * ox + oy * oy) + oz * oz) - tpp * tpp);
+            let s = tdc2.sqrt();
+            let m = c_min(tpp - s, tpp + s);
+            // `&` rather than `&&`: no branch, so the lanes vectorise.
+            t[k] = if (tdc2 > R::ZERO) & (m > R::ZERO) {
+                m
+            } else {
+                R::NO_INTERSECTION
+            };
+        }
+        t
+    }
+}
+
+impl<R: FastReal> Group<R> {
+    /// `better` of every sphere of this tree with a valid `t` for ray `v`
+    /// (origin `o`, direction `d` in `f64`) at most `limit`, into `best`.
+    #[inline]
+    fn closest<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        (o, d): ([f64; 3], [f64; 3]),
+        limit: f64,
+        best: &mut (R, u32),
+    ) {
+        let Some(rb) = self.bvh.bounds(o, d) else {
+            for &(i, c, r) in &self.spheres {
+                better(best, K::sphere(c, r, v), i);
+            }
+            return;
+        };
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            self.bvh.traverse_leaves(&rb, limit, |first, count| {
+                let t = leaves.leaf_t(first, v);
+                // Most leaves hold no hit: one vectorised test first.
+                let mut any = false;
+                for &t in &t {
+                    any |= t < R::NO_INTERSECTION;
+                }
+                if !any {
+                    return Visit::Continue;
+                }
+                let mut changed = false;
+                for (&t, &i) in t.iter().zip(&leaves.index[first..first + count]) {
+                    changed |= better(best, t, i);
+                }
+                if changed {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        } else {
+            self.bvh.traverse(&rb, limit, |k| {
+                let (i, c, r) = self.spheres[k as usize];
+                if better(best, K::sphere(c, r, v), i) {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        }
+    }
+
+    /// Some sphere of this tree blocks ray `v` (`blocks(t)`), found by a
+    /// traversal up to `dist`.
+    #[inline]
+    fn any_hit<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        (o, d): ([f64; 3], [f64; 3]),
+        dist: f64,
+        blocks: impl Fn(R) -> bool,
+    ) -> bool {
+        let Some(rb) = self.bvh.bounds(o, d) else {
+            return self
+                .spheres
+                .iter()
+                .any(|&(_, c, r)| blocks(K::sphere(c, r, v)));
+        };
+        let mut found = false;
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            self.bvh.traverse_leaves(&rb, dist, |first, count| {
+                let t = leaves.leaf_t(first, v);
+                let mut any = false;
+                for &t in &t[..count] {
+                    any |= blocks(t);
+                }
+                if any {
+                    found = true;
+                    Visit::Stop
+                } else {
+                    Visit::Continue
+                }
+            });
+            return found;
+        }
+        self.bvh.traverse(&rb, dist, |k| {
+            let (_, c, r) = self.spheres[k as usize];
+            if blocks(K::sphere(c, r, v)) {
+                found = true;
+                Visit::Stop
+            } else {
+                Visit::Continue
+            }
+        });
+        found
+    }
+}
+
+impl<R: FastReal> Accel<R> {
+    /// The objects `keep` selects; `balls` are their spheres in `f64`
+    /// ([`sphere_balls`] of the same selection), for the trees.
+    fn new(
+        world: &World<R>,
+        keep: impl Fn(usize) -> bool,
+        balls: &[Ball],
+        bvh_threshold: usize,
+    ) -> Self {
+        let mut linear = Vec::new();
+        let mut spheres = Vec::new();
+        let mut planes = Vec::new();
+        for (i, o) in world.objects.iter().enumerate() {
+            if !keep(i) {
+                continue;
+            }
+            linear.push((i as u32, o.shape));
+            match o.shape {
+                Shape::Sphere { center, radius } => spheres.push((i as u32, center, radius)),
+                Shape::Plane { normal, d } => planes.push((i as u32, normal, d)),
+            }
+        }
+        debug_assert_eq!(balls.len(), spheres.len());
+        let mut groups = Vec::new();
+        let mut rest: Vec<u32> = Vec::new();
+        if spheres.len() >= bvh_threshold {
+            let mut points = vec![world.camera.map(|x: R| x.to_f64())];
+            points.extend(
+                world
+                    .lights
+                    .iter()
+                    .map(|l| l.position.map(|x: R| x.to_f64())),
+            );
+            rest = (0..spheres.len() as u32).collect();
+            while !rest.is_empty() && rest.len() >= bvh_threshold {
+                let (mut bulk, mut out) = if groups.len() + 1 < MAX_GROUPS {
+                    split(balls, &rest)
+                } else {
+                    (Vec::new(), Vec::new())
+                };
+                if bulk.is_empty() {
+                    (bulk, out) = (std::mem::take(&mut rest), Vec::new());
+                }
+                let group_balls: Vec<Ball> = bulk.iter().map(|&k| balls[k as usize]).collect();
+                let group_spheres: Vec<_> = bulk.iter().map(|&k| spheres[k as usize]).collect();
+                let bvh = Bvh::new(&group_balls, R::UNIT_ROUNDOFF, &points);
+                let leaves = LeafSpheres::new(&bvh, &group_spheres);
+                groups.push(Group {
+                    bvh,
+                    spheres: group_spheres,
+                    leaves,
+                });
+                rest = out;
+            }
+        }
+        let loose = rest.iter().map(|&k| spheres[k as usize]).collect();
+        Accel {
+            linear,
+            spheres,
+            planes,
+            groups,
+            loose,
+        }
+    }
+
+    /// Whether the spheres go through trees (else the listing's loop).
+    #[inline]
+    pub(super) fn accelerated(&self) -> bool {
+        !self.groups.is_empty()
+    }
+
+    /// The trees over the spheres (for reports and tests).
+    pub(super) fn trees(&self) -> impl Iterator<Item = &Bvh> {
+        self.groups.iter().map(|g| &g.bvh)
+    }
+
+    #[inline(always)]
+    fn intersect<K: Kernel<R>>(shape: &Shape<R>, v: &Vector<R>) -> R {
+        match *shape {
+            Shape::Sphere { center, radius } => K::sphere(center, radius, v),
+            Shape::Plane { normal, d } => plane_intersect(normal, d, v),
+        }
+    }
+
+    /// `Scene::ClosestIntersect` over this set: the smallest valid `t`
+    /// (`0 < t < NO_INTERSECTION`), the first declared object on ties.
+    #[inline]
+    pub(super) fn closest<K: Kernel<R>>(&self, v: &Vector<R>) -> (R, Option<usize>) {
+        if self.groups.is_empty() {
+            // The listing's loop.
+            let mut tmin = R::NO_INTERSECTION;
+            let mut hit = None;
+            for (i, shape) in &self.linear {
+                let t = Self::intersect::<K>(shape, v);
+                if t < tmin && t > R::ZERO {
+                    tmin = t;
+                    hit = Some(*i as usize);
+                }
+            }
+            return (tmin, hit);
+        }
+        // Order-independent form of the listing's rule: smallest t, then
+        // smallest index.
+        let mut best = (R::NO_INTERSECTION, u32::MAX);
+        // Planes and loose spheres first: their hit bounds the traversals
+        // (the rule above does not depend on the order).
+        for &(i, n, d) in &self.planes {
+            better(&mut best, plane_intersect(n, d, v), i);
+        }
+        for &(i, c, r) in &self.loose {
+            better(&mut best, K::sphere(c, r, v), i);
+        }
+        let ray = origin_direction(v);
+        for g in &self.groups {
+            let limit = if best.1 == u32::MAX {
+                f64::INFINITY
+            } else {
+                best.0.to_f64()
+            };
+            g.closest::<K>(v, ray, limit, &mut best);
+        }
+        if best.1 == u32::MAX {
+            (R::NO_INTERSECTION, None)
+        } else {
+            (best.0, Some(best.1 as usize))
+        }
+    }
+
+    /// The listing's shadow test, `!(blocker == None || tshadow > dist)`,
+    /// as an any-hit search: some object has a valid `t` with
+    /// `!(t > dist)` (then the closest one has too).
+    #[inline]
+    fn any_hit<K: Kernel<R>>(&self, v: &Vector<R>, dist: R) -> bool {
+        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
+        if self.groups.is_empty() {
+            return self
+                .linear
+                .iter()
+                .any(|(_, shape)| blocks(Self::intersect::<K>(shape, v)));
+        }
+        if self
+            .planes
+            .iter()
+            .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
+            || self
+                .loose
+                .iter()
+                .any(|&(_, c, r)| blocks(K::sphere(c, r, v)))
+        {
+            return true;
+        }
+        let ray = origin_direction(v);
+        self.groups
+            .iter()
+            .any(|g| g.any_hit::<K>(v, ray, dist.to_f64(), blocks))
+    }
+}
+
+impl<R: FastReal> Accel<R> {
+    /// [`Accel::any_hit`] over the planes and the spheres at positions
+    /// `candidates` (two lists) of `spheres` (holding every sphere that
+    /// can block).
+    #[inline]
+    fn any_hit_in<K: Kernel<R>>(&self, v: &Vector<R>, dist: R, candidates: [&[u32]; 2]) -> bool {
+        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
+        self.planes
+            .iter()
+            .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
+            || candidates.iter().any(|list| {
+                list.iter().any(|&k| {
+                    let (_, c, r) = self.spheres[k as usize];
+                    blocks(K::sphere(c, r, v))
+                })
+            })
+    }
+
+    /// [`Accel::closest`] over the planes and the spheres at positions
+    /// `candidates` (two lists) of `spheres` (holding every sphere that
+    /// can give a valid `t`): the smallest valid `t`, the first declared on
+    /// ties.
+    #[inline]
+    fn closest_in<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        candidates: [&[u32]; 2],
+    ) -> (R, Option<usize>) {
+        let mut best = (R::NO_INTERSECTION, u32::MAX);
+        for &(i, n, d) in &self.planes {
+            better(&mut best, plane_intersect(n, d, v), i);
+        }
+        for list in candidates {
+            for &k in list {
+                let (i, c, r) = self.spheres[k as usize];
+                better(&mut best, K::sphere(c, r, v), i);
+            }
+        }
+        if best.1 == u32::MAX {
+            (R::NO_INTERSECTION, None)
+        } else {
+            (best.0, Some(best.1 as usize))
+        }
+    }
+}
+
+/// The spheres among the objects `keep` selects, in `f64`, in
+/// declaration order (the spheres of `Accel::new` for the same set).
+fn sphere_balls<R: Real>(world: &World<R>, keep: impl Fn(usize) -> bool) -> Vec<Ball> {
+    world
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| keep(i))
+        .filter_map(|(_, o)| match o.shape {
+            Shape::Sphere { center, radius } => Some(Ball {
+                center: center.map(|x| x.to_f64()),
+                radius: radius.to_f64(),
+            }),
+            Shape::Plane { .. } => None,
+        })
+        .collect()
+}
+
+/// An object's values for rays that start at the camera, computed once
+/// with the listing's operations.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Primary<R> {
+    /// `OC = centre - Camera`, `OC*OC`, `R*R`.
+    Sphere { oc: [R; 3], oc2: R, r2: R },
+    /// `-(A*X+B*Y+C*Z+D)` at the camera.
+    Plane { normal: [R; 3], num: R },
+}
+
+/// `Scene::Ray` organised for speed: same operations, same bits.
+///
+/// `K` is the ray/object arithmetic: [`super::Faithful`] (the listing) or
+/// [`crate::paths::robust::Robust`].
+#[derive(Debug, Clone)]
+pub struct FastTracer<R, K> {
+    world: World<R>,
+    plan: Plan,
+    pub(super) all: Accel<R>,
+    pub(super) casters: Accel<R>,
+    /// Hoisted primary-ray values, in declaration order (empty when the
+    /// kernel is not the listing's).
+    pub(super) primary: Vec<Primary<R>>,
+    /// The objects each block of pixels can hit with its primary rays
+    /// (from [`FastTracer::for_image`]; needs `primary`).
+    pub(super) tiles: Option<Tiles>,
+    /// Per light, the casters each shadow-ray direction can meet (with
+    /// the listing's kernel, when the casters have a BVH).
+    pencils: Vec<Option<Pencil>>,
+    /// Per object, for reflective planes: the objects that reflection
+    /// rays through the camera's mirror image can meet (with the
+    /// listing's kernel, when the objects have a BVH).
+    mirrors: Vec<Option<Pencil>>,
+    /// The budget given to [`FastTracer::with_budget`]; `None`:
+    /// [`MemoryBudget::for_scene`].
+    budget: Option<MemoryBudget>,
+    kernel: PhantomData<K>,
+}
+
+impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
+    /// Prepares `world` (analysis, BVH, hoisting).
+    pub fn new(world: &World<R>) -> Self {
+        Self::with_bvh_threshold(world, DEFAULT_BVH_THRESHOLD)
+    }
+
+    /// As [`FastTracer::new`], with a BVH from `threshold` spheres on
+    /// (tests use 1 to exercise the tree on small scenes).
+    pub fn with_bvh_threshold(world: &World<R>, threshold: usize) -> Self {
+        Self::build(world, threshold, None)
+    }
+
+    /// As [`FastTracer::with_bvh_threshold`], with the candidate lists
+    /// held to `budget` instead of [`MemoryBudget::for_scene`] (tests use
+    /// small budgets to exercise what does not fit).
+    pub fn with_budget(world: &World<R>, threshold: usize, budget: MemoryBudget) -> Self {
+        Self::build(world, threshold, Some(budget))
+    }
+
+    fn build(world: &World<R>, threshold: usize, budget: Option<MemoryBudget>) -> Self {
+        let pencil_budget = budget
+            .unwrap_or_else(|| MemoryBudget::for_scene(world.objects.len(), world.lights.len(), 0))
+            .pencils;
+        let plan = Plan::new(world);
+        let is_caster = |i: usize| world.objects[i].make_shadow;
+        let every_caster = world.objects.iter().all(|o| o.make_shadow);
+        // The spheres of both sets in `f64`, for their trees and pencils
+        // (pencils with the listing's kernel, over sets that get a BVH).
+        let all_balls = sphere_balls(world, |_| true);
+        let some_casters = (!every_caster).then(|| sphere_balls(world, is_caster));
+        let casters_balls = some_casters.as_deref().unwrap_or(&all_balls);
+        let light_pencils =
+            K::LISTING_SPHERE && plan.diffuse && plan.shadow && casters_balls.len() >= threshold;
+        let mirror_pencils = K::LISTING_SPHERE
+            && plan.diffuse
+            && plan.reflections
+            && all_balls.len() >= threshold
+            && world.objects.iter().any(is_mirror);
+        // The trees and the pencils do not depend on each other: the
+        // pencils are built on threads of their own meanwhile.
+        let (all, casters, pencils, mirrors) = std::thread::scope(|s| {
+            let pencils = light_pencils
+                .then(|| s.spawn(|| Self::light_pencils(world, casters_balls, pencil_budget)));
+            let mirrors = mirror_pencils
+                .then(|| s.spawn(|| Self::mirror_pencils(world, &all_balls, pencil_budget)));
+            let all = Accel::new(world, |_| true, &all_balls, threshold);
+            // Every object casting shadows (the usual case): the same
+            // set, the same tree.
+            let casters = if every_caster {
+                all.clone()
+            } else {
+                Accel::new(world, is_caster, casters_balls, threshold)
+            };
+            let join = |h: Option<std::thread::ScopedJoinHandle<'_, Vec<Option<Pencil>>>>| {
+                h.map_or_else(Vec::new, |h| {
+                    h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+                })
+            };
+            (all, casters, join(pencils), join(mirrors))
+        });
+        let [cx, cy, cz] = world.camera;
+        let primary = if K::LISTING_SPHERE {
+            world
+                .objects
+                .iter()
+                .map(|o| match o.shape {
+                    Shape::Sphere { center, radius } => {
+                        let oc = Vector::new(
+                            center[0],
+                            center[1],
+                            center[2],
+                            center[0] - cx,
+                            center[1] - cy,
+                            center[2] - cz,
+                        );
+                        Primary::Sphere {
+                            oc: [oc.dx, oc.dy, oc.dz],
+                            oc2: oc.dot(oc),
+                            r2: radius * radius,
+                        }
+                    }
+                    Shape::Plane { normal, d } => Primary::Plane {
+                        normal,
+                        num: -(((normal[0] * cx + normal[1] * cy) + normal[2] * cz) + d),
+                    },
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        FastTracer {
+            world: world.clone(),
+            plan,
+            all,
+            casters,
+            primary,
+            tiles: None,
+            pencils,
+            mirrors,
+            budget,
+            kernel: PhantomData,
+        }
+    }
+
+    /// Per light, the casters each direction of its shadow rays can meet
+    /// (`balls`: the casters' spheres), within `budget` bytes for all:
+    /// the lights in order while they fit, the others without a pencil.
+    fn light_pencils(world: &World<R>, balls: &[Ball], mut budget: usize) -> Vec<Option<Pencil>> {
+        let u = R::UNIT_ROUNDOFF;
+        world
+            .lights
+            .iter()
+            .map(|l| {
+                // `!us` is a unit vector within 6u: allow 8u.
+                let p = Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u, budget);
+                budget -= p.as_ref().map_or(0, Pencil::bytes);
+                p
+            })
+            .collect()
+    }
+
+    /// Per object, for reflective planes: the objects (`balls`: all the
+    /// spheres) that reflections of primary rays, whose lines pass near
+    /// the camera's mirror image, can meet; within `budget` bytes for all,
+    /// as [`FastTracer::light_pencils`].
+    fn mirror_pencils(world: &World<R>, balls: &[Ball], mut budget: usize) -> Vec<Option<Pencil>> {
+        let u = R::UNIT_ROUNDOFF;
+        let camera = world.camera.map(|x| x.to_f64());
+        world
+            .objects
+            .iter()
+            .map(|o| match o.shape {
+                Shape::Plane { normal, d } if is_mirror(o) => {
+                    let n = normal.map(|x| x.to_f64());
+                    let n2 = (n[0] * n[0] + n[1] * n[1]) + n[2] * n[2];
+                    let s =
+                        (n[0] * camera[0] + n[1] * camera[1] + n[2] * camera[2] + d.to_f64()) / n2;
+                    let image = [0, 1, 2].map(|a| camera[a] - 2.0 * s * n[a]);
+                    // The reflected direction of two unit vectors.
+                    let p = Pencil::around(image, balls, u, 64.0 * u, budget);
+                    budget -= p.as_ref().map_or(0, Pencil::bytes);
+                    p
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// This tracer for an image of `width` columns and `height` rows:
+    /// primary rays test only the objects their block of pixels can hit
+    /// ([`Tiles`]; with the listing's kernel only, whose sphere test the
+    /// bounds are made for).
+    pub fn for_image(mut self, width: usize, height: usize) -> Self {
+        if !self.primary.is_empty() && self.plan.diffuse {
+            // As wide as the pixels traced together, at least
+            // `SCALAR_WIDTH`.
+            let block_width = K::ROW_LANES.max(SCALAR_WIDTH);
+            let budget = self.budget.map_or_else(
+                || {
+                    let pixels = width.saturating_mul(height);
+                    let (objects, lights) = (self.world.objects.len(), self.world.lights.len());
+                    MemoryBudget::for_scene(objects, lights, pixels).tiles
+                },
+                |b| b.tiles,
+            );
+            self.tiles = Tiles::new(&self.world, width, height, block_width, budget);
+        }
+        self
+    }
+
+    /// Bytes held by the pencils' candidate lists (lights and mirrors).
+    pub fn pencil_bytes(&self) -> usize {
+        self.pencils
+            .iter()
+            .chain(&self.mirrors)
+            .flatten()
+            .map(Pencil::bytes)
+            .sum()
+    }
+
+    /// The trees over the spheres of all objects and of the shadow
+    /// casters (for reports and tests).
+    pub fn trees(&self) -> (Vec<&Bvh>, Vec<&Bvh>) {
+        (self.all.trees().collect(), self.casters.trees().collect())
+    }
+
+    /// Per light, whether its shadow rays have a pencil.
+    pub fn light_pencils_built(&self) -> Vec<bool> {
+        self.pencils.iter().map(Option::is_some).collect()
+    }
+
+    /// The candidate lists of the pixel blocks, if any.
+    pub fn tiles(&self) -> Option<&Tiles> {
+        self.tiles.as_ref()
+    }
+
+    /// The scene analysis.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The world traced.
+    pub fn world(&self) -> &World<R> {
+        &self.world
+    }
+
+    /// `Scene::ClosestIntersect(V, shadow)` with this tracer's kernel.
+    pub fn closest_intersect(&self, v: &Vector<R>, shadow: bool) -> (R, Option<usize>) {
+        if shadow {
+            self.casters.closest::<K>(v)
+        } else {
+            self.all.closest::<K>(v)
+        }
+    }
+
+    /// The listing's shadow test for a shadow ray `v` towards a light at
+    /// distance `dist`: `true` when the point is in shadow.
+    pub fn shadowed(&self, v: &Vector<R>, dist: R) -> bool {
+        self.casters.any_hit::<K>(v, dist)
+    }
+
+    /// [`FastTracer::shadowed`] for a shadow ray towards light `light`
+    /// from a hit point at distance `dist` (`us.Length()`), through the
+    /// light's [`Pencil`] when it serves the ray.
+    #[inline]
+    pub(super) fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
+        if let Some(Some(pencil)) = self.pencils.get(light) {
+            let (o, d) = origin_direction(v);
+            if let Some(c) = pencil.candidates(o, d) {
+                return self.casters.any_hit_in::<K>(v, dist, c);
+            }
+        }
+        self.casters.any_hit::<K>(v, dist)
+    }
+
+    /// `ClosestIntersect` of the reflection ray `v` off object `from`,
+    /// through the object's mirror [`Pencil`] when it serves the ray.
+    #[inline]
+    pub(super) fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
+        if let Some(Some(pencil)) = self.mirrors.get(from) {
+            let (o, d) = origin_direction(v);
+            if let Some(c) = pencil.candidates(o, d) {
+                return self.all.closest_in::<K>(v, c);
+            }
+        }
+        self.all.closest::<K>(v)
+    }
+
+    /// `ClosestIntersect` for a ray from the camera, from hoisted values,
+    /// over the objects `candidates` (indices in declaration order; all
+    /// objects that can give a valid `t` must be among them).
+    #[inline]
+    fn primary_closest(
+        &self,
+        v: &Vector<R>,
+        candidates: impl Iterator<Item = usize>,
+    ) -> (R, Option<usize>) {
+        let mut tmin = R::NO_INTERSECTION;
+        let mut hit = None;
+        for i in candidates {
+            let t = match self.primary[i] {
+                Primary::Sphere { oc, oc2, r2 } => {
+                    let tpp = (oc[0] * v.dx + oc[1] * v.dy) + oc[2] * v.dz;
+                    sphere_t(tpp, r2 - (oc2 - tpp * tpp))
+                }
+                Primary::Plane { normal, num } => plane_t(
+                    num,
+                    (normal[0] * v.dx + normal[1] * v.dy) + normal[2] * v.dz,
+                ),
+            };
+            if t < tmin && t > R::ZERO {
+                tmin = t;
+                hit = Some(i);
+            }
+        }
+        (tmin, hit)
+    }
+
+    /// `ClosestIntersect` of the primary ray `v` of pixel `(x, z)`.
+    #[inline]
+    fn primary_hit(&self, x: i32, z: i32, v: &Vector<R>) -> (R, Option<usize>) {
+        if self.primary.is_empty() {
+            return self.all.closest::<K>(v);
+        }
+        match self.tiles.as_ref().and_then(|t| t.candidates(x, z, 1)) {
+            Some([block, wide]) => {
+                let a = self.primary_closest(v, block.iter().map(|&i| i as usize));
+                if wide.is_empty() {
+                    return a;
+                }
+                let b = self.primary_closest(v, wide.iter().map(|&i| i as usize));
+                // Each is the smallest valid `t` of its list, the first
+                // declared on ties: so is the better of the two.
+                let key = |h: Option<usize>| h.map_or(usize::MAX, |i| i);
+                if b.1.is_some() && (b.0 < a.0 || (b.0 == a.0 && key(b.1) < key(a.1))) {
+                    b
+                } else {
+                    a
+                }
+            }
+            None => self.primary_closest(v, 0..self.primary.len()),
+        }
+    }
+
+    /// Port of `Scene::Ray(N, V, f, I)`, organised for speed, once
+    /// `ClosestIntersect` gave `(t, hit)`.
+    #[inline]
+    fn shade(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>, t: R, hit: Option<usize>) {
+        let Some(index) = hit else { return };
+        if !self.plan.diffuse {
+            return;
+        }
+        let object = &self.world.objects[index];
+        let p = K::hit_point(&object.shape, &v, t);
+        let un = object.shape.normal(&p).unit();
+        let specular = self.plan.specular && n == 0 && object.rs > R::ZERO;
+        for (li, light) in self.world.lights.iter().enumerate() {
+            let us = Vector::new(
+                p.x,
+                p.y,
+                p.z,
+                light.position[0] - p.x,
+                light.position[1] - p.y,
+                light.position[2] - p.z,
+            );
+            let usu = us.unit();
+            // The light's contribution does not depend on the shadow test:
+            // compute it first, and trace the shadow ray only if adding it
+            // would change a bit of the pixel.
+            let diff = usu.dot(un);
+            let mut j = i.plus(
+                object
+                    .color
+                    .scale(f)
+                    .scale(object.rd)
+                    .scale(c_max(R::ZERO, diff)),
+            );
+            if specular {
+                let ur = un.scale(R::from_f64(2.0)).scale(us.dot(un)).minus(us);
+                let spec = ur.unit().dot(v.negated());
+                let m = c_max(R::ZERO, spec);
+                // (Col)pow(m, 20) is +0 below the threshold (also for
+                // m = -0); NaN fails the test and goes to pow.
+                let pw = if m < R::POW20_ZERO_BELOW {
+                    R::ZERO
+                } else {
+                    m.pow20_fast()
+                };
+                j = j.plus(light.color.scale(f).scale(object.rs).scale(pw));
+            }
+            if same_bits(&j, i) {
+                continue;
+            }
+            if self.plan.shadow {
+                let shadow_ray = K::spawn(&object.shape, &un, usu);
+                if self.shadowed_towards(li, &shadow_ray, us.length()) {
+                    continue;
+                }
+            }
+            *i = j;
+        }
+        if self.plan.reflections && n < object.max_ref && object.rr > R::ZERO {
+            let uw = un
+                .negated()
+                .scale(R::from_f64(2.0))
+                .scale(v.dot(un))
+                .plus(v);
+            let uw = K::spawn(&object.shape, &un, uw);
+            let (t, hit) = self.reflection_closest(index, &uw);
+            self.shade(n + 1, uw, f * object.rr, i, t, hit);
+        }
+    }
+
+    /// The true colours of row `z` (one per column), a packet of pixels
+    /// at a time where the kernel and float type allow it
+    /// ([`super::packet`]).
+    pub fn row_into(&self, z: i32, row: &mut [Color<R>]) {
+        K::trace_row(self, z, row)
+    }
+
+    /// The true colour of one pixel: `Color I=Ambient; Ray(0,!V,1.0,I);`.
+    #[inline]
+    pub fn pixel(&self, x: i32, z: i32) -> Color<R> {
+        let mut i = self.world.ambient;
+        if self.plan.diffuse {
+            let v = self.world.primary_ray(x, z);
+            let (t, hit) = self.primary_hit(x, z, &v);
+            self.shade(0, v, R::ONE, &mut i, t, hit);
+        }
+        i
+    }
+}
+
+/// Takes `(t, i)` as the new closest hit if `t` is valid and smaller, or
+/// equal with a smaller index.
+#[inline(always)]
+fn better<R: Real>(best: &mut (R, u32), t: R, i: u32) -> bool {
+    if t > R::ZERO && t < R::NO_INTERSECTION && (t < best.0 || (t == best.0 && i < best.1)) {
+        *best = (t, i);
+        true
+    } else {
+        false
+    }
+}
+
+/// A reflective plane: one whose reflection rays a mirror pencil serves.
+fn is_mirror<R: Real>(o: &Object<R>) -> bool {
+    matches!(o.shape, Shape::Plane { .. }) && o.max_ref > 0 && o.rr > R::ZERO
+}
+
+/// A ray's origin and direction in `f64`.
+#[inline(always)]
+fn origin_direction<R: Real>(v: &Vector<R>) -> ([f64; 3], [f64; 3]) {
+    (
+        [v.x.to_f64(), v.y.to_f64(), v.z.to_f64()],
+        [v.dx.to_f64(), v.dy.to_f64(), v.dz.to_f64()],
+    )
+}
+
+#[inline(always)]
+fn same_bits<R: FastReal>(a: &Color<R>, b: &Color<R>) -> bool {
+    a.r.bits() == b.r.bits() && a.g.bits() == b.g.bits() && a.b.bits() == b.b.bits()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paths::fast::Faithful;
+    use crate::scene::Scene;
+
+    fn same(a: Color<f32>, b: Color<f32>) -> bool {
+        a.r.to_bits() == b.r.to_bits()
+            && a.g.to_bits() == b.g.to_bits()
+            && a.b.to_bits() == b.b.to_bits()
+    }
+
+    #[test]
+    fn figure1_rows_match_the_listing() {
+        let world: World<f32> = Scene::figure1().world();
+        for threshold in [DEFAULT_BVH_THRESHOLD, 1] {
+            let fast = FastTracer::<f32, Faithful>::with_bvh_threshold(&world, threshold);
+            for z in (1..=480).step_by(7) {
+                for x in (0..640).step_by(3) {
+                    let (a, b) = (world.pixel(x, z), fast.pixel(x, z));
+                    assert!(same(a, b), "({x},{z}) {a:?} {b:?} bvh {threshold}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,488 @@
+//! The associative palette: port of `Color::Associate`,
+//! `Init_AssociativePalette`, `AssociativePalette` and
+//! `AssociativeAllocated` of RAYOBJ.CPP.
+//!
+//! A true colour is quantised to a cell `(R0,G0,B0)` of an `(A+1)^3` table.
+//! An empty cell allocates the next of 254 palette entries, loads it into
+//! the memory palette (`VESA_LoadColor`), activates the palette every tenth
+//! allocation, and "spreads" the new index into the empty cells up to
+//! `Spread` steps above the cell on each axis (upwards only). Once the
+//! palette is full, a colour whose cell is empty takes the first non-zero
+//! cell found in a `Search` neighbourhood, or black.
+
+use std::ops::Range;
+
+use crate::ray::real::{c_max, c_min, Real};
+use crate::ray::trace::Color;
+
+/// The two calls `Associate` makes to RAY's VESA layer.
+pub trait PaletteSink {
+    /// `VESA_LoadColor(i, R, G, B)`: write the memory palette (6-bit values,
+    /// as `int`s; see [`AssociativePalette::associate`]).
+    fn load_color(&mut self, index: u8, r: i32, g: i32, b: i32);
+    /// `VESA_ActivatePalette()`: copy the memory palette to the DAC.
+    fn activate_palette(&mut self);
+}
+
+/// What `Associate` decided for one colour, for tools that explain it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decision {
+    /// The cell already held an index.
+    Hit,
+    /// A new entry was allocated (and loaded with these 6-bit values).
+    Allocated {
+        /// The values passed to `VESA_LoadColor`.
+        dac: [i32; 3],
+        /// Whether this allocation activated the palette (`n % 10 == 1`).
+        activated: bool,
+    },
+    /// The palette was full; `Search` found this cell's index.
+    Approximate {
+        /// The cell `(R1, G1, B1)` that held the index.
+        cell: [usize; 3],
+    },
+    /// The palette was full and nothing was found: black (index 0).
+    Black,
+}
+
+/// The outcome of one `Associate` call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Association {
+    /// The screen byte.
+    pub index: u8,
+    /// The cell `(R0, G0, B0)` of the colour.
+    pub cell: [usize; 3],
+    /// How the index was found.
+    pub decision: Decision,
+}
+
+/// Error for an impossible palette configuration.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PaletteError {
+    /// `A` outside 1..=255.
+    #[error("palette_size (A) must be between 1 and 255, not {0}")]
+    Size(i64),
+    /// `A0` outside 0..=A.
+    #[error("visibility (A0) must be between 0 and palette_size ({a}), not {a0}")]
+    Visibility {
+        /// `A`.
+        a: i64,
+        /// `A0`.
+        a0: i64,
+    },
+}
+
+/// The associative palette of RAYOBJ.CPP: the `(A+1)^3` table of indices
+/// and the allocation counter.
+#[derive(Debug, Clone)]
+pub struct AssociativePalette {
+    a: usize,
+    a0: usize,
+    side: usize,
+    /// `AssociativePalette[A+1][A+1][A+1]`, indexed `[R][G][B]`.
+    table: Vec<u8>,
+    /// `AssociativeAllocated`.
+    allocated: u32,
+    /// Once the palette is full the table never changes, so what
+    /// `Associate` answers for an empty cell depends on the cell (and
+    /// `Search`) only: [`associate`](Self::associate) keeps it here, per
+    /// cell, as `index + 1` (0: not known yet). Allocated (zeroed) when
+    /// the palette becomes full; `memo_search` is the `Search` it holds
+    /// answers for.
+    memo: Vec<u8>,
+    memo_search: i32,
+    /// The cell coordinate of a channel whose `(int)` value is `x`, for
+    /// `x` in `LUT_LO..LUT_LO + LUT_LEN` (at `x - LUT_LO`): what
+    /// [`channel_of_int`](Self::channel_of_int) gives, computed once.
+    lut: Vec<u8>,
+}
+
+/// The first `(int)` channel value [`AssociativePalette::lut`] holds.
+const LUT_LO: i32 = -512;
+/// How many values [`AssociativePalette::lut`] holds: colours of up to
+/// 1535 per channel (far above 255: highlights add up) take the table.
+const LUT_LEN: usize = 2048;
+
+/// The C loop `for(i=lo;i<=hi;i++)` as a range (empty when `hi < lo`).
+fn inclusive(lo: i64, hi: i64) -> Range<usize> {
+    if hi < lo {
+        0..0
+    } else {
+        lo as usize..hi as usize + 1
+    }
+}
+
+/// `len` zero bytes, written rather than allocated zeroed: the table is
+/// read before it is written, and a page of a zeroed allocation that is
+/// read first maps the shared zero page, so that the first write then
+/// costs a copy-on-write fault and a TLB flush on every core running the
+/// process, instead of one plain fault per page here.
+#[allow(
+    clippy::slow_vector_initialization,
+    reason = "the pages are to be written now, not allocated zeroed"
+)]
+fn written_zeros(len: usize) -> Vec<u8> {
+    let mut v = Vec::with_capacity(len);
+    v.resize(len, 0);
+    v
+}
+
+/// The palette is full when the counter reaches this value.
+const FULL: u32 = 255;
+
+impl AssociativePalette {
+    /// `A` of RAY.H.
+    pub const DEFAULT_A: usize = 63;
+    /// `A0` of RAY.H.
+    pub const DEFAULT_A0: usize = 10;
+
+    /// `Init_AssociativePalette()` with table size `A` and visibility
+    /// threshold `A0`.
+    pub fn new(a: usize, a0: usize) -> Result<Self, PaletteError> {
+        if !(1..=255).contains(&a) {
+            return Err(PaletteError::Size(a as i64));
+        }
+        if a0 > a {
+            return Err(PaletteError::Visibility {
+                a: a as i64,
+                a0: a0 as i64,
+            });
+        }
+        let side = a + 1;
+        let mut palette = AssociativePalette {
+            a,
+            a0,
+            side,
+            table: written_zeros(side * side * side),
+            allocated: 1,
+            memo: Vec::new(),
+            memo_search: 0,
+            lut: Vec::new(),
+        };
+        palette.lut = (0..LUT_LEN as i32)
+            .map(|k| palette.channel_of_int(LUT_LO + k) as u8)
+            .collect();
+        Ok(palette)
+    }
+
+    /// `AssociativeAllocated`: the next index to allocate, printed at the
+    /// end as `Colors used : N` (255 when the palette is full).
+    pub fn allocated(&self) -> u32 {
+        self.allocated
+    }
+
+    /// `A`.
+    pub fn size(&self) -> usize {
+        self.a
+    }
+
+    /// `A0`.
+    pub fn visibility(&self) -> usize {
+        self.a0
+    }
+
+    /// The index stored in cell `(r, g, b)` (0: empty).
+    #[inline]
+    pub fn cell(&self, r: usize, g: usize, b: usize) -> u8 {
+        self.table[(r * self.side + g) * self.side + b]
+    }
+
+    /// The first non-zero cell in nested R, G, B order over the ranges.
+    fn first_set(
+        &self,
+        rs: Range<usize>,
+        gs: Range<usize>,
+        bs: Range<usize>,
+    ) -> Option<([usize; 3], u8)> {
+        for r1 in rs {
+            for g1 in gs.clone() {
+                let row = (r1 * self.side + g1) * self.side;
+                let run = &self.table[row + bs.start..row + bs.end];
+                if let Some(k) = run.iter().position(|&c| c != 0) {
+                    return Some(([r1, g1, bs.start + k], run[k]));
+                }
+            }
+        }
+        None
+    }
+
+    /// The cell of one channel: `R0=(int)R*(A+1)/256; R0=min(A,R0);
+    /// R0=max(A0,R0);` in `int` arithmetic (looked up in
+    /// [`lut`](Self::lut) for the usual values).
+    #[inline(always)]
+    fn channel<R: Real>(&self, c: R) -> usize {
+        let x = c.to_c_int();
+        match self.lut.get(x.wrapping_sub(LUT_LO) as u32 as usize) {
+            Some(&cell) => cell as usize,
+            None => self.channel_of_int(x),
+        }
+    }
+
+    /// [`channel`](Self::channel) of a channel whose `(int)` value is `x`.
+    fn channel_of_int(&self, x: i32) -> usize {
+        let a = self.a as i32;
+        let q = x.wrapping_mul(a + 1) / 256;
+        c_max(self.a0 as i32, c_min(a, q)) as usize
+    }
+
+    /// The cell `(R0, G0, B0)` of a colour.
+    #[inline(always)]
+    pub fn cell_of<R: Real>(&self, color: &Color<R>) -> [usize; 3] {
+        [
+            self.channel(color.r),
+            self.channel(color.g),
+            self.channel(color.b),
+        ]
+    }
+
+    /// Port of `Color::Associate(Spread, Search)`: the screen byte of
+    /// `color`, allocating and loading palette entries through `sink`.
+    ///
+    /// The common case, a cell that already holds an index, is answered
+    /// here inline (the first lines of
+    /// [`associate_explained`](Self::associate_explained), which does
+    /// everything else).
+    #[inline(always)]
+    pub fn associate<R: Real>(
+        &mut self,
+        color: &Color<R>,
+        spread: i32,
+        search: i32,
+        sink: &mut impl PaletteSink,
+    ) -> u8 {
+        let [r0, g0, b0] = self.cell_of(color);
+        let at = (r0 * self.side + g0) * self.side + b0;
+        match self.table[at] {
+            0 => self.associate_empty(at, color, spread, search, sink),
+            found => found,
+        }
+    }
+
+    /// [`associate`](Self::associate) of a colour whose cell (at `at` in
+    /// the table) is empty.
+    #[inline(never)]
+    fn associate_empty<R: Real>(
+        &mut self,
+        at: usize,
+        color: &Color<R>,
+        spread: i32,
+        search: i32,
+        sink: &mut impl PaletteSink,
+    ) -> u8 {
+        if self.allocated != FULL {
+            return self.associate_explained(color, spread, search, sink).index;
+        }
+        // Full: a `Search` (or black), the same for every colour of the
+        // cell.
+        if self.memo.is_empty() || self.memo_search != search {
+            self.memo = written_zeros(self.table.len());
+            self.memo_search = search;
+        }
+        match self.memo[at] {
+            0 => {
+                let index = self.associate_explained(color, spread, search, sink).index;
+                // Indices are 0..=254: `index + 1` fits.
+                self.memo[at] = index + 1;
+                index
+            }
+            known => known - 1,
+        }
+    }
+
+    /// [`associate`](Self::associate), also saying how the index was found.
+    pub fn associate_explained<R: Real>(
+        &mut self,
+        color: &Color<R>,
+        spread: i32,
+        search: i32,
+        sink: &mut impl PaletteSink,
+    ) -> Association {
+        let cell = self.cell_of(color);
+        let [r0, g0, b0] = cell;
+        let found = self.cell(r0, g0, b0);
+        if found != 0 {
+            return Association {
+                index: found,
+                cell,
+                decision: Decision::Hit,
+            };
+        }
+        let a = self.a as i64;
+        if self.allocated == FULL {
+            let search = search as i64;
+            let upper = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + search));
+            let lower = |c0: usize| inclusive(c_max(0, c0 as i64 - search), c0 as i64);
+            for (rs, gs, bs) in [
+                (upper(r0), upper(g0), upper(b0)),
+                (lower(r0), lower(g0), lower(b0)),
+            ] {
+                if let Some((found, index)) = self.first_set(rs, gs, bs) {
+                    return Association {
+                        index,
+                        cell,
+                        decision: Decision::Approximate { cell: found },
+                    };
+                }
+            }
+            return Association {
+                index: 0,
+                cell,
+                decision: Decision::Black,
+            };
+        }
+        // Allocate a new one: min(63,R/4) is a Col, passed as an int.
+        let n = self.allocated as u8;
+        let four = R::from_f64(4.0);
+        let sixty_three = R::from_f64(63.0);
+        let dac = [
+            c_min(sixty_three, color.r / four).to_c_int(),
+            c_min(sixty_three, color.g / four).to_c_int(),
+            c_min(sixty_three, color.b / four).to_c_int(),
+        ];
+        sink.load_color(n, dac[0], dac[1], dac[2]);
+        let activated = self.allocated % 10 == 1;
+        if activated {
+            sink.activate_palette();
+        }
+        let spread = spread as i64;
+        let reach = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + spread));
+        let (rs, gs, bs) = (reach(r0), reach(g0), reach(b0));
+        for r1 in rs {
+            for g1 in gs.clone() {
+                let row = (r1 * self.side + g1) * self.side;
+                for c in &mut self.table[row + bs.start..row + bs.end] {
+                    if *c == 0 {
+                        *c = n;
+                    }
+                }
+            }
+        }
+        self.allocated += 1;
+        Association {
+            index: n,
+            cell,
+            decision: Decision::Allocated { dac, activated },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Default)]
+    struct Log(Vec<String>);
+    impl PaletteSink for Log {
+        fn load_color(&mut self, i: u8, r: i32, g: i32, b: i32) {
+            self.0.push(format!("load {i} {r} {g} {b}"));
+        }
+        fn activate_palette(&mut self) {
+            self.0.push("activate".into());
+        }
+    }
+
+    fn c(r: f32, g: f32, b: f32) -> Color<f32> {
+        Color::new(r, g, b)
+    }
+
+    /// The memo of [`AssociativePalette::associate`] for a full palette
+    /// gives what the port (`associate_explained`) gives, colour after
+    /// colour, for several `Search` values.
+    #[test]
+    fn full_palette_memo_matches_the_port() {
+        let mut fast = AssociativePalette::new(63, 10).unwrap();
+        let mut port = fast.clone();
+        let (mut lf, mut lp) = (Log::default(), Log::default());
+        let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
+        let (mut approximate, mut black) = (0, 0);
+        for k in 0..60_000 {
+            let col = c(next() * 300.0 - 20.0, next() * 280.0, next() * 256.0);
+            let search = [3, 3, 0, 7][(k / 15_000) % 4];
+            let spread = 2;
+            let a = fast.associate(&col, spread, search, &mut lf);
+            let b = port.associate_explained(&col, spread, search, &mut lp);
+            match b.decision {
+                Decision::Approximate { .. } => approximate += 1,
+                Decision::Black => black += 1,
+                _ => {}
+            }
+            assert_eq!(a, b.index, "colour {k}");
+        }
+        assert!(approximate > 1000 && black > 1000, "{approximate} {black}");
+        assert_eq!(fast.allocated(), FULL);
+        assert_eq!(lf.0, lp.0);
+        assert_eq!(fast.table, port.table);
+    }
+
+    #[test]
+    fn first_colour_allocates_index_one_and_activates() {
+        let mut p = AssociativePalette::new(63, 10).unwrap();
+        let mut log = Log::default();
+        assert_eq!(p.associate(&c(40.0, 40.0, 40.0), 7, 3, &mut log), 1);
+        assert_eq!(log.0, vec!["load 1 10 10 10", "activate"]);
+        assert_eq!(p.allocated(), 2);
+        // The cell is (10,10,10): below A0, clamped to A0.
+        assert_eq!(p.cell_of(&c(0.0, 0.0, 0.0)), [10, 10, 10]);
+        assert_eq!(p.associate(&c(0.0, 0.0, 0.0), 7, 3, &mut log), 1);
+    }
+
+    #[test]
+    fn spread_grows_only_upwards() {
+        let mut p = AssociativePalette::new(63, 0).unwrap();
+        let mut log = Log::default();
+        p.associate(&c(80.0, 80.0, 80.0), 2, 1, &mut log); // cell 20
+        assert_eq!(p.cell(20, 20, 20), 1);
+        assert_eq!(p.cell(22, 22, 22), 1);
+        assert_eq!(p.cell(23, 22, 22), 0);
+        assert_eq!(p.cell(19, 20, 20), 0);
+    }
+
+    #[test]
+    fn activation_every_tenth_allocation() {
+        let mut p = AssociativePalette::new(63, 0).unwrap();
+        let mut log = Log::default();
+        for k in 0..12 {
+            p.associate(&c(k as f32 * 20.0, 0.0, 0.0), 0, 1, &mut log);
+        }
+        let activations = log.0.iter().filter(|l| *l == "activate").count();
+        assert_eq!(activations, 2); // after entries 1 and 11
+    }
+
+    #[test]
+    fn full_palette_searches_then_goes_black() {
+        let mut p = AssociativePalette::new(63, 0).unwrap();
+        let mut log = Log::default();
+        let mut k = 0;
+        while p.allocated() < 255 {
+            let (r, g) = (k % 64, k / 64);
+            p.associate(&c(r as f32 * 4.0, g as f32 * 4.0, 0.0), 0, 1, &mut log);
+            k += 1;
+        }
+        assert_eq!(p.allocated(), 255);
+        // A colour whose cell is empty but whose neighbour below is set.
+        let a = p.associate_explained(&c(4.0, 4.0, 4.0), 0, 1, &mut log);
+        assert_eq!(a.decision, Decision::Approximate { cell: [0, 0, 0] });
+        assert_eq!(a.index, 1);
+        // Far away from every allocated cell: black.
+        let a = p.associate_explained(&c(250.0, 250.0, 250.0), 0, 1, &mut log);
+        assert_eq!((a.index, a.decision), (0, Decision::Black));
+        assert_eq!(p.allocated(), 255);
+    }
+
+    #[test]
+    fn dac_value_is_quarter_in_float_truncated() {
+        let mut p = AssociativePalette::new(63, 10).unwrap();
+        let mut log = Log::default();
+        p.associate(&c(255.9, 300.0, 47.99), 0, 1, &mut log);
+        assert_eq!(log.0[0], "load 1 63 63 11");
+    }
+
+    #[test]
+    fn bad_configuration_is_an_error() {
+        assert!(AssociativePalette::new(0, 0).is_err());
+        assert!(AssociativePalette::new(256, 0).is_err());
+        assert!(AssociativePalette::new(31, 32).is_err());
+        assert!(AssociativePalette::new(31, 31).is_ok());
+    }
+}

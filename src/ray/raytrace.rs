@@ -1,0 +1,234 @@
+//! Port of `Scene::RayTrace`: the raster loop that turns true colours into
+//! screen bytes (associative palette or grey scale), writes each row to
+//! the screen and to the TGA file, and ends the run as the original does.
+
+use std::io;
+
+use crate::ray::palette::{AssociativePalette, PaletteError};
+use crate::ray::real::Real;
+use crate::ray::trace::{Color, World};
+use crate::ray::{RayScreen, SetModeError};
+use crate::scene::RenderSettings;
+
+/// Computes the true colours of one screen row. The faithful source is
+/// [`World`] itself (pixel by pixel, in order); faster sources must give
+/// the same values.
+pub trait RowSource<R> {
+    /// Fills `out` (one entry per column `X = 0..GetMaxX`) for world
+    /// height `z` (`Z` runs from `GetMaxY` down to 1).
+    fn row(&mut self, z: i32, out: &mut [Color<R>]);
+
+    /// The colours of row `z`, as [`row`](Self::row) gives them: filled
+    /// into `scratch` (`GetMaxX` entries), or a row the source already
+    /// holds, without a copy.
+    fn row_ref<'r>(&'r mut self, z: i32, scratch: &'r mut [Color<R>]) -> &'r [Color<R>] {
+        self.row(z, scratch);
+        scratch
+    }
+}
+
+impl<R: Real> RowSource<R> for &World<R> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        for (x, c) in out.iter_mut().enumerate() {
+            *c = self.pixel(x as i32, z);
+        }
+    }
+}
+
+/// A [`RowSource`] that forwards the rows of `inner` and, if `rgb` is
+/// `Some`, keeps their true-colour bytes (R, G, B of [`Color::tga_bgr`]).
+pub struct KeepTrueColor<'a, S: ?Sized> {
+    /// The rows.
+    pub inner: &'a mut S,
+    /// The bytes kept so far, if asked for.
+    pub rgb: Option<Vec<u8>>,
+}
+
+impl<R: Real, S: RowSource<R> + ?Sized> RowSource<R> for KeepTrueColor<'_, S> {
+    fn row(&mut self, z: i32, out: &mut [Color<R>]) {
+        self.inner.row(z, out);
+        keep(&mut self.rgb, out);
+    }
+
+    fn row_ref<'r>(&'r mut self, z: i32, scratch: &'r mut [Color<R>]) -> &'r [Color<R>] {
+        let row = self.inner.row_ref(z, scratch);
+        keep(&mut self.rgb, row);
+        row
+    }
+}
+
+/// Appends the R, G, B bytes of `row` to `rgb`, if kept.
+fn keep<R: Real>(rgb: &mut Option<Vec<u8>>, row: &[Color<R>]) {
+    if let Some(rgb) = rgb {
+        for c in row {
+            let [b, g, r] = c.tga_bgr();
+            rgb.extend_from_slice(&[r, g, b]);
+        }
+    }
+}
+
+/// Where the TGA rows go (`TGAFile::WritePixel`).
+pub trait TgaRows {
+    /// One row: B,G,R triples in colour mode, grey bytes in grey mode.
+    fn write_row(&mut self, row: &[u8]) -> io::Result<()>;
+}
+
+impl TgaRows for () {
+    fn write_row(&mut self, _row: &[u8]) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+impl<W: io::Write> TgaRows for crate::tga::Writer<W> {
+    fn write_row(&mut self, row: &[u8]) -> io::Result<()> {
+        crate::tga::Writer::write_row(self, row)
+    }
+}
+
+/// How `RayTrace` ends: with a file name (no key wait, no palette display)
+/// or without one (wait for a key, show the palette, wait again).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ending {
+    /// `FileName != NULL`: activate, beep, close.
+    File,
+    /// `FileName == NULL`: activate, beep, wait, `VESA_ShowPalette`, wait,
+    /// close.
+    Interactive,
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RayTraceError {
+    /// `VESA_SetMode` failed (RAY's `Error` line).
+    #[error(transparent)]
+    SetMode(#[from] SetModeError),
+    /// The palette configuration is impossible.
+    #[error(transparent)]
+    Palette(#[from] PaletteError),
+    /// The mode is not one RAY knows.
+    #[error("mode {0:#x} is not a 256-colour VESA mode")]
+    Mode(u16),
+    /// Writing the TGA file failed.
+    #[error("writing the TGA file: {0}")]
+    Tga(#[from] io::Error),
+}
+
+/// The result of a run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunSummary {
+    /// `AssociativeAllocated`, printed as `Colors used : N`.
+    pub colors_used: u32,
+}
+
+impl RunSummary {
+    /// The line the original prints at the end.
+    pub fn colors_line(&self) -> String {
+        format!("Colors used : {}", self.colors_used)
+    }
+}
+
+/// Port of `Scene::RayTrace(Mode, GetMaxX, GetMaxY, BW, FileName, Spread,
+/// Search)`.
+pub fn ray_trace<R: Real>(
+    settings: &RenderSettings,
+    rows: &mut impl RowSource<R>,
+    screen: &mut impl RayScreen,
+    tga: &mut impl TgaRows,
+    ending: Ending,
+) -> Result<RunSummary, RayTraceError> {
+    let mode = settings
+        .vesa_mode()
+        .ok_or(RayTraceError::Mode(settings.mode))?;
+    let (width, height) = (mode.width, mode.height);
+    let mut palette = AssociativePalette::new(settings.palette_size, settings.visibility)?;
+    screen.set_mode(settings.mode, width, height)?;
+    if settings.bw {
+        screen.load_bw_palette();
+    } else {
+        screen.load_black_palette();
+    }
+    screen.activate_palette();
+    let w = width as usize;
+    let mut scratch = vec![Color::<R>::default(); w];
+    let mut screen_line = vec![0u8; w];
+    let mut tga_line = vec![0u8; if settings.bw { w } else { 3 * w }];
+    // The cell key of the colour associated last, and its index (`None`
+    // before the first pixel); see [`color_row`].
+    let mut last: Option<([i32; 3], u8)> = None;
+    for z in (1..=height as i32).rev() {
+        let colors = rows.row_ref(z, &mut scratch);
+        if settings.bw {
+            for ((c, s), t) in colors.iter().zip(&mut screen_line).zip(&mut tga_line) {
+                let g = c.gray_byte();
+                *s = g;
+                *t = g;
+            }
+        } else {
+            color_row(
+                &mut palette,
+                colors,
+                &mut screen_line,
+                &mut tga_line,
+                &mut last,
+                settings,
+                screen,
+            );
+        }
+        screen.write_pixel(0, (height as i32 - z) as u16, &screen_line);
+        tga.write_row(&tga_line)?;
+    }
+    screen.activate_palette();
+    screen.beep();
+    if ending == Ending::Interactive {
+        screen.wait_key();
+        screen.show_palette();
+        screen.wait_key();
+    }
+    screen.close();
+    Ok(RunSummary {
+        colors_used: palette.allocated(),
+    })
+}
+
+/// One colour-mode row: the TGA bytes (`TGALine[3*X] = min(255,(int)
+/// I.B)`, `G`, `R`, as [`Color::tga_bgr`]) and the screen bytes
+/// (`I.Associate(Spread, Search)`) of each pixel.
+///
+/// A pixel whose `(int)` channels equal those of the colour associated
+/// last (`last`, kept from row to row) takes that colour's byte without
+/// calling `Associate`, which would give the same byte and call nothing:
+/// the cell depends on the `(int)` channels only, a cell that held an
+/// index keeps it (the table only ever fills empty cells), a new entry is
+/// spread into its own cell (`Spread >= 0`), and a full palette never
+/// changes again (the `Search` answer of an empty cell is the same for
+/// every colour of the cell). The `(int)` conversions are the ones the
+/// TGA bytes need anyway. With a negative `Spread` (which scene files
+/// and the command line do not allow) every pixel calls `Associate`.
+#[inline(never)]
+fn color_row<R: Real>(
+    palette: &mut AssociativePalette,
+    colors: &[Color<R>],
+    screen_line: &mut [u8],
+    tga_line: &mut [u8],
+    last: &mut Option<([i32; 3], u8)>,
+    settings: &RenderSettings,
+    screen: &mut impl RayScreen,
+) {
+    let (tga_pixels, _) = tga_line.as_chunks_mut::<3>();
+    let cache = settings.spread >= 0;
+    let (mut valid, (mut key, mut index)) = (last.is_some(), last.unwrap_or(([0; 3], 0)));
+    for ((c, s), t) in colors.iter().zip(screen_line).zip(tga_pixels) {
+        let k = [c.r.to_c_int(), c.g.to_c_int(), c.b.to_c_int()];
+        *t = [
+            k[2].min(255) as u8,
+            k[1].min(255) as u8,
+            k[0].min(255) as u8,
+        ];
+        if !(valid && k == key) {
+            (valid, key) = (cache, k);
+            index = palette.associate(c, settings.spread, settings.search, screen);
+        }
+        *s = index;
+    }
+    *last = valid.then_some((key, index));
+}

@@ -1,0 +1,808 @@
+//! The faithful port of RAYOBJ.H / RAYOBJ.CPP: vectors, colours, spheres,
+//! planes and the light model of `Scene::Ray`.
+//!
+//! Everything here is pure: no I/O, no global state. Each operator performs
+//! exactly the floating-point operations of the listing, in the listing's
+//! order, each rounded to the [`Real`] type (`f32` is the faithful instance,
+//! `f64` the reference). Never `mul_add`, never `normalize` (which multiplies
+//! by `1/N` where the listing divides by `N`).
+
+use crate::ray::real::{c_max, c_min, Real};
+use bitflags::bitflags;
+
+bitflags! {
+    /// The four `#define`s of RAY.H, chosen at run time.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub struct Features: u8 {
+        /// `#define Diffuse`: wraps the whole light model; without it a
+        /// pixel is the ambient colour.
+        const DIFFUSE = 1;
+        /// `#define Specular`: the specular highlight (primary rays only).
+        const SPECULAR = 2;
+        /// `#define Shadow`: shadow rays towards each light.
+        const SHADOW = 4;
+        /// `#define Reflections`: mirror reflection rays.
+        const REFLECTIONS = 8;
+    }
+}
+
+impl Features {
+    /// The names used in scene files and on the command line, in RAY.H order.
+    pub const NAMES: [(&'static str, Features); 4] = [
+        ("diffuse", Features::DIFFUSE),
+        ("specular", Features::SPECULAR),
+        ("shadow", Features::SHADOW),
+        ("reflections", Features::REFLECTIONS),
+    ];
+
+    /// Parses one feature name (`diffuse`, `specular`, `shadow`, `reflections`).
+    pub fn from_feature_name(name: &str) -> Option<Features> {
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(name))
+            .map(|&(_, f)| f)
+    }
+
+    /// The names of the features in the set, in RAY.H order.
+    pub fn names(self) -> Vec<&'static str> {
+        Self::NAMES
+            .iter()
+            .filter(|(_, f)| self.contains(*f))
+            .map(|&(n, _)| n)
+            .collect()
+    }
+}
+
+/// Port of `class Vector`: an origin (`X,Y,Z`) and a direction (`dX,dY,dZ`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Vector<R> {
+    /// `X`
+    pub x: R,
+    /// `Y`
+    pub y: R,
+    /// `Z`
+    pub z: R,
+    /// `dX`
+    pub dx: R,
+    /// `dY`
+    pub dy: R,
+    /// `dZ`
+    pub dz: R,
+}
+
+impl<R: Real> Vector<R> {
+    /// Port of the `Vector` constructor.
+    #[inline(always)]
+    pub fn new(x: R, y: R, z: R, dx: R, dy: R, dz: R) -> Self {
+        Vector {
+            x,
+            y,
+            z,
+            dx,
+            dy,
+            dz,
+        }
+    }
+
+    /// Port of `Vector::Length`: `sqrt(dX*dX+dY*dY+dZ*dZ)`, summed left to right.
+    #[inline(always)]
+    pub fn length(self) -> R {
+        ((self.dx * self.dx + self.dy * self.dy) + self.dz * self.dz).sqrt()
+    }
+
+    /// Port of `Vector::operator*(Coord f)`: the direction scaled by `f`
+    /// (`f*dX`), the origin kept.
+    #[inline(always)]
+    pub fn scale(self, f: R) -> Self {
+        Vector::new(
+            self.x,
+            self.y,
+            self.z,
+            f * self.dx,
+            f * self.dy,
+            f * self.dz,
+        )
+    }
+
+    /// Port of `Vector::operator^(Coord f)`, the point `V(t)`: the origin
+    /// moved to `X + f*dX/N` (that is `(f*dX)/N`), the direction kept as it
+    /// is, NOT normalised.
+    #[inline(always)]
+    pub fn advance(self, f: R) -> Self {
+        let n = self.length();
+        Vector::new(
+            self.x + (f * self.dx) / n,
+            self.y + (f * self.dy) / n,
+            self.z + (f * self.dz) / n,
+            self.dx,
+            self.dy,
+            self.dz,
+        )
+    }
+
+    /// Port of `Vector::operator*(Vector V)`, the scalar product of the
+    /// directions: `(dX*V.dX + dY*V.dY) + dZ*V.dZ`.
+    #[inline(always)]
+    pub fn dot(self, v: Self) -> R {
+        (self.dx * v.dx + self.dy * v.dy) + self.dz * v.dz
+    }
+
+    /// Port of `Vector::operator+`: directions added, origin of `self` kept.
+    #[inline(always)]
+    pub fn plus(self, v: Self) -> Self {
+        Vector::new(
+            self.x,
+            self.y,
+            self.z,
+            self.dx + v.dx,
+            self.dy + v.dy,
+            self.dz + v.dz,
+        )
+    }
+
+    /// Port of `Vector::operator-(Vector V)`: directions subtracted, origin
+    /// of `self` kept.
+    #[inline(always)]
+    pub fn minus(self, v: Self) -> Self {
+        Vector::new(
+            self.x,
+            self.y,
+            self.z,
+            self.dx - v.dx,
+            self.dy - v.dy,
+            self.dz - v.dz,
+        )
+    }
+
+    /// Port of `Vector::operator!`, the "norm": each direction component
+    /// divided by `N` (`dX/N`), the origin kept. Not `v * (1/N)`.
+    #[inline(always)]
+    pub fn unit(self) -> Self {
+        let n = self.length();
+        Vector::new(
+            self.x,
+            self.y,
+            self.z,
+            self.dx / n,
+            self.dy / n,
+            self.dz / n,
+        )
+    }
+
+    /// Port of unary `Vector::operator-`: the direction negated.
+    #[inline(always)]
+    pub fn negated(self) -> Self {
+        Vector::new(self.x, self.y, self.z, -self.dx, -self.dy, -self.dz)
+    }
+}
+
+/// Port of `class Color`: red, green, blue as `Col`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Color<R> {
+    /// `R`
+    pub r: R,
+    /// `G`
+    pub g: R,
+    /// `B`
+    pub b: R,
+}
+
+impl<R: Real> Color<R> {
+    /// Port of the `Color` constructor.
+    #[inline(always)]
+    pub fn new(r: R, g: R, b: R) -> Self {
+        Color { r, g, b }
+    }
+
+    /// Port of `Color::operator+`.
+    #[inline(always)]
+    pub fn plus(self, c: Self) -> Self {
+        Color::new(self.r + c.r, self.g + c.g, self.b + c.b)
+    }
+
+    /// Port of `Color::operator*(Col f)`: `Color(f*R, f*G, f*B)`.
+    #[inline(always)]
+    pub fn scale(self, f: R) -> Self {
+        Color::new(f * self.r, f * self.g, f * self.b)
+    }
+
+    /// Port of `Color::GrayScale`: `Col W=0.39*R+0.50*G+0.11*B` computed in
+    /// `double` and rounded once to `Col`, then `min(255,W)`.
+    #[inline]
+    pub fn gray_scale(self) -> R {
+        let w = 0.39 * self.r.to_f64() + 0.50 * self.g.to_f64() + 0.11 * self.b.to_f64();
+        c_min(R::from_f64(255.0), R::from_f64(w))
+    }
+
+    /// The grey-mode screen and TGA byte: `ScreenLine[X] = I.GrayScale()`,
+    /// a `Col` stored in a `char`.
+    ///
+    /// As the reference compiler builds it: a computed `W` is converted at
+    /// run time (`cvttss2si`, then the low byte), but when `min(255,W)`
+    /// takes its constant branch (`W > 255`) the compiler folds
+    /// `(char)255.0f` to 127, saturating to the range of `signed char`.
+    /// So pixels brighter than 255 come out mid-grey (127), not white: a
+    /// quirk of the reference, kept because its bytes are the target.
+    #[inline]
+    pub fn gray_byte(self) -> u8 {
+        let w =
+            R::from_f64(0.39 * self.r.to_f64() + 0.50 * self.g.to_f64() + 0.11 * self.b.to_f64());
+        if R::from_f64(255.0) < w {
+            i8::MAX as u8
+        } else {
+            w.to_c_int() as u8
+        }
+    }
+
+    /// The three TGA bytes of a colour-mode pixel, B, G, R:
+    /// `TGALine[3*X] = min(255,(int) I.B)` etc., stored in a `char`.
+    #[inline]
+    pub fn tga_bgr(self) -> [u8; 3] {
+        let byte = |c: R| c_min(255, c.to_c_int()) as u8;
+        [byte(self.b), byte(self.g), byte(self.r)]
+    }
+}
+
+/// The geometry of an object: `Sphere` or `Plane` of RAYOBJ.H.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape<R> {
+    /// Port of `class Sphere`: centre (`Point::X,Y,Z`) and radius `R`.
+    Sphere {
+        /// Centre (`X,Y,Z` of the `Point` base).
+        center: [R; 3],
+        /// `Sphere::R`.
+        radius: R,
+    },
+    /// Port of `class Plane`: `A x + B y + C z + D = 0`, with `A,B,C`
+    /// stored as the `Point`'s `X,Y,Z`.
+    Plane {
+        /// `A, B, C` (the `Point`'s `X,Y,Z`): the normal, never flipped.
+        normal: [R; 3],
+        /// `Plane::D`.
+        d: R,
+    },
+}
+
+impl<R: Real> Shape<R> {
+    /// Port of `Sphere::Intersect` and `Plane::Intersect`: the ray
+    /// parameter `t` of the hit, or `NO_INTERSECTION`.
+    #[inline(always)]
+    pub fn intersect(&self, v: &Vector<R>) -> R {
+        match *self {
+            Shape::Sphere { center, radius } => sphere_intersect(center, radius, v),
+            Shape::Plane { normal, d } => plane_intersect(normal, d, v),
+        }
+    }
+
+    /// Port of `Sphere::GetNormal` (`P - centre`) and `Plane::GetNormal`
+    /// (`A,B,C`), with the origin at `P`. Not normalised.
+    #[inline(always)]
+    pub fn normal(&self, p: &Vector<R>) -> Vector<R> {
+        match *self {
+            Shape::Sphere { center, .. } => Vector::new(
+                p.x,
+                p.y,
+                p.z,
+                p.x - center[0],
+                p.y - center[1],
+                p.z - center[2],
+            ),
+            Shape::Plane { normal, .. } => {
+                Vector::new(p.x, p.y, p.z, normal[0], normal[1], normal[2])
+            }
+        }
+    }
+}
+
+/// Port of `Sphere::Intersect`.
+///
+/// `OC = centre - V.origin`; `tpp = OC*V`; `tdc2 = R*R-(OC*OC-tpp*tpp)`;
+/// a hit only if `tdc2 > 0`; `t = min(tpp-sqrt, tpp+sqrt)`, returned only if
+/// `t > 0`. A ray that starts inside the sphere has `tpp - sqrt < 0` and
+/// therefore never hits it.
+#[inline(always)]
+pub fn sphere_intersect<R: Real>(center: [R; 3], radius: R, v: &Vector<R>) -> R {
+    let oc = Vector::new(
+        center[0],
+        center[1],
+        center[2],
+        center[0] - v.x,
+        center[1] - v.y,
+        center[2] - v.z,
+    );
+    let tpp = oc.dot(*v);
+    let tdc2 = radius * radius - (oc.dot(oc) - tpp * tpp);
+    sphere_t(tpp, tdc2)
+}
+
+/// The end of `Sphere::Intersect` once `tpp` and `tdc2` are known: a hit
+/// only if `tdc2 > 0`; `t = min(tpp-sqrt, tpp+sqrt)`, returned only if
+/// `t > 0`.
+#[inline(always)]
+pub fn sphere_t<R: Real>(tpp: R, tdc2: R) -> R {
+    if tdc2 > R::ZERO {
+        let s = tdc2.sqrt();
+        let t = c_min(tpp - s, tpp + s);
+        if t > R::ZERO {
+            t
+        } else {
+            R::NO_INTERSECTION
+        }
+    } else {
+        R::NO_INTERSECTION
+    }
+}
+
+/// Port of `Plane::Intersect`.
+///
+/// `Denom = A*dX+B*dY+C*dZ`; parallel rays (`Denom == 0`) miss;
+/// `t = -(A*X+B*Y+C*Z+D)/Denom`, returned only if `t > 0`.
+#[inline(always)]
+pub fn plane_intersect<R: Real>(n: [R; 3], d: R, v: &Vector<R>) -> R {
+    let denom = (n[0] * v.dx + n[1] * v.dy) + n[2] * v.dz;
+    plane_t(-(((n[0] * v.x + n[1] * v.y) + n[2] * v.z) + d), denom)
+}
+
+/// The end of `Plane::Intersect` once the numerator `num =
+/// -(A*X+B*Y+C*Z+D)` and `Denom` are known: parallel rays (`Denom == 0`)
+/// miss; `t = num/Denom`, returned only if `t > 0`.
+#[inline(always)]
+pub fn plane_t<R: Real>(num: R, denom: R) -> R {
+    if denom == R::ZERO {
+        return R::NO_INTERSECTION;
+    }
+    let t = num / denom;
+    if t > R::ZERO {
+        t
+    } else {
+        R::NO_INTERSECTION
+    }
+}
+
+/// Port of `class Point` and its descendants: one object of the scene with
+/// its material (the constructor arguments of `Sphere` / `Plane`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Object<R> {
+    /// Sphere or plane.
+    pub shape: Shape<R>,
+    /// `Point::C`, the object colour (used by the diffuse term).
+    pub color: Color<R>,
+    /// `Rd`, diffuse reflection factor (default 0.9).
+    pub rd: R,
+    /// `Rs`, specular reflection factor (default 0).
+    pub rs: R,
+    /// `Rr`, reflection factor (default 0).
+    pub rr: R,
+    /// `MaxRef`, maximum number of reflections (default 0).
+    pub max_ref: i32,
+    /// `MakeShadow`: whether the object casts shadows (default true).
+    pub make_shadow: bool,
+}
+
+/// A light: the origin of the `Vector` passed to `Scene::AddLight` (its
+/// direction is never used) and `LightColor`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light<R> {
+    /// `LightV[i].X, .Y, .Z`.
+    pub position: [R; 3],
+    /// `LightColor[i]`.
+    pub color: Color<R>,
+}
+
+/// `MAX_LIGHT` of RAYOBJ.H.
+pub const MAX_LIGHT: usize = 10;
+
+/// Watches `Scene::Ray` and `Scene::ClosestIntersect` at work, for tools
+/// that explain a pixel (`vesaray inspect`).
+///
+/// Every method has an empty default; [`NoObserver`] keeps them all, so
+/// [`World::ray`] compiles to the plain port. Observers receive values the
+/// port has already computed and cannot change them.
+pub trait TraceObserver<R: Real> {
+    /// `Scene::Ray(N, V, f, I)` was entered with depth `n`, ray `v` and
+    /// factor `f`.
+    #[inline(always)]
+    fn ray(&mut self, _n: i32, _v: &Vector<R>, _f: R) {}
+    /// One `Intersect` call of `ClosestIntersect`: object `object` (index
+    /// in declaration order) answered `t` (`NO_INTERSECTION` for a miss).
+    /// `shadow` is the `ClosestIntersect` flag: objects without
+    /// `MakeShadow` are not tested then.
+    #[inline(always)]
+    fn intersect(&mut self, _shadow: bool, _object: usize, _t: R) {}
+    /// `ClosestIntersect` returned `tmin` and `ObjectMin`.
+    #[inline(always)]
+    fn closest(&mut self, _shadow: bool, _tmin: R, _object: Option<usize>) {}
+    /// The hit point `P = V^t` and the unit normal `Un = !GetNormal(P)`.
+    #[inline(always)]
+    fn surface(&mut self, _object: usize, _p: &Vector<R>, _un: &Vector<R>) {}
+    /// Light `light` begins: `Us`, from `P` to the light, unnormalised.
+    #[inline(always)]
+    fn light(&mut self, _light: usize, _us: &Vector<R>) {}
+    /// The shadow test of the current light: the shadow ray `(!Us)^0.01`
+    /// (its `ClosestIntersect` was reported just before), `Dist = |Us|`,
+    /// and whether the light reaches `P`.
+    #[inline(always)]
+    fn shadow(&mut self, _ray: &Vector<R>, _dist: R, _lit: bool) {}
+    /// The diffuse term: `Diff = (!Us)*Un`, the colour added
+    /// (`((C*f)*Rd)*max(0,Diff)`) and `I` after the addition.
+    #[inline(always)]
+    fn diffuse(&mut self, _diff: R, _added: &Color<R>, _i: &Color<R>) {}
+    /// The specular term: `Ur`, `Spec = (!Ur)*(-V)`, the colour added
+    /// (`((LightColor*f)*Rs)*pow(max(0,Spec),20)`) and `I` after it.
+    #[inline(always)]
+    fn specular(&mut self, _ur: &Vector<R>, _spec: R, _added: &Color<R>, _i: &Color<R>) {}
+    /// A reflection ray `Uw` (already moved by `^0.01`) is about to be
+    /// traced with factor `f*Rr`.
+    #[inline(always)]
+    fn reflection(&mut self, _uw: &Vector<R>, _f: R) {}
+    /// `Scene::Ray` of depth `n` returned; `i` is `I` now.
+    #[inline(always)]
+    fn ray_done(&mut self, _n: i32, _i: &Color<R>) {}
+}
+
+/// The observer that watches nothing: plain rendering.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl<R: Real> TraceObserver<R> for NoObserver {}
+
+/// The geometry and light model of `class Scene`, ready to trace:
+/// camera, ambient, lights and objects in declaration order (the order of
+/// RAYOBJ.CPP's linked list, which decides ties).
+#[derive(Debug, Clone, PartialEq)]
+pub struct World<R> {
+    /// `CameraX, CameraY, CameraZ`.
+    pub camera: [R; 3],
+    /// `Ambient`.
+    pub ambient: Color<R>,
+    /// `LightV` / `LightColor`, at most [`MAX_LIGHT`].
+    pub lights: Vec<Light<R>>,
+    /// The linked list of `Point`s from `Head` to `Trail`.
+    pub objects: Vec<Object<R>>,
+    /// RAY.H's switches.
+    pub features: Features,
+}
+
+impl<R: Real> World<R> {
+    /// Port of `Scene::ClosestIntersect`: the smallest `t` over the objects
+    /// in declaration order (only shadow casters when `shadow` is set), with
+    /// `t < tmin && t > 0`, so the first declared object wins ties. Returns
+    /// `(tmin, index of ObjectMin)`.
+    #[inline]
+    pub fn closest_intersect(&self, v: &Vector<R>, shadow: bool) -> (R, Option<usize>) {
+        self.closest_intersect_observed(v, shadow, &mut NoObserver)
+    }
+
+    /// [`closest_intersect`](Self::closest_intersect), reporting each
+    /// `Intersect` call and the result to `obs`. The same operations in
+    /// the same order: with [`NoObserver`] it compiles to the same code.
+    #[inline(always)]
+    pub fn closest_intersect_observed<O: TraceObserver<R>>(
+        &self,
+        v: &Vector<R>,
+        shadow: bool,
+        obs: &mut O,
+    ) -> (R, Option<usize>) {
+        let mut tmin = R::NO_INTERSECTION;
+        let mut hit = None;
+        for (i, object) in self.objects.iter().enumerate() {
+            if !shadow || object.make_shadow {
+                let t = object.shape.intersect(v);
+                obs.intersect(shadow, i, t);
+                if t < tmin && t > R::ZERO {
+                    tmin = t;
+                    hit = Some(i);
+                }
+            }
+        }
+        obs.closest(shadow, tmin, hit);
+        (tmin, hit)
+    }
+
+    /// Port of `Scene::Ray(N, V, f, I)`: adds to `i` the light that ray `v`
+    /// carries at recursion depth `n` with attenuation `f`.
+    #[inline]
+    pub fn ray(&self, n: i32, v: Vector<R>, f: R, i: &mut Color<R>) {
+        self.ray_observed(n, v, f, i, &mut NoObserver);
+    }
+
+    /// [`ray`](Self::ray), telling `obs` every step: the intersection
+    /// tests, the hit point and normal, each light's shadow ray, `Diff`,
+    /// `Spec` and the colour added, and each reflection ray (recursively).
+    ///
+    /// The observer only looks: every floating-point operation of the
+    /// port is performed exactly as in [`ray`](Self::ray) (which is this
+    /// function with [`NoObserver`]), in the same order.
+    pub fn ray_observed<O: TraceObserver<R>>(
+        &self,
+        n: i32,
+        v: Vector<R>,
+        f: R,
+        i: &mut Color<R>,
+        obs: &mut O,
+    ) {
+        obs.ray(n, &v, f);
+        self.ray_body(n, v, f, i, obs);
+        obs.ray_done(n, i);
+    }
+
+    /// The body of `Scene::Ray`, between the observer's `ray` and
+    /// `ray_done` events.
+    #[inline(always)]
+    fn ray_body<O: TraceObserver<R>>(
+        &self,
+        n: i32,
+        v: Vector<R>,
+        f: R,
+        i: &mut Color<R>,
+        obs: &mut O,
+    ) {
+        let (t, hit) = self.closest_intersect_observed(&v, false, obs);
+        let Some(index) = hit else { return };
+        if !self.features.contains(Features::DIFFUSE) {
+            return;
+        }
+        let object = &self.objects[index];
+        let p = v.advance(t);
+        let un = object.shape.normal(&p).unit();
+        obs.surface(index, &p, &un);
+        let offset = R::from_f64(0.01);
+        for (l, light) in self.lights.iter().enumerate() {
+            let us = Vector::new(
+                p.x,
+                p.y,
+                p.z,
+                light.position[0] - p.x,
+                light.position[1] - p.y,
+                light.position[2] - p.z,
+            );
+            obs.light(l, &us);
+            if self.features.contains(Features::SHADOW) {
+                let shadow_ray = us.unit().advance(offset);
+                let (tshadow, blocker) = self.closest_intersect_observed(&shadow_ray, true, obs);
+                let dist = us.length();
+                let lit = blocker.is_none() || tshadow > dist;
+                obs.shadow(&shadow_ray, dist, lit);
+                if !lit {
+                    continue;
+                }
+            }
+            let diff = us.unit().dot(un);
+            let added = object
+                .color
+                .scale(f)
+                .scale(object.rd)
+                .scale(c_max(R::ZERO, diff));
+            *i = i.plus(added);
+            obs.diffuse(diff, &added, i);
+            if self.features.contains(Features::SPECULAR) && n == 0 && object.rs > R::ZERO {
+                let ur = un.scale(R::from_f64(2.0)).scale(us.dot(un)).minus(us);
+                let spec = ur.unit().dot(v.negated());
+                let added = light
+                    .color
+                    .scale(f)
+                    .scale(object.rs)
+                    .scale(c_max(R::ZERO, spec).pow20());
+                *i = i.plus(added);
+                obs.specular(&ur, spec, &added, i);
+            }
+        }
+        if self.features.contains(Features::REFLECTIONS)
+            && n < object.max_ref
+            && object.rr > R::ZERO
+        {
+            let uw = un
+                .negated()
+                .scale(R::from_f64(2.0))
+                .scale(v.dot(un))
+                .plus(v)
+                .advance(offset);
+            let fr = f * object.rr;
+            obs.reflection(&uw, fr);
+            self.ray_observed(n + 1, uw, fr, i, obs);
+        }
+    }
+
+    /// The primary ray of `RayTrace` for screen column `x` and world height
+    /// `z` (`Z` runs from `GetMaxY` down to 1): `!Vector(Camera,
+    /// X-CameraX, 0-CameraY, Z-CameraZ)`.
+    #[inline]
+    pub fn primary_ray(&self, x: i32, z: i32) -> Vector<R> {
+        let [cx, cy, cz] = self.camera;
+        Vector::new(
+            cx,
+            cy,
+            cz,
+            R::from_i32(x) - cx,
+            R::ZERO - cy,
+            R::from_i32(z) - cz,
+        )
+        .unit()
+    }
+
+    /// The true colour of one pixel: `Color I=Ambient; Ray(0,!V,1.0,I);`.
+    #[inline]
+    pub fn pixel(&self, x: i32, z: i32) -> Color<R> {
+        let mut i = self.ambient;
+        self.ray(0, self.primary_ray(x, z), R::ONE, &mut i);
+        i
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f32, y: f32, z: f32, dx: f32, dy: f32, dz: f32) -> Vector<f32> {
+        Vector::new(x, y, z, dx, dy, dz)
+    }
+
+    #[test]
+    fn unit_divides_where_normalize_multiplies() {
+        // `!V` divides each component by N; glam's normalize multiplies by
+        // 1/N. Find a direction where the two differ and check we divide.
+        let mut found = false;
+        for k in 1..200 {
+            let d = v(0.0, 0.0, 0.0, k as f32 * 0.37 + 1.0, -3.0, 7.1);
+            let n = d.length();
+            let u = d.unit();
+            assert_eq!(u.dx, d.dx / n);
+            assert_eq!(u.dy, d.dy / n);
+            assert_eq!(u.dz, d.dz / n);
+            let g = glam::Vec3::new(d.dx, d.dy, d.dz).normalize();
+            if g.x != u.dx || g.y != u.dy || g.z != u.dz {
+                found = true;
+            }
+        }
+        assert!(found, "normalize() and division never differed");
+    }
+
+    #[test]
+    fn advance_keeps_direction_unnormalised() {
+        let w = v(1.0, 2.0, 3.0, 0.0, 0.0, 10.0).advance(0.01);
+        assert_eq!((w.dx, w.dy, w.dz), (0.0, 0.0, 10.0));
+        assert_eq!(w.z, 3.0 + (0.01f32 * 10.0) / 10.0);
+    }
+
+    #[test]
+    fn vector_ops_keep_left_origin() {
+        let a = v(1.0, 2.0, 3.0, 1.0, 1.0, 1.0);
+        let b = v(9.0, 9.0, 9.0, 2.0, 3.0, 4.0);
+        assert_eq!(a.plus(b), v(1.0, 2.0, 3.0, 3.0, 4.0, 5.0));
+        assert_eq!(a.minus(b), v(1.0, 2.0, 3.0, -1.0, -2.0, -3.0));
+        assert_eq!(a.scale(2.0), v(1.0, 2.0, 3.0, 2.0, 2.0, 2.0));
+        assert_eq!(a.negated(), v(1.0, 2.0, 3.0, -1.0, -1.0, -1.0));
+    }
+
+    #[test]
+    fn dot_sums_left_to_right() {
+        // (1e8 + -1e8) + 1 = 1, whereas 1e8 + (-1e8 + 1) = 0 in f32.
+        let a = v(0.0, 0.0, 0.0, 1e8, -1e8, 1.0);
+        let one = v(0.0, 0.0, 0.0, 1.0, 1.0, 1.0);
+        assert_eq!(a.dot(one), 1.0);
+    }
+
+    #[test]
+    fn ray_starting_inside_sphere_never_hits_it() {
+        let r = v(0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
+        assert_eq!(sphere_intersect([0.0, 0.0, 0.0], 5.0, &r), f32::INFINITY);
+        // From outside, the near side is hit.
+        let r = v(-10.0, 0.0, 0.0, 1.0, 0.0, 0.0);
+        assert_eq!(sphere_intersect([0.0, 0.0, 0.0], 5.0, &r), 5.0);
+        // Behind the observer: no hit.
+        let r = v(10.0, 0.0, 0.0, 1.0, 0.0, 0.0);
+        assert_eq!(sphere_intersect([0.0, 0.0, 0.0], 5.0, &r), f32::INFINITY);
+    }
+
+    #[test]
+    fn tangent_ray_misses_sphere() {
+        // tdc2 == 0 is not a hit (strict `tdc2 > 0`).
+        let r = v(-10.0, 5.0, 0.0, 1.0, 0.0, 0.0);
+        assert_eq!(sphere_intersect([0.0, 0.0, 0.0], 5.0, &r), f32::INFINITY);
+    }
+
+    #[test]
+    fn plane_parallel_ray_misses_and_normal_is_never_flipped() {
+        let r = v(0.0, 0.0, 5.0, 1.0, 0.0, 0.0);
+        assert_eq!(plane_intersect([0.0, 0.0, 1.0], 0.0, &r), f32::INFINITY);
+        let down = v(0.0, 0.0, 5.0, 0.0, 0.0, -1.0);
+        assert_eq!(plane_intersect([0.0, 0.0, 1.0], 0.0, &down), 5.0);
+        let plane: Shape<f32> = Shape::Plane {
+            normal: [0.0, 0.0, 1.0],
+            d: 0.0,
+        };
+        let n = plane.normal(&v(0.0, 0.0, -3.0, 0.0, 0.0, 0.0));
+        assert_eq!((n.dx, n.dy, n.dz), (0.0, 0.0, 1.0));
+    }
+
+    fn sphere(x: f32, radius: f32, make_shadow: bool) -> Object<f32> {
+        Object {
+            shape: Shape::Sphere {
+                center: [x, 10.0, 0.0],
+                radius,
+            },
+            color: Color::new(100.0, 0.0, 0.0),
+            rd: 0.9,
+            rs: 0.0,
+            rr: 0.0,
+            max_ref: 0,
+            make_shadow,
+        }
+    }
+
+    #[test]
+    fn closest_intersect_first_declared_wins_ties() {
+        let world = World {
+            camera: [0.0, 0.0, 0.0],
+            ambient: Color::default(),
+            lights: vec![],
+            objects: vec![sphere(0.0, 2.0, true), sphere(0.0, 2.0, true)],
+            features: Features::all(),
+        };
+        let r = v(0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+        assert_eq!(world.closest_intersect(&r, false), (8.0, Some(0)));
+    }
+
+    #[test]
+    fn shadow_test_skips_objects_without_make_shadow() {
+        let world = World {
+            camera: [0.0, 0.0, 0.0],
+            ambient: Color::default(),
+            lights: vec![],
+            objects: vec![sphere(0.0, 2.0, false), sphere(0.0, 3.0, true)],
+            features: Features::all(),
+        };
+        let r = v(0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+        assert_eq!(world.closest_intersect(&r, false).1, Some(1));
+        assert_eq!(world.closest_intersect(&r, true), (7.0, Some(1)));
+    }
+
+    #[test]
+    fn without_diffuse_a_pixel_is_the_ambient() {
+        let mut world = World {
+            camera: [0.0, 0.0, 0.0],
+            ambient: Color::new(1.0, 2.0, 3.0),
+            lights: vec![Light {
+                position: [0.0, 0.0, 0.0],
+                color: Color::new(200.0, 200.0, 200.0),
+            }],
+            objects: vec![sphere(0.0, 2.0, true)],
+            features: Features::all() - Features::DIFFUSE,
+        };
+        let r = v(0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+        let mut i = world.ambient;
+        world.ray(0, r, 1.0, &mut i);
+        assert_eq!(i, Color::new(1.0, 2.0, 3.0));
+        world.features = Features::all();
+        let mut i = world.ambient;
+        world.ray(0, r, 1.0, &mut i);
+        assert!(i.r > 1.0);
+    }
+
+    #[test]
+    fn tga_bytes_clamp_and_truncate() {
+        let c = Color::new(300.7f32, 254.9, 0.2);
+        assert_eq!(c.tga_bgr(), [0, 254, 255]);
+    }
+
+    #[test]
+    fn gray_scale_is_computed_in_double() {
+        let c = Color::new(100.0f32, 50.0, 10.0);
+        let w = (0.39 * 100.0 + 0.50 * 50.0 + 0.11 * 10.0) as f32;
+        assert_eq!(c.gray_scale(), w);
+        assert_eq!(c.gray_byte(), w as u8);
+        // The constant branch of min(255,W) folds to (char)255.0f == 127.
+        assert_eq!(Color::new(1000.0f32, 1000.0, 1000.0).gray_byte(), 127);
+        // A computed value of 200 keeps its low byte.
+        assert_eq!(Color::new(200.0f32, 200.0, 200.0).gray_byte(), 200);
+    }
+
+    #[test]
+    fn feature_names_round_trip() {
+        for (name, f) in Features::NAMES {
+            assert_eq!(Features::from_feature_name(name), Some(f));
+        }
+        assert_eq!(Features::all().names().len(), 4);
+        assert_eq!(Features::from_feature_name("glossy"), None);
+    }
+}

@@ -1,0 +1,276 @@
+//! A whole run of RAY with its output files: what `vesaray render` does.
+//!
+//! The run is `RayTrace` as the original runs it when given a file name
+//! (no key wait, no palette display), on RAYSVGA over the card model.
+//! Every output file is created before tracing starts (after checking
+//! that none of them is an input or another output) and they are renamed
+//! into place together, only when the whole run has succeeded.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use image::codecs::png::PngEncoder;
+use image::{ExtendedColorType, ImageEncoder};
+
+use crate::paths::engine::Engine;
+use crate::ray::raytrace::{ray_trace, Ending, KeepTrueColor, RayTraceError, RunSummary, TgaRows};
+use crate::ray::real::Real;
+use crate::ray::trace::World;
+use crate::ray::{Capture, RayScreen, RaySvga};
+use crate::run::output::{commit_all, OutputError, PendingFile, Plan, PlanError};
+use crate::scene::Scene;
+use crate::tga;
+use crate::vesa::screen::capture_frame;
+use crate::vesa::CardConfig;
+
+/// The files a run writes (each optional).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Outputs {
+    /// The TGA file (type 2, or type 1 in grey mode).
+    pub tga: Option<PathBuf>,
+    /// The true-colour image as PNG (`min(255,(int)I)` per channel).
+    pub png: Option<PathBuf>,
+    /// What the screen shows (VRAM through the DAC) as PNG.
+    pub screen_png: Option<PathBuf>,
+    /// The displayed page of video memory.
+    pub vram: Option<PathBuf>,
+    /// The DAC's 768 six-bit values.
+    pub dac: Option<PathBuf>,
+}
+
+impl Outputs {
+    /// The files asked for, with the option that names each.
+    pub fn named(&self) -> Vec<(&'static str, &PathBuf)> {
+        [
+            ("--tga", &self.tga),
+            ("--png", &self.png),
+            ("--screen-png", &self.screen_png),
+            ("--vram", &self.vram),
+            ("--dac", &self.dac),
+        ]
+        .into_iter()
+        .filter_map(|(name, p)| p.as_ref().map(|p| (name, p)))
+        .collect()
+    }
+
+    /// The plan of a run writing these files and reading `inputs` (what
+    /// each is, its path).
+    pub fn plan(&self, inputs: &[(&str, &Path)]) -> Plan {
+        let mut plan = Plan::new();
+        for (what, path) in inputs {
+            plan.input(*what, path);
+        }
+        for (option, path) in self.named() {
+            plan.output(option, path);
+        }
+        plan
+    }
+}
+
+/// Why a run failed. [`exit_code`](RenderError::exit_code) says how the
+/// command line reports it.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The run could not start or went wrong in the emulated program.
+    #[error(transparent)]
+    Run(#[from] RayTraceError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// An output is an input or another output, or cannot be created.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// Encoding a PNG failed.
+    #[error("{path}: {message}")]
+    Png {
+        /// The PNG file.
+        path: PathBuf,
+        /// The encoder's message.
+        message: String,
+    },
+}
+
+impl RenderError {
+    /// 2 for bad input (the mode cannot be set, an impossible palette), 1
+    /// for I/O failures.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            RenderError::Run(RayTraceError::Tga(_)) => 1,
+            RenderError::Run(_) => 2,
+            RenderError::Output(_) | RenderError::Png { .. } => 1,
+            RenderError::Plan(e) => i32::from(e.exit_code()),
+        }
+    }
+}
+
+/// What a finished run leaves.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// `Colors used : N`.
+    pub summary: RunSummary,
+    /// The screen just before `VESA_Close`.
+    pub capture: Capture,
+    /// The true-colour image, R,G,B, if it was asked for.
+    pub true_color: Option<Vec<u8>>,
+}
+
+/// Runs `RayTrace` for `scene` in float type `R` on `screen`, with the
+/// TGA rows going to `tga`.
+pub fn trace_on<R: Real, S: RayScreen>(
+    scene: &Scene,
+    screen: &mut S,
+    tga: &mut impl TgaRows,
+    keep_true_color: bool,
+    ending: Ending,
+) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
+    let world: World<R> = scene.world();
+    let mut rows = KeepTrueColor {
+        inner: &mut &world,
+        rgb: keep_true_color.then(Vec::new),
+    };
+    let summary = ray_trace(&scene.render, &mut rows, screen, tga, ending)?;
+    Ok((summary, rows.rgb))
+}
+
+/// Renders `scene` on a card built as `card`, writing `outputs`, with the
+/// default engine (the fast path, byte-identical to the faithful port).
+pub fn render(scene: &Scene, card: CardConfig, outputs: &Outputs) -> Result<Rendered, RenderError> {
+    render_with(scene, card, outputs, &Engine::default())
+}
+
+/// [`render`] with the tracer chosen by `engine` (`--faithful`,
+/// `--precision`, `--threads`).
+pub fn render_with(
+    scene: &Scene,
+    card: CardConfig,
+    outputs: &Outputs,
+    engine: &Engine,
+) -> Result<Rendered, RenderError> {
+    render_reading(scene, card, &[], outputs, engine)
+}
+
+/// [`render_with`] for a run that read `inputs` (what each is, its path:
+/// `("the scene file", path)`): no output may be one of them or another
+/// output, which is checked before anything is written.
+pub fn render_reading(
+    scene: &Scene,
+    card: CardConfig,
+    inputs: &[(&str, &Path)],
+    outputs: &Outputs,
+    engine: &Engine,
+) -> Result<Rendered, RenderError> {
+    // Every output is opened before the run starts: an unwritable path
+    // fails at once, and nothing is renamed into place unless all succeed.
+    let mut files = outputs.plan(inputs).open()?;
+    let tga_file = files.take("--tga");
+    let mut png_file = files.take("--png");
+    let mut screen_file = files.take("--screen-png");
+    let mut vram_file = files.take("--vram");
+    let mut dac_file = files.take("--dac");
+
+    let mut svga = RaySvga::new(card);
+    let (width, height) = scene.render.resolution();
+    let kind = tga::Kind::for_bw(scene.render.bw);
+    let (summary, true_color, tga_file) = match tga_file {
+        Some(file) => {
+            let path = file.path().to_path_buf();
+            let mut writer =
+                tga::Writer::new(file, kind, width, height).map_err(|e| OutputError {
+                    path: path.clone(),
+                    source: e,
+                })?;
+            let (summary, rgb) = engine
+                .trace(
+                    scene,
+                    &mut svga,
+                    &mut writer,
+                    outputs.png.is_some(),
+                    Ending::File,
+                )
+                .map_err(|e| match e {
+                    RayTraceError::Tga(source) => RenderError::Output(OutputError {
+                        path: path.clone(),
+                        source,
+                    }),
+                    e => RenderError::Run(e),
+                })?;
+            let file = writer
+                .finish()
+                .map_err(|source| OutputError { path, source })?;
+            (summary, rgb, Some(file))
+        }
+        None => {
+            let (summary, rgb) = engine.trace(
+                scene,
+                &mut svga,
+                &mut (),
+                outputs.png.is_some(),
+                Ending::File,
+            )?;
+            (summary, rgb, None)
+        }
+    };
+    let capture = svga
+        .take_capture()
+        .expect("RayTrace always closes the screen");
+
+    // Every file is written in full before any is put into place.
+    if let (Some(file), Some(rgb)) = (png_file.as_mut(), &true_color) {
+        encode_png(file, rgb, width as u32, height as u32)?;
+    }
+    if let Some(file) = screen_file.as_mut() {
+        let frame = capture_frame(&capture);
+        encode_png(
+            file,
+            &frame.to_rgb(),
+            frame.width as u32,
+            frame.height as u32,
+        )?;
+    }
+    if let Some(file) = vram_file.as_mut() {
+        file.write_all(&capture.vram).map_err(|e| file.error(e))?;
+    }
+    if let Some(file) = dac_file.as_mut() {
+        let bytes: Vec<u8> = capture.dac.iter().flatten().copied().collect();
+        file.write_all(&bytes).map_err(|e| file.error(e))?;
+    }
+    commit_all(
+        [tga_file, png_file, screen_file, vram_file, dac_file]
+            .into_iter()
+            .flatten(),
+    )?;
+    Ok(Rendered {
+        summary,
+        capture,
+        true_color,
+    })
+}
+
+/// Encodes R,G,B bytes as a PNG into `file` and commits it.
+pub fn write_png(
+    mut file: PendingFile,
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+) -> Result<(), RenderError> {
+    encode_png(&mut file, rgb, width, height)?;
+    file.commit()?;
+    Ok(())
+}
+
+/// Encodes R,G,B bytes as a PNG into `file` (not committed: see
+/// [`commit_all`]).
+pub fn encode_png(
+    file: &mut PendingFile,
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+) -> Result<(), RenderError> {
+    let path = file.path().to_path_buf();
+    PngEncoder::new(file)
+        .write_image(rgb, width, height, ExtendedColorType::Rgb8)
+        .map_err(|e| RenderError::Png {
+            path,
+            message: e.to_string(),
+        })
+}

@@ -1,0 +1,896 @@
+//! Scene files (TOML, DESIGN section 7) and the built-in Figure 1 scene.
+//!
+//! A scene holds what RAY1.CPP's `main` passes to the `Scene`, `AddLight`,
+//! `Sphere`, `Plane` constructors and to `RayTrace`. Numbers are kept as
+//! read (`f64`) and rounded once to the tracer's float type by
+//! [`Scene::world`], as C++ converts its double literals.
+
+pub mod quote;
+
+use std::io::Read;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use serde::de::{self, Deserializer};
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::ray::palette::AssociativePalette;
+use crate::ray::real::Real;
+use crate::ray::trace::{Color, Features, Light, Object, Shape, World, MAX_LIGHT};
+use crate::scene::quote::{quote, sanitize};
+use crate::vesa::VesaMode;
+
+/// `RayTrace`'s arguments and RAY.H's constants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// `Mode` (its resolution gives `GetMaxX`, `GetMaxY`).
+    pub mode: u16,
+    /// `BW`: grey scale and a type-1 TGA.
+    pub bw: bool,
+    /// `Spread`.
+    pub spread: i32,
+    /// `Search`.
+    pub search: i32,
+    /// RAY.H's `#define`s.
+    pub features: Features,
+    /// `A`.
+    pub palette_size: usize,
+    /// `A0`.
+    pub visibility: usize,
+}
+
+impl Default for RenderSettings {
+    /// The original's defaults: mode 0x101, colour, `Spread=0`, `Search=1`
+    /// (RayTrace's default arguments), all four features, `A=63`, `A0=10`.
+    fn default() -> Self {
+        RenderSettings {
+            mode: 0x101,
+            bw: false,
+            spread: 0,
+            search: 1,
+            features: Features::all(),
+            palette_size: AssociativePalette::DEFAULT_A,
+            visibility: AssociativePalette::DEFAULT_A0,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The VESA mode and its resolution.
+    pub fn vesa_mode(&self) -> Option<VesaMode> {
+        VesaMode::find(self.mode).filter(|m| m.number == self.mode)
+    }
+
+    /// `(GetMaxX, GetMaxY)`.
+    pub fn resolution(&self) -> (u16, u16) {
+        self.vesa_mode()
+            .map(|m| (m.width, m.height))
+            .unwrap_or((0, 0))
+    }
+}
+
+/// The geometry of an object as read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShapeDesc {
+    /// `Sphere(x, y, z, r, ...)`.
+    Sphere {
+        /// Centre.
+        center: [f64; 3],
+        /// Radius.
+        radius: f64,
+    },
+    /// `Plane(a, b, c, d, ...)`.
+    Plane {
+        /// `A, B, C`.
+        normal: [f64; 3],
+        /// `D`.
+        d: f64,
+    },
+}
+
+/// One object as read: shape and the constructor's material arguments.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectDesc {
+    /// Sphere or plane.
+    pub shape: ShapeDesc,
+    /// Colour.
+    pub color: [f64; 3],
+    /// `rd` (default 0.9).
+    pub rd: f64,
+    /// `rs` (default 0).
+    pub rs: f64,
+    /// `rr` (default 0).
+    pub rr: f64,
+    /// `maxref` (default 0).
+    pub max_ref: i32,
+    /// `makeshadow` (default true).
+    pub make_shadow: bool,
+}
+
+/// One light as read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LightDesc {
+    /// Position.
+    pub position: [f64; 3],
+    /// Colour.
+    pub color: [f64; 3],
+}
+
+/// A whole scene: what RAY1.CPP's `main` sets up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Camera position.
+    pub camera: [f64; 3],
+    /// Ambient colour.
+    pub ambient: [f64; 3],
+    /// Lights, at most 10.
+    pub lights: Vec<LightDesc>,
+    /// Objects in declaration order.
+    pub objects: Vec<ObjectDesc>,
+    /// `RayTrace`'s arguments.
+    pub render: RenderSettings,
+}
+
+/// The largest `max_ref` a scene may ask for: every level is one
+/// recursive call of `Scene::Ray`, and far deeper recursion would exhaust
+/// the stack (the original's too) long before a pixel changed.
+pub const MAX_REF_LIMIT: i32 = 1000;
+
+/// The largest scene file read, in bytes: 64 MiB (a scene of 10,000
+/// spheres is about 1 MB). A larger file, or a device that never ends
+/// (`/dev/zero`), is refused once this much has been read.
+pub const MAX_SCENE_BYTES: u64 = 64 * 1024 * 1024;
+
+/// An error in a scene file: where and what.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scene file: {message}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        message: String,
+    },
+    /// The file is larger than [`MAX_SCENE_BYTES`].
+    #[error("{path}: the scene file is larger than {} MiB, the limit of a scene file", limit >> 20)]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit in bytes ([`MAX_SCENE_BYTES`]).
+        limit: u64,
+    },
+    /// The file is not a valid scene; `line` and `column` are 1-based.
+    #[error("{file}:{line}:{column}: {message}")]
+    Invalid {
+        /// The file name as given.
+        file: String,
+        /// Line of the error.
+        line: usize,
+        /// Column of the error.
+        column: usize,
+        /// What was wrong.
+        message: String,
+    },
+}
+
+/// Why a render setting is not acceptable (used for scene keys and
+/// command-line options alike).
+pub fn check_mode(mode: i64) -> Result<u16, String> {
+    match u16::try_from(mode).ok().and_then(VesaMode::find) {
+        Some(m) if m.number as i64 == mode => {
+            if m.colors() == 256 {
+                Ok(m.number)
+            } else {
+                Err(format!(
+                    "mode {mode:#x} is a 16-colour mode; RAY draws only in the 256-colour modes 0x100, 0x101, 0x103, 0x105, 0x107"
+                ))
+            }
+        }
+        _ => Err(format!(
+            "mode {mode:#x} is not a VESA mode 0x100-0x107 (RAY draws in 0x100, 0x101, 0x103, 0x105, 0x107)"
+        )),
+    }
+}
+
+/// Parses a feature list (`diffuse`, `specular`, `shadow`, `reflections`;
+/// `all` and `none` as shorthands).
+pub fn parse_features<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<Features, String> {
+    let mut f = Features::empty();
+    for name in names {
+        let name = name.trim();
+        match name {
+            "" | "none" => continue,
+            "all" => {
+                f = Features::all();
+                continue;
+            }
+            _ => {}
+        }
+        f |= Features::from_feature_name(name).ok_or_else(|| {
+            format!(
+                "unknown feature `{}`, expected diffuse, specular, shadow or reflections",
+                quote(name)
+            )
+        })?;
+    }
+    Ok(f)
+}
+
+/// A number: a TOML integer or float, read as `f64`.
+#[derive(Debug, Clone, Copy)]
+struct Num(f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl de::Visitor<'_> for V {
+            type Value = Num;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num, E> {
+                if v.is_finite() {
+                    Ok(Num(v))
+                } else {
+                    Err(E::custom(format!("{v} is not a finite number")))
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+type Triple = Spanned<[Num; 3]>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileScene {
+    camera: Triple,
+    ambient: Triple,
+    #[serde(default)]
+    render: Option<FileRender>,
+    #[serde(default)]
+    light: Vec<Spanned<FileLight>>,
+    /// `None` when the file has no `object` key at all (see
+    /// [`read_in_pieces`]).
+    #[serde(default)]
+    object: Option<Vec<Spanned<FileObject>>>,
+}
+
+/// A piece of a scene file from one `[[object]]` header on: objects only.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileObjects {
+    object: Vec<Spanned<FileObject>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileRender {
+    mode: Option<Spanned<i64>>,
+    bw: Option<bool>,
+    spread: Option<Spanned<i64>>,
+    search: Option<Spanned<i64>>,
+    features: Option<Spanned<Vec<Spanned<String>>>>,
+    palette_size: Option<Spanned<i64>>,
+    visibility: Option<Spanned<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileLight {
+    position: Triple,
+    color: Triple,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileObject {
+    kind: Spanned<String>,
+    center: Option<Triple>,
+    radius: Option<Spanned<Num>>,
+    normal: Option<Triple>,
+    d: Option<Spanned<Num>>,
+    color: Triple,
+    rd: Option<Num>,
+    rs: Option<Num>,
+    rr: Option<Num>,
+    max_ref: Option<Spanned<i64>>,
+    make_shadow: Option<bool>,
+}
+
+fn triple(t: &Triple) -> [f64; 3] {
+    let v = t.get_ref();
+    [v[0].0, v[1].0, v[2].0]
+}
+
+/// The error at byte range `span` (the start of the file without one) of
+/// `src`, which `file` names.
+fn invalid(src: &str, file: &str, span: Option<Range<usize>>, message: String) -> SceneError {
+    let (line, column) = line_column(src, span.map_or(0, |s| s.start));
+    SceneError::Invalid {
+        file: file.to_string(),
+        line,
+        column,
+        message,
+    }
+}
+
+/// The error of a file `bytes` that is not UTF-8 (as `error` says):
+/// at the line and column of the first bad byte.
+fn not_utf8(bytes: &[u8], error: std::str::Utf8Error, file: &str) -> SceneError {
+    let at = error.valid_up_to();
+    let valid = String::from_utf8_lossy(&bytes[..at]);
+    let message = match error.error_len() {
+        Some(_) => format!(
+            "the file is not UTF-8 text (byte {at}, 0x{:02X}, is not part of a UTF-8 character)",
+            bytes[at]
+        ),
+        None => format!("the file is not UTF-8 text (it ends inside a character, at byte {at})"),
+    };
+    invalid(&valid, file, Some(at..at), message)
+}
+
+/// Files from this size on are read in pieces (about 150 objects).
+const PIECES_FROM: usize = 32 * 1024;
+
+/// [`FileScene`] of a long file, read by `toml` in three pieces, the
+/// last on a thread of its own: the text before the first line
+/// `[[object]]`, and from there two halves that begin at such a line;
+/// `None` when the file is short, has no two such lines, or a piece does
+/// not read as what it must be.
+///
+/// This is the whole file's meaning: a piece that reads as a whole
+/// document ends between two expressions, and TOML reads left to right,
+/// so the line after it is a real `[[object]]` header in the whole file
+/// too (a line in a multi-line string or array would leave the piece
+/// before it unfinished). The first piece has no `object` key at all
+/// (checked), so that header opens the array of tables `object`; the
+/// others, from such a header on, hold nothing but more of its tables
+/// (`deny_unknown_fields`), and appending a table with each header is
+/// what they mean in the whole file. Their spans are relative to their
+/// piece, which is why a scene read this way is used only if it has no
+/// error.
+fn read_in_pieces(src: &str) -> Option<FileScene> {
+    const HEADER: &str = "[[object]]";
+    if src.len() < PIECES_FROM {
+        return None;
+    }
+    // Offsets of the lines that are exactly the header.
+    let is_header = |at: usize| {
+        (at == 0 || src.as_bytes()[at - 1] == b'\n')
+            && matches!(
+                &src.as_bytes()[at + HEADER.len()..],
+                [] | [b'\n', ..] | [b'\r', b'\n', ..]
+            )
+    };
+    let mut headers = src
+        .match_indices(HEADER)
+        .map(|(at, _)| at)
+        .filter(|&at| is_header(at));
+    let first = headers.next()?;
+    let middle = first + (src.len() - first) / 2;
+    let second = headers.find(|&at| at >= middle)?;
+    let (head, objects) = src.split_at(first);
+    let (one, two) = objects.split_at(second - first);
+    let (head, one, two) = std::thread::scope(|s| {
+        let two = s.spawn(|| toml::from_str::<FileObjects>(two).ok());
+        let head = toml::from_str::<FileScene>(head).ok();
+        let one = toml::from_str::<FileObjects>(one).ok();
+        (head, one, two.join().ok().flatten())
+    });
+    let (mut head, one, two) = (head?, one?, two?);
+    if head.object.is_some() {
+        return None;
+    }
+    let mut all = one.object;
+    all.extend(two.object);
+    head.object = Some(all);
+    Some(head)
+}
+
+/// 1-based line and column of byte offset `at` in `src`.
+fn line_column(src: &str, at: usize) -> (usize, usize) {
+    let at = at.min(src.len());
+    let before = &src[..at];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+impl Scene {
+    /// The scene of Listing Two (RAY1.CPP), Figure 1 of the article:
+    /// `RayTrace(VESA_640x480x256, 640, 480, 0, NULL, 7, 3)`.
+    pub fn figure1() -> Scene {
+        let material = |color: [f64; 3], shape| ObjectDesc {
+            shape,
+            color,
+            rd: 0.9,
+            rs: 0.9,
+            rr: 0.9,
+            max_ref: 1,
+            make_shadow: true,
+        };
+        let sphere = |x, y, z, r| ShapeDesc::Sphere {
+            center: [x, y, z],
+            radius: r,
+        };
+        Scene {
+            camera: [320.0, -150.0, 240.0],
+            ambient: [40.0, 40.0, 40.0],
+            lights: vec![LightDesc {
+                position: [700.0, -400.0, 800.0],
+                color: [200.0, 200.0, 200.0],
+            }],
+            objects: vec![
+                material([200.0, 0.0, 0.0], sphere(-1900.0, 2700.0, 240.0, 1300.0)),
+                material([0.0, 0.0, 200.0], sphere(2400.0, 2700.0, 240.0, 1300.0)),
+                material([0.0, 200.0, 0.0], sphere(320.0, 1800.0, 300.0, 300.0)),
+                material(
+                    [0.0, 200.0, 0.0],
+                    ShapeDesc::Plane {
+                        normal: [0.0, 0.0, 1.0],
+                        d: 1500.0,
+                    },
+                ),
+            ],
+            render: RenderSettings {
+                mode: 0x101,
+                bw: false,
+                spread: 7,
+                search: 3,
+                ..RenderSettings::default()
+            },
+        }
+    }
+
+    /// Reads a scene file: at most [`MAX_SCENE_BYTES`] (a larger file is
+    /// [`SceneError::TooLarge`]), which must be UTF-8 text.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let io = |e: std::io::Error| SceneError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let too_large = || SceneError::TooLarge {
+            path: path.to_path_buf(),
+            limit: MAX_SCENE_BYTES,
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        // A regular file's size is known: a large one is refused unread.
+        let size = file
+            .metadata()
+            .ok()
+            .filter(|m| m.is_file())
+            .map_or(0, |m| m.len());
+        if size > MAX_SCENE_BYTES {
+            return Err(too_large());
+        }
+        let mut bytes = Vec::with_capacity(size as usize + 1);
+        file.take(MAX_SCENE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() as u64 > MAX_SCENE_BYTES {
+            return Err(too_large());
+        }
+        let name = path.display().to_string();
+        let src =
+            String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error(), &name))?;
+        Scene::parse(&src, &name)
+    }
+
+    /// Parses the text of a scene file; `file` names it in errors.
+    ///
+    /// A long file (32 KiB and more) is read in pieces on two threads,
+    /// which are checked to mean what the whole file means; if that fails,
+    /// or the scene it gives has an error, the whole file is read as one,
+    /// so errors and their positions are always those of the whole file.
+    pub fn parse(src: &str, file: &str) -> Result<Scene, SceneError> {
+        match read_in_pieces(src).and_then(|p| Scene::check(&p, src, file).ok()) {
+            Some(scene) => Ok(scene),
+            None => Scene::parse_whole(src, file),
+        }
+    }
+
+    /// [`Scene::parse`] of the whole file read as one.
+    fn parse_whole(src: &str, file: &str) -> Result<Scene, SceneError> {
+        let parsed: FileScene = toml::from_str(src).map_err(|e| {
+            // One line: toml's messages may carry a second line of
+            // detail, and they quote keys and values as the file has them.
+            let mut message = sanitize(e.message());
+            // Show what the span covers when it is a short piece of one
+            // line (toml names no key in "duplicate key").
+            if let Some(text) = e.span().and_then(|s| src.get(s)) {
+                let text = text.trim();
+                if !text.is_empty()
+                    && text.len() <= 40
+                    && !text.contains('\n')
+                    && !message.contains(text)
+                {
+                    message = format!("{message} (`{}`)", quote(text));
+                }
+            }
+            invalid(src, file, e.span(), message)
+        })?;
+        Scene::check(&parsed, src, file)
+    }
+
+    /// The scene `parsed` from `src` describes, after checking its values;
+    /// `file` names it in errors.
+    fn check(parsed: &FileScene, src: &str, file: &str) -> Result<Scene, SceneError> {
+        let err = |span: Option<Range<usize>>, message: String| invalid(src, file, span, message);
+        let mut render = RenderSettings::default();
+        if let Some(r) = &parsed.render {
+            if let Some(m) = &r.mode {
+                render.mode = check_mode(*m.get_ref()).map_err(|e| err(Some(m.span()), e))?;
+            }
+            if let Some(bw) = r.bw {
+                render.bw = bw;
+            }
+            let int = |v: &Spanned<i64>, what: &str, lo: i64, hi: i64| {
+                let x = *v.get_ref();
+                if (lo..=hi).contains(&x) {
+                    Ok(x)
+                } else {
+                    Err(err(
+                        Some(v.span()),
+                        format!("{what} must be between {lo} and {hi}, not {x}"),
+                    ))
+                }
+            };
+            if let Some(s) = &r.spread {
+                render.spread = int(s, "spread", 0, 255)? as i32;
+            }
+            if let Some(s) = &r.search {
+                render.search = int(s, "search", 0, 255)? as i32;
+            }
+            if let Some(a) = &r.palette_size {
+                render.palette_size = int(a, "palette_size", 1, 255)? as usize;
+            }
+            if let Some(a0) = &r.visibility {
+                render.visibility = int(a0, "visibility", 0, render.palette_size as i64)? as usize;
+            }
+            if let Some(list) = &r.features {
+                let mut f = Features::empty();
+                for name in list.get_ref() {
+                    f |= parse_features([name.get_ref().as_str()])
+                        .map_err(|e| err(Some(name.span()), e))?;
+                }
+                render.features = f;
+            }
+        }
+
+        if parsed.light.len() > MAX_LIGHT {
+            return Err(err(
+                Some(parsed.light[MAX_LIGHT].span()),
+                format!(
+                    "{} lights, but RAY has room for at most {MAX_LIGHT} (MAX_LIGHT)",
+                    parsed.light.len()
+                ),
+            ));
+        }
+        let lights = parsed
+            .light
+            .iter()
+            .map(|l| LightDesc {
+                position: triple(&l.get_ref().position),
+                color: triple(&l.get_ref().color),
+            })
+            .collect();
+
+        let file_objects = parsed.object.as_deref().unwrap_or_default();
+        let mut objects = Vec::with_capacity(file_objects.len());
+        for o in file_objects {
+            let span = o.span();
+            let o = o.get_ref();
+            let shape =
+                match o.kind.get_ref().as_str() {
+                    "sphere" => {
+                        if let Some(n) = &o.normal {
+                            return Err(err(Some(n.span()), "a sphere has no `normal`".into()));
+                        }
+                        if let Some(d) = &o.d {
+                            return Err(err(Some(d.span()), "a sphere has no `d`".into()));
+                        }
+                        let center = o.center.as_ref().ok_or_else(|| {
+                            err(Some(span.clone()), "sphere without `center`".into())
+                        })?;
+                        let radius = o.radius.as_ref().ok_or_else(|| {
+                            err(Some(span.clone()), "sphere without `radius`".into())
+                        })?;
+                        ShapeDesc::Sphere {
+                            center: triple(center),
+                            radius: radius.get_ref().0,
+                        }
+                    }
+                    "plane" => {
+                        if let Some(c) = &o.center {
+                            return Err(err(Some(c.span()), "a plane has no `center`".into()));
+                        }
+                        if let Some(r) = &o.radius {
+                            return Err(err(Some(r.span()), "a plane has no `radius`".into()));
+                        }
+                        let normal = o.normal.as_ref().ok_or_else(|| {
+                            err(Some(span.clone()), "plane without `normal`".into())
+                        })?;
+                        let d = o
+                            .d
+                            .as_ref()
+                            .ok_or_else(|| err(Some(span.clone()), "plane without `d`".into()))?;
+                        ShapeDesc::Plane {
+                            normal: triple(normal),
+                            d: d.get_ref().0,
+                        }
+                    }
+                    other => {
+                        return Err(err(
+                            Some(o.kind.span()),
+                            format!(
+                                "unknown object kind `{}`, expected `sphere` or `plane`",
+                                quote(other)
+                            ),
+                        ))
+                    }
+                };
+            let max_ref = match &o.max_ref {
+                Some(m) => {
+                    let v = *m.get_ref();
+                    if v > MAX_REF_LIMIT as i64 || v < i32::MIN as i64 {
+                        return Err(err(
+                            Some(m.span()),
+                            format!("max_ref must be at most {MAX_REF_LIMIT}, not {v} (each level is one recursive call of Scene::Ray)"),
+                        ));
+                    }
+                    v as i32
+                }
+                None => 0,
+            };
+            objects.push(ObjectDesc {
+                shape,
+                color: triple(&o.color),
+                rd: o.rd.map_or(0.9, |n| n.0),
+                rs: o.rs.map_or(0.0, |n| n.0),
+                rr: o.rr.map_or(0.0, |n| n.0),
+                max_ref,
+                make_shadow: o.make_shadow.unwrap_or(true),
+            });
+        }
+        Ok(Scene {
+            camera: triple(&parsed.camera),
+            ambient: triple(&parsed.ambient),
+            lights,
+            objects,
+            render,
+        })
+    }
+
+    /// The scene as the tracer's `Scene` in float type `R`: every number
+    /// rounded once from `f64`.
+    pub fn world<R: Real>(&self) -> World<R> {
+        let v = |a: [f64; 3]| a.map(R::from_f64);
+        let c = |a: [f64; 3]| Color::new(R::from_f64(a[0]), R::from_f64(a[1]), R::from_f64(a[2]));
+        World {
+            camera: v(self.camera),
+            ambient: c(self.ambient),
+            lights: self
+                .lights
+                .iter()
+                .map(|l| Light {
+                    position: v(l.position),
+                    color: c(l.color),
+                })
+                .collect(),
+            objects: self
+                .objects
+                .iter()
+                .map(|o| Object {
+                    shape: match o.shape {
+                        ShapeDesc::Sphere { center, radius } => Shape::Sphere {
+                            center: v(center),
+                            radius: R::from_f64(radius),
+                        },
+                        ShapeDesc::Plane { normal, d } => Shape::Plane {
+                            normal: v(normal),
+                            d: R::from_f64(d),
+                        },
+                    },
+                    color: c(o.color),
+                    rd: R::from_f64(o.rd),
+                    rs: R::from_f64(o.rs),
+                    rr: R::from_f64(o.rr),
+                    max_ref: o.max_ref,
+                    make_shadow: o.make_shadow,
+                })
+                .collect(),
+            features: self.render.features,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FIGURE1: &str = include_str!("../../fixtures/ray1/ray1.toml");
+    const MANY_1024: &str = include_str!("../../scenes/many-1024.toml");
+
+    /// The whole file read as one, as `Scene::parse` does when the pieces
+    /// fail.
+    fn whole(src: &str) -> Result<Scene, SceneError> {
+        Scene::parse_whole(src, "t.toml")
+    }
+
+    /// A long scene: the head, then `n` spheres, each `[[object]]` line
+    /// as `header` writes it.
+    fn long_scene(head: &str, n: usize, header: &str) -> String {
+        let mut src = format!("camera = [0, -100, 0]\nambient = [1, 2, 3]\n{head}");
+        for k in 0..n {
+            src += &format!(
+                "{header}\nkind = \"sphere\"\ncenter = [{k}, 500, 0]\nradius = 2\ncolor = [1, 2, 3]\n\n"
+            );
+        }
+        src
+    }
+
+    #[test]
+    fn a_long_file_read_in_pieces_is_the_whole_file() {
+        let pieces = read_in_pieces(MANY_1024).expect("read in pieces");
+        let scene = Scene::check(&pieces, MANY_1024, "many-1024.toml").unwrap();
+        assert_eq!(scene, whole(MANY_1024).unwrap());
+        assert_eq!(scene.objects.len(), 1025);
+        let crlf = long_scene(
+            "[[light]]\nposition = [0, 0, 0]\ncolor = [9, 9, 9]\n",
+            2000,
+            "[[object]]\r",
+        );
+        assert!(read_in_pieces(&crlf).is_some());
+        assert_eq!(
+            Scene::parse(&crlf, "t.toml").unwrap(),
+            whole(&crlf).unwrap()
+        );
+    }
+
+    #[test]
+    fn pieces_that_do_not_mean_the_whole_file_are_not_used() {
+        // A table after the objects: not in a piece of objects only.
+        let late = long_scene("", 2000, "[[object]]") + "[render]\nspread = 3\n";
+        assert!(read_in_pieces(&late).is_none());
+        assert_eq!(Scene::parse(&late, "t.toml").unwrap().render.spread, 3);
+        // A static array `object` before the headers: the whole file is
+        // an error, and so is the parse.
+        let fixed = long_scene(
+            "object = [{ kind = \"sphere\", center = [0, 9, 0], radius = 1, color = [1, 1, 1] }]\n",
+            2000,
+            "[[object]]",
+        );
+        assert!(read_in_pieces(&fixed).is_none());
+        assert!(whole(&fixed).is_err());
+        assert!(Scene::parse(&fixed, "t.toml").is_err());
+        // A header line inside a multi-line string (here in the head):
+        // the pieces do not read, and the error is the whole file's (an
+        // unknown feature).
+        let quoted = long_scene(
+            "[render]\nfeatures = [\"\"\"\n[[object]]\n\"\"\"]\n",
+            2000,
+            "[[object]]",
+        );
+        assert!(read_in_pieces(&quoted).is_none());
+        assert_eq!(
+            Scene::parse(&quoted, "t.toml").unwrap_err().to_string(),
+            whole(&quoted).unwrap_err().to_string()
+        );
+    }
+
+    #[test]
+    fn an_error_in_a_piece_is_reported_at_its_place_in_the_whole_file() {
+        let mut src = long_scene("", 2000, "[[object]]");
+        let at = src.rfind("radius = 2").unwrap();
+        src.replace_range(at..at + "radius = 2".len(), "radius = \"x\"");
+        let line = src[..at].matches('\n').count() + 1;
+        assert!(line > 10_000);
+        match Scene::parse(&src, "t.toml").unwrap_err() {
+            SceneError::Invalid { line: l, .. } => assert_eq!(l, line),
+            e => panic!("{e}"),
+        }
+        // A value the checks reject, far into the second piece.
+        let mut src = long_scene("", 2000, "[[object]]");
+        let at = src.rfind("kind = \"sphere\"").unwrap();
+        src.replace_range(at..at + "kind = \"sphere\"".len(), "kind = \"cube\"");
+        let line = src[..at].matches('\n').count() + 1;
+        match Scene::parse(&src, "t.toml").unwrap_err() {
+            SceneError::Invalid {
+                line: l, message, ..
+            } => {
+                assert_eq!(l, line);
+                assert!(message.contains("cube"), "{message}");
+            }
+            e => panic!("{e}"),
+        }
+    }
+
+    #[test]
+    fn reference_toml_is_figure1() {
+        assert_eq!(
+            Scene::parse(FIGURE1, "ray1.toml").unwrap(),
+            Scene::figure1()
+        );
+    }
+
+    #[test]
+    fn defaults_are_the_originals() {
+        let s = Scene::parse(
+            "camera = [0, 0, 0]\nambient = [1, 2, 3]\n[[object]]\nkind = \"sphere\"\ncenter = [0, 5, 0]\nradius = 1\ncolor = [1, 1, 1]\n",
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(s.render, RenderSettings::default());
+        assert_eq!(s.render.spread, 0);
+        assert_eq!(s.render.search, 1);
+        let o = s.objects[0];
+        assert_eq!(
+            (o.rd, o.rs, o.rr, o.max_ref, o.make_shadow),
+            (0.9, 0.0, 0.0, 0, true)
+        );
+    }
+
+    fn error_of(src: &str) -> (usize, usize, String) {
+        match Scene::parse(src, "bad.toml").unwrap_err() {
+            SceneError::Invalid {
+                line,
+                column,
+                message,
+                ..
+            } => (line, column, message),
+            e => panic!("{e}"),
+        }
+    }
+
+    #[test]
+    fn errors_name_line_and_column() {
+        let (l, c, m) = error_of("camera = [0, 0, 0]\nambient = [0, 0, 0]\nzoom = 3\n");
+        assert_eq!((l, c), (3, 1));
+        assert!(m.contains("unknown field `zoom`"), "{m}");
+        let (l, c, m) = error_of("camera = [0, 0, 0]\nambient = [0, \"x\", 0]\n");
+        assert_eq!(l, 2);
+        assert!(c > 1);
+        assert!(m.contains("number"), "{m}");
+        let (l, _, m) =
+            error_of("camera = [0, 0, 0]\nambient = [0, 0, 0]\n[render]\nmode = 0x102\n");
+        assert_eq!(l, 4);
+        assert!(m.contains("16-colour"), "{m}");
+        let (_, _, m) = error_of("camera = [0, 0, nan]\nambient = [0, 0, 0]\n");
+        assert!(m.contains("finite"), "{m}");
+        let (l, _, m) =
+            error_of("camera = [0, 0, 0]\nambient = [0, 0, 0]\n[render]\nmode = 0x108\n");
+        assert_eq!(l, 4);
+        assert!(m.contains("not a VESA mode"), "{m}");
+        let (l, c, m) = error_of("camera = [0, 0, 0]\ncamera = [0, 0, 0]\n");
+        assert_eq!((l, c), (2, 1));
+        assert_eq!(m, "duplicate key (`camera`)");
+    }
+
+    #[test]
+    fn more_than_ten_lights_is_an_error() {
+        let mut src = String::from("camera = [0, 0, 0]\nambient = [0, 0, 0]\n");
+        for _ in 0..11 {
+            src.push_str("[[light]]\nposition = [0, 0, 0]\ncolor = [1, 1, 1]\n");
+        }
+        let (l, _, m) = error_of(&src);
+        assert_eq!(l, 3 + 10 * 3);
+        assert!(m.contains("at most 10"), "{m}");
+    }
+
+    #[test]
+    fn numbers_round_once_to_f32() {
+        let s = Scene::parse("camera = [0.1, 0, 0]\nambient = [0, 0, 0]\n", "t.toml").unwrap();
+        assert_eq!(s.world::<f32>().camera[0], 0.1f32);
+        assert_eq!(s.world::<f64>().camera[0], 0.1f64);
+    }
+}

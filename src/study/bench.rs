@@ -1,0 +1,627 @@
+//! Run time against error (`vesaray bench`): each path (faithful, fast,
+//! robust, f64) on each scene, timed in-process, and its true-colour
+//! image compared with the `f64` image of the same scene.
+//!
+//! A run is what `vesaray render` does without writing files: `RayTrace`
+//! on the card model, palette and screen writes included.
+
+use std::ops::ControlFlow;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::paths::engine::{Engine, Precision};
+use crate::ray::raytrace::{Ending, RayTraceError};
+use crate::ray::RaySvga;
+use crate::scene::{LightDesc, ObjectDesc, Scene, ShapeDesc};
+use crate::vesa::CardConfig;
+
+/// A tracer path as the bench names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BenchPath {
+    /// The plain port (`--faithful`).
+    Faithful,
+    /// The fast path (the default of `render`).
+    Fast,
+    /// `--precision robust`.
+    Robust,
+    /// `--precision f64` (fast `f64`), the reference of the errors.
+    F64,
+}
+
+impl BenchPath {
+    /// All paths, in report order.
+    pub const ALL: [BenchPath; 4] = [
+        BenchPath::Faithful,
+        BenchPath::Fast,
+        BenchPath::Robust,
+        BenchPath::F64,
+    ];
+
+    /// The name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            BenchPath::Faithful => "faithful",
+            BenchPath::Fast => "fast",
+            BenchPath::Robust => "robust",
+            BenchPath::F64 => "f64",
+        }
+    }
+
+    /// Parses a path name.
+    pub fn from_name(s: &str) -> Option<BenchPath> {
+        Self::ALL.into_iter().find(|p| p.name() == s.trim())
+    }
+
+    /// The engine of this path.
+    pub fn engine(self, threads: Option<usize>) -> Engine {
+        let (precision, plain) = match self {
+            BenchPath::Faithful => (Precision::Faithful, true),
+            BenchPath::Fast => (Precision::Faithful, false),
+            BenchPath::Robust => (Precision::Robust, false),
+            BenchPath::F64 => (Precision::F64, false),
+        };
+        Engine {
+            precision,
+            plain,
+            threads,
+        }
+    }
+}
+
+/// How one image differs from the reference image.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorStats {
+    /// Largest difference of one channel (0-255).
+    pub max_diff: u8,
+    /// Mean absolute difference over all channels.
+    pub mean_abs_diff: f64,
+    /// Share of pixels (0-1) with at least one differing channel.
+    pub differing_pixels: f64,
+    /// Peak signal-to-noise ratio in dB (`None`: identical images).
+    pub psnr_db: Option<f64>,
+}
+
+impl ErrorStats {
+    /// Compares R,G,B images of the same size.
+    pub fn compare(image: &[u8], reference: &[u8]) -> ErrorStats {
+        let n = image.len().min(reference.len());
+        let (mut max, mut sum, mut sq, mut differing) = (0u8, 0u64, 0u64, 0usize);
+        for (p, q) in image[..n].chunks(3).zip(reference[..n].chunks(3)) {
+            let mut any = false;
+            for (&a, &b) in p.iter().zip(q) {
+                let d = a.abs_diff(b);
+                max = max.max(d);
+                sum += d as u64;
+                sq += (d as u64) * (d as u64);
+                any |= d != 0;
+            }
+            differing += any as usize;
+        }
+        let channels = n.max(1) as f64;
+        let mse = sq as f64 / channels;
+        ErrorStats {
+            max_diff: max,
+            mean_abs_diff: sum as f64 / channels,
+            differing_pixels: differing as f64 / (n / 3).max(1) as f64,
+            psnr_db: (mse > 0.0).then(|| 10.0 * (255.0f64 * 255.0 / mse).log10()),
+        }
+    }
+}
+
+/// One path on one scene.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Measurement {
+    /// Path name (`faithful`, `fast`, `robust`, `f64`).
+    pub path: String,
+    /// Scene name.
+    pub scene: String,
+    /// Median run time in seconds.
+    pub median_s: f64,
+    /// Fastest run.
+    pub min_s: f64,
+    /// Slowest run.
+    pub max_s: f64,
+    /// Number of runs.
+    pub runs: usize,
+    /// See [`ErrorStats`].
+    pub max_diff: u8,
+    /// See [`ErrorStats`].
+    pub mean_abs_diff: f64,
+    /// See [`ErrorStats`].
+    pub differing_pixels: f64,
+    /// See [`ErrorStats`]; `null` for an image identical to the reference.
+    pub psnr_db: Option<f64>,
+}
+
+/// A named scene.
+#[derive(Debug, Clone)]
+pub struct BenchScene {
+    /// The name in reports (file stem, or `figure1`).
+    pub name: String,
+    /// The scene.
+    pub scene: Scene,
+}
+
+/// How long and how often each path runs.
+#[derive(Debug, Clone, Copy)]
+pub struct Repeats {
+    /// At most this many runs.
+    pub runs: usize,
+    /// No new run starts after this much time (at least one run).
+    pub budget: Duration,
+    /// Threads for the fast paths.
+    pub threads: Option<usize>,
+}
+
+impl Default for Repeats {
+    fn default() -> Self {
+        Repeats {
+            runs: 7,
+            budget: Duration::from_secs(3),
+            threads: None,
+        }
+    }
+}
+
+/// One run: `RayTrace` on a default card, no files; the true-colour
+/// image and the time taken.
+pub fn run_once(scene: &Scene, engine: &Engine) -> Result<(Duration, Vec<u8>), RayTraceError> {
+    let start = Instant::now();
+    let mut svga = RaySvga::new(CardConfig::default());
+    let (_, rgb) = engine.trace(scene, &mut svga, &mut (), true, Ending::File)?;
+    Ok((start.elapsed(), rgb.unwrap_or_default()))
+}
+
+/// Times `engine` on `scene`: the median, min and max of repeated runs,
+/// and the image of the last run.
+pub fn time_runs(
+    scene: &Scene,
+    engine: &Engine,
+    repeats: &Repeats,
+) -> Result<(Vec<Duration>, Vec<u8>), RayTraceError> {
+    let start = Instant::now();
+    let mut times = Vec::new();
+    let mut image = Vec::new();
+    while times.len() < repeats.runs.max(1)
+        && (times.is_empty() || start.elapsed() < repeats.budget)
+    {
+        let (t, rgb) = run_once(scene, engine)?;
+        times.push(t);
+        image = rgb;
+    }
+    Ok((times, image))
+}
+
+fn median(times: &mut [Duration]) -> Duration {
+    times.sort();
+    let n = times.len();
+    if n == 0 {
+        Duration::ZERO
+    } else if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        (times[n / 2 - 1] + times[n / 2]) / 2
+    }
+}
+
+/// Measures `paths` on `scenes`; errors are against the `f64` image.
+/// `progress` is told about each measurement as it is made; when it
+/// returns [`ControlFlow::Break`], the measurements so far are returned.
+pub fn measure(
+    scenes: &[BenchScene],
+    paths: &[BenchPath],
+    repeats: &Repeats,
+    mut progress: impl FnMut(&Measurement) -> ControlFlow<()>,
+) -> Result<Vec<Measurement>, RayTraceError> {
+    let mut out = Vec::new();
+    for s in scenes {
+        let (_, reference) = run_once(&s.scene, &BenchPath::F64.engine(repeats.threads))?;
+        for &path in paths {
+            let (mut times, image) = time_runs(&s.scene, &path.engine(repeats.threads), repeats)?;
+            let e = ErrorStats::compare(&image, &reference);
+            let min = times.iter().min().copied().unwrap_or_default();
+            let max = times.iter().max().copied().unwrap_or_default();
+            let m = Measurement {
+                path: path.name().to_string(),
+                scene: s.name.clone(),
+                median_s: median(&mut times).as_secs_f64(),
+                min_s: min.as_secs_f64(),
+                max_s: max.as_secs_f64(),
+                runs: times.len(),
+                max_diff: e.max_diff,
+                mean_abs_diff: e.mean_abs_diff,
+                differing_pixels: e.differing_pixels,
+                psnr_db: e.psnr_db,
+            };
+            let flow = progress(&m);
+            out.push(m);
+            if flow.is_break() {
+                return Ok(out);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The header of [`table_row`]'s table.
+pub fn table_header() -> String {
+    format!(
+        "{:<14} {:<9} {:>10} {:>10} {:>10} {:>4} {:>8} {:>10} {:>10} {:>9}",
+        "scene",
+        "path",
+        "median_ms",
+        "min_ms",
+        "max_ms",
+        "runs",
+        "max_diff",
+        "mean_abs",
+        "differing",
+        "psnr_db"
+    )
+}
+
+/// One line of the table.
+pub fn table_row(m: &Measurement) -> String {
+    format!(
+        "{:<14} {:<9} {:>10.2} {:>10.2} {:>10.2} {:>4} {:>8} {:>10.5} {:>9.4}% {:>9}",
+        m.scene,
+        m.path,
+        m.median_s * 1e3,
+        m.min_s * 1e3,
+        m.max_s * 1e3,
+        m.runs,
+        m.max_diff,
+        m.mean_abs_diff,
+        m.differing_pixels * 100.0,
+        m.psnr_db.map_or("inf".to_string(), |p| format!("{p:.2}")),
+    )
+}
+
+/// The measurements as a JSON array, one object per path and scene.
+pub fn to_json(ms: &[Measurement]) -> String {
+    serde_json::to_string_pretty(ms).unwrap_or_else(|_| "[]".to_string())
+}
+
+/// `scene` scaled about the camera by `s`: every point `p` becomes
+/// `camera + s (p - camera)`, radii `s r`, a plane `n.x + d = 0` becomes
+/// `n.x + s d + (s - 1) n.camera = 0`. The primary rays do not change, so
+/// in exact arithmetic the picture is the same (but for the listing's
+/// fixed `0.01` offsets).
+pub fn scale_about_camera(scene: &Scene, s: f64) -> Scene {
+    let c = scene.camera;
+    let p = |v: [f64; 3]| [0, 1, 2].map(|a| c[a] + s * (v[a] - c[a]));
+    let mut out = scene.clone();
+    out.lights = scene
+        .lights
+        .iter()
+        .map(|l| LightDesc {
+            position: p(l.position),
+            ..*l
+        })
+        .collect();
+    out.objects = scene
+        .objects
+        .iter()
+        .map(|o| ObjectDesc {
+            shape: match o.shape {
+                ShapeDesc::Sphere { center, radius } => ShapeDesc::Sphere {
+                    center: p(center),
+                    radius: s * radius,
+                },
+                ShapeDesc::Plane { normal, d } => {
+                    let nc = (normal[0] * c[0] + normal[1] * c[1]) + normal[2] * c[2];
+                    ShapeDesc::Plane {
+                        normal,
+                        d: s * d + (s - 1.0) * nc,
+                    }
+                }
+            },
+            ..*o
+        })
+        .collect();
+    out
+}
+
+/// The default scales of `vesaray bench --sweep`.
+pub const SWEEP_SCALES: [f64; 6] = [0.01, 1.0, 3.7, 10.0, 1000.0, 1e5];
+
+/// One row of the scale sweep: per path, the share of pixels differing
+/// from the `f64` image at the same scale.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepRow {
+    /// The scale factor.
+    pub scale: f64,
+    /// `(path, share of differing pixels, max channel difference)`.
+    pub paths: Vec<(String, f64, u8)>,
+}
+
+/// The scale sweep of `scene` over `scales` for `paths`; `progress` is
+/// told about each row, and when it returns [`ControlFlow::Break`], the
+/// rows so far are returned.
+pub fn sweep(
+    scene: &Scene,
+    scales: &[f64],
+    paths: &[BenchPath],
+    threads: Option<usize>,
+    mut progress: impl FnMut(&SweepRow) -> ControlFlow<()>,
+) -> Result<Vec<SweepRow>, RayTraceError> {
+    let mut rows = Vec::new();
+    for &s in scales {
+        let scaled = scale_about_camera(scene, s);
+        let (_, reference) = run_once(&scaled, &BenchPath::F64.engine(threads))?;
+        let mut row = SweepRow {
+            scale: s,
+            paths: Vec::new(),
+        };
+        for &p in paths {
+            let (_, image) = run_once(&scaled, &p.engine(threads))?;
+            let e = ErrorStats::compare(&image, &reference);
+            row.paths
+                .push((p.name().to_string(), e.differing_pixels, e.max_diff));
+        }
+        let flow = progress(&row);
+        rows.push(row);
+        if flow.is_break() {
+            return Ok(rows);
+        }
+    }
+    Ok(rows)
+}
+
+/// Colours of the paths in the plot (faithful, fast, robust, f64).
+pub const PLOT_COLORS: [[u8; 3]; 4] =
+    [[220, 40, 40], [40, 110, 230], [30, 160, 60], [130, 60, 200]];
+
+/// Writes a PNG scatter plot of median time (x, log scale) against error
+/// (y: mean absolute channel difference against `f64`, `log10(1e-4 + e)`
+/// scale), one colour per path (see [`PLOT_COLORS`]), the points of one
+/// scene joined by a grey line, with a legend and axis labels drawn in a
+/// small built-in font. (`vesaray bench --plot` encodes it as PNG.)
+pub fn plot(ms: &[Measurement]) -> image::RgbImage {
+    let (w, h) = (900u32, 600u32);
+    let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
+    let (x0, x1, y0, y1) = (80i64, 860i64, 40i64, 540i64);
+    let times: Vec<f64> = ms.iter().map(|m| m.median_s.max(1e-6).log10()).collect();
+    let errs: Vec<f64> = ms
+        .iter()
+        .map(|m| (1e-4 + m.mean_abs_diff).log10())
+        .collect();
+    let (tmin, tmax) = bounds(&times);
+    let (emin, emax) = bounds(&errs);
+    let px = |t: f64| x0 + ((t - tmin) / (tmax - tmin) * (x1 - x0) as f64) as i64;
+    let py = |e: f64| y1 - ((e - emin) / (emax - emin) * (y1 - y0) as f64) as i64;
+    let grey = [170, 170, 170];
+    line(&mut img, (x0, y1), (x1, y1), [0, 0, 0]);
+    line(&mut img, (x0, y0), (x0, y1), [0, 0, 0]);
+    // Decade ticks on the time axis.
+    let mut d = tmin.floor();
+    while d <= tmax {
+        if d >= tmin {
+            let x = px(d);
+            line(&mut img, (x, y1), (x, y1 + 6), [0, 0, 0]);
+            text(
+                &mut img,
+                x - 12,
+                y1 + 10,
+                &format!("1e{}", d as i32),
+                [0, 0, 0],
+            );
+        }
+        d += 1.0;
+    }
+    text(
+        &mut img,
+        (x0 + x1) / 2 - 120,
+        y1 + 30,
+        "median time s (log)",
+        [0, 0, 0],
+    );
+    text(
+        &mut img,
+        8,
+        y0 - 28,
+        "mean abs diff vs f64 (log, 1e-4 = identical)",
+        [0, 0, 0],
+    );
+    let mut e = emin.floor();
+    while e <= emax {
+        if e >= emin {
+            let y = py(e);
+            line(&mut img, (x0 - 6, y), (x0, y), [0, 0, 0]);
+            text(&mut img, 8, y - 4, &format!("1e{}", e as i32), [0, 0, 0]);
+        }
+        e += 1.0;
+    }
+    let mut scenes: Vec<&str> = ms.iter().map(|m| m.scene.as_str()).collect();
+    scenes.dedup();
+    for s in &scenes {
+        let pts: Vec<(i64, i64)> = ms
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.scene == *s)
+            .map(|(k, _)| (px(times[k]), py(errs[k])))
+            .collect();
+        for pair in pts.windows(2) {
+            line(&mut img, pair[0], pair[1], grey);
+        }
+        if let Some(&(x, y)) = pts.first() {
+            text(&mut img, x + 6, y - 14, s, [90, 90, 90]);
+        }
+    }
+    for (k, m) in ms.iter().enumerate() {
+        let c = BenchPath::from_name(&m.path).map_or([0, 0, 0], |p| PLOT_COLORS[p as usize]);
+        let (x, y) = (px(times[k]), py(errs[k]));
+        for dx in -4..=4 {
+            for dy in -4..=4 {
+                put(&mut img, x + dx, y + dy, c);
+            }
+        }
+    }
+    for (k, p) in BenchPath::ALL.iter().enumerate() {
+        let (x, y) = (x1 - 120, y0 + 10 + 18 * k as i64);
+        for dx in 0..10 {
+            for dy in 0..10 {
+                put(&mut img, x + dx, y + dy, PLOT_COLORS[k]);
+            }
+        }
+        text(&mut img, x + 16, y + 1, p.name(), [0, 0, 0]);
+    }
+    img
+}
+
+fn bounds(v: &[f64]) -> (f64, f64) {
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(0.1);
+    (lo - pad, hi + pad)
+}
+
+fn put(img: &mut image::RgbImage, x: i64, y: i64, c: [u8; 3]) {
+    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+        img.put_pixel(x as u32, y as u32, image::Rgb(c));
+    }
+}
+
+fn line(img: &mut image::RgbImage, a: (i64, i64), b: (i64, i64), c: [u8; 3]) {
+    let n = (b.0 - a.0).abs().max((b.1 - a.1).abs()).max(1);
+    for k in 0..=n {
+        put(img, a.0 + (b.0 - a.0) * k / n, a.1 + (b.1 - a.1) * k / n, c);
+    }
+}
+
+/// Draws `s` with the 3x5 font, scaled by 2.
+fn text(img: &mut image::RgbImage, x: i64, y: i64, s: &str, c: [u8; 3]) {
+    for (k, ch) in s.chars().enumerate() {
+        let g = glyph(ch);
+        for (row, bits) in g.iter().enumerate() {
+            for col in 0..3 {
+                if bits & (4 >> col) != 0 {
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        put(
+                            img,
+                            x + 8 * k as i64 + 2 * col + dx,
+                            y + 2 * row as i64 + dy,
+                            c,
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A 3x5 glyph (rows top to bottom, bit 2 = left column).
+fn glyph(ch: char) -> [u8; 5] {
+    match ch.to_ascii_lowercase() {
+        '0' => [7, 5, 5, 5, 7],
+        '1' => [2, 6, 2, 2, 7],
+        '2' => [7, 1, 7, 4, 7],
+        '3' => [7, 1, 3, 1, 7],
+        '4' => [5, 5, 7, 1, 1],
+        '5' => [7, 4, 7, 1, 7],
+        '6' => [7, 4, 7, 5, 7],
+        '7' => [7, 1, 1, 2, 2],
+        '8' => [7, 5, 7, 5, 7],
+        '9' => [7, 5, 7, 1, 7],
+        'a' => [2, 5, 7, 5, 5],
+        'b' => [6, 5, 6, 5, 6],
+        'c' => [3, 4, 4, 4, 3],
+        'd' => [6, 5, 5, 5, 6],
+        'e' => [7, 4, 6, 4, 7],
+        'f' => [7, 4, 6, 4, 4],
+        'g' => [3, 4, 5, 5, 3],
+        'h' => [5, 5, 7, 5, 5],
+        'i' => [7, 2, 2, 2, 7],
+        'j' => [1, 1, 1, 5, 2],
+        'k' => [5, 5, 6, 5, 5],
+        'l' => [4, 4, 4, 4, 7],
+        'm' => [5, 7, 7, 5, 5],
+        'n' => [6, 5, 5, 5, 5],
+        'o' => [2, 5, 5, 5, 2],
+        'p' => [6, 5, 6, 4, 4],
+        'q' => [2, 5, 5, 6, 3],
+        'r' => [6, 5, 6, 5, 5],
+        's' => [3, 4, 2, 1, 6],
+        't' => [7, 2, 2, 2, 2],
+        'u' => [5, 5, 5, 5, 7],
+        'v' => [5, 5, 5, 5, 2],
+        'w' => [5, 5, 7, 7, 5],
+        'x' => [5, 5, 2, 5, 5],
+        'y' => [5, 5, 2, 2, 2],
+        'z' => [7, 1, 2, 4, 7],
+        '-' => [0, 0, 7, 0, 0],
+        '.' => [0, 0, 0, 0, 2],
+        '(' => [1, 2, 2, 2, 1],
+        ')' => [4, 2, 2, 2, 4],
+        '=' => [0, 7, 0, 7, 0],
+        '_' => [0, 0, 0, 0, 7],
+        _ => [0, 0, 0, 0, 0],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn error_stats_of_identical_and_different_images() {
+        let a = vec![10u8, 20, 30, 40, 50, 60];
+        let e = ErrorStats::compare(&a, &a);
+        assert_eq!((e.max_diff, e.differing_pixels, e.psnr_db), (0, 0.0, None));
+        let mut b = a.clone();
+        b[4] = 53;
+        let e = ErrorStats::compare(&b, &a);
+        assert_eq!(e.max_diff, 3);
+        assert_eq!(e.differing_pixels, 0.5);
+        assert!((e.mean_abs_diff - 0.5).abs() < 1e-12);
+        assert!(e.psnr_db.unwrap() > 30.0);
+    }
+
+    #[test]
+    fn scaling_by_one_changes_nothing_and_keeps_planes_through_scaled_points() {
+        let s = Scene::figure1();
+        assert_eq!(scale_about_camera(&s, 1.0), s);
+        let t = scale_about_camera(&s, 10.0);
+        // The point (320, 1800, -1500) on the plane z = -1500 maps onto
+        // the scaled plane.
+        let c = s.camera;
+        let p = [0, 1, 2].map(|a| c[a] + 10.0 * ([320.0, 1800.0, -1500.0][a] - c[a]));
+        let ShapeDesc::Plane { normal, d } = t.objects[3].shape else {
+            panic!("plane expected")
+        };
+        let h = normal[0] * p[0] + normal[1] * p[1] + normal[2] * p[2] + d;
+        assert!(h.abs() < 1e-6, "{h}");
+    }
+
+    #[test]
+    fn json_has_the_documented_keys() {
+        let m = Measurement {
+            path: "fast".into(),
+            scene: "figure1".into(),
+            median_s: 0.01,
+            min_s: 0.01,
+            max_s: 0.02,
+            runs: 3,
+            max_diff: 1,
+            mean_abs_diff: 0.1,
+            differing_pixels: 0.001,
+            psnr_db: None,
+        };
+        let v: serde_json::Value = serde_json::from_str(&to_json(&[m])).unwrap();
+        for key in [
+            "path",
+            "scene",
+            "median_s",
+            "max_diff",
+            "mean_abs_diff",
+            "differing_pixels",
+            "psnr_db",
+        ] {
+            assert!(v[0].get(key).is_some(), "{key}");
+        }
+    }
+}

@@ -1,0 +1,824 @@
+//! The whole story of one pixel (`vesaray inspect`): the ray tree that
+//! `Scene::Ray` walks for it, step by step, and what `RayTrace` then does
+//! with its colour (the associative palette's decision, or the grey byte),
+//! down to the screen byte and the TGA bytes.
+//!
+//! The palette's state at a pixel depends on every pixel before it in
+//! raster order, so [`inspect`] runs the real `RayTrace` on the card model
+//! (the same run as `vesaray render`) and reads the screen byte from the
+//! video memory it leaves and the TGA bytes from the rows it writes. The
+//! palette decision is replayed on the colours of that run up to the
+//! pixel, and the ray tree is traced again with a [`TraceObserver`]; both
+//! are checked against the run, so an inspection always agrees with
+//! `render` byte for byte.
+
+use serde::Serialize;
+
+use crate::ray::palette::{AssociativePalette, Decision, PaletteSink};
+use crate::ray::raytrace::{ray_trace, Ending, RayTraceError, RowSource, TgaRows};
+use crate::ray::trace::{Color, Shape, TraceObserver, Vector, World};
+use crate::ray::RaySvga;
+use crate::scene::Scene;
+use crate::vesa::CardConfig;
+
+/// Why a pixel could not be inspected.
+#[derive(Debug, thiserror::Error)]
+pub enum InspectError {
+    /// X or Y is not on the screen of the mode.
+    #[error("pixel ({x}, {y}) is outside the {width}x{height} screen (X 0 to {}, Y 0 to {})", width - 1, height - 1)]
+    OutOfScreen {
+        /// X asked for.
+        x: i64,
+        /// Y asked for.
+        y: i64,
+        /// Screen width.
+        width: u16,
+        /// Screen height.
+        height: u16,
+    },
+    /// The run could not start (mode, palette configuration).
+    #[error(transparent)]
+    Run(#[from] RayTraceError),
+    /// The explanation does not match the run (a bug, never expected).
+    #[error("internal error: the inspection disagrees with the run at ({x}, {y}): {what}")]
+    Disagree {
+        /// X.
+        x: u16,
+        /// Y.
+        y: u16,
+        /// What differs.
+        what: String,
+    },
+}
+
+impl InspectError {
+    /// 2 for bad input (outside the screen, the mode cannot be set), 1 for
+    /// anything else.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            InspectError::OutOfScreen { .. } => 2,
+            InspectError::Run(RayTraceError::Tga(_)) => 1,
+            InspectError::Run(_) => 2,
+            InspectError::Disagree { .. } => 1,
+        }
+    }
+}
+
+/// A ray: `Vector` origin and direction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RayVector {
+    /// `X, Y, Z`.
+    pub origin: [f32; 3],
+    /// `dX, dY, dZ`.
+    pub direction: [f32; 3],
+}
+
+impl From<&Vector<f32>> for RayVector {
+    fn from(v: &Vector<f32>) -> Self {
+        RayVector {
+            origin: [v.x, v.y, v.z],
+            direction: [v.dx, v.dy, v.dz],
+        }
+    }
+}
+
+/// One `Intersect` call of `ClosestIntersect`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Test {
+    /// The object (index in declaration order).
+    pub object: usize,
+    /// Its `t`, or `None` for `NO_INTERSECTION`.
+    pub t: Option<f32>,
+}
+
+/// The shadow test of one light.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShadowStep {
+    /// The shadow ray `(!Us)^0.01`.
+    pub ray: RayVector,
+    /// Each test, shadow casters only.
+    pub tests: Vec<Test>,
+    /// `ObjectMin` of the shadow test.
+    pub blocker: Option<usize>,
+    /// `tshadow`, or `None` for `NO_INTERSECTION`.
+    pub t: Option<f32>,
+    /// `Dist = |Us|`, the distance to the light.
+    pub dist: f32,
+    /// Whether the light reaches the point (no caster, or `tshadow > Dist`).
+    pub lit: bool,
+}
+
+/// The specular term of one light.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpecularStep {
+    /// `Ur = ((Un*2)*(Us*Un)) - Us`.
+    pub ur: [f32; 3],
+    /// `Spec = (!Ur)*(-V)`.
+    pub spec: f32,
+    /// The colour added: `((LightColor*f)*Rs)*pow(max(0,Spec),20)`.
+    pub added: [f32; 3],
+    /// `I` after the addition.
+    pub color_after: [f32; 3],
+}
+
+/// What one light contributes at a hit point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LightStep {
+    /// The light (index in declaration order).
+    pub light: usize,
+    /// `Us`, from the point to the light, unnormalised.
+    pub us: [f32; 3],
+    /// The shadow test (`None` without `#define Shadow`).
+    pub shadow: Option<ShadowStep>,
+    /// `Diff = (!Us)*Un` (`None` when the light is blocked).
+    pub diff: Option<f32>,
+    /// The diffuse colour added: `((C*f)*Rd)*max(0,Diff)`.
+    pub diffuse_added: Option<[f32; 3]>,
+    /// `I` after the diffuse addition.
+    pub color_after_diffuse: Option<[f32; 3]>,
+    /// The specular term (primary rays with `Rs > 0` only).
+    pub specular: Option<SpecularStep>,
+}
+
+/// A hit: the point, the normal, the lights, the reflection.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HitStep {
+    /// The object hit.
+    pub object: usize,
+    /// `sphere` or `plane`.
+    pub kind: &'static str,
+    /// `P = V^t`.
+    pub point: [f32; 3],
+    /// `Un = !GetNormal(P)`.
+    pub normal: [f32; 3],
+    /// One entry per light, in order.
+    pub lights: Vec<LightStep>,
+    /// The reflection ray, traced recursively (`Uw^0.01`, factor `f*Rr`).
+    pub reflection: Option<Box<RayStep>>,
+}
+
+/// One call of `Scene::Ray(N, V, f, I)`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RayStep {
+    /// `N`, the recursion depth (0: primary ray).
+    pub depth: i32,
+    /// `V`.
+    pub ray: RayVector,
+    /// `f`.
+    pub factor: f32,
+    /// Every `Intersect` call, in declaration order.
+    pub tests: Vec<Test>,
+    /// `ObjectMin`: the first declared object with the smallest `t`.
+    pub winner: Option<usize>,
+    /// `tmin`, or `None` when nothing is hit.
+    pub t: Option<f32>,
+    /// The hit (`None` when nothing is hit or `#define Diffuse` is off).
+    pub hit: Option<HitStep>,
+    /// `I` when this call returns.
+    pub color_after: [f32; 3],
+}
+
+/// What `RayTrace` did with the pixel's colour.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum PaletteStep {
+    /// Colour mode: `Color::Associate(Spread, Search)`.
+    Associative {
+        /// `(R0, G0, B0)`.
+        cell: [usize; 3],
+        /// `hit`, `allocated`, `approximate` or `black`.
+        decision: &'static str,
+        /// The 6-bit values loaded (`allocated` only).
+        dac: Option<[i32; 3]>,
+        /// Whether this allocation activated the palette (`n % 10 == 1`).
+        activated: Option<bool>,
+        /// The cell where `Search` found the index (`approximate` only).
+        found_cell: Option<[usize; 3]>,
+        /// `AssociativeAllocated` just before the pixel.
+        allocated_before: u32,
+        /// The index returned.
+        index: u8,
+    },
+    /// Grey mode: `GrayScale()`.
+    Gray {
+        /// `W = (float)(0.39*R + 0.50*G + 0.11*B)`, before `min(255, W)`.
+        w: f32,
+        /// Whether `W > 255`: the constant branch, which the reference
+        /// compiler folds to `(char)255.0f == 127`.
+        folded_to_127: bool,
+        /// The byte.
+        byte: u8,
+    },
+}
+
+/// The story of one pixel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Inspection {
+    /// Screen column.
+    pub x: u16,
+    /// Screen row (0 at the top, as in video memory).
+    pub y: u16,
+    /// World height `Z = GetMaxY - y` of the primary ray.
+    pub z: i32,
+    /// `Ambient`, the colour `I` starts with.
+    pub ambient: [f32; 3],
+    /// The ray tree, from the primary ray `!Vector(Camera, X-CamX, 0-CamY, Z-CamZ)`.
+    pub primary: RayStep,
+    /// The final colour `I` (R, G, B).
+    pub color: [f32; 3],
+    /// The palette's decision (colour mode) or the grey byte.
+    pub palette: PaletteStep,
+    /// The screen byte (the video memory at `y*BytesPerScanLine + x`).
+    pub screen_index: u8,
+    /// The DAC entry of that byte at the end of the run (6-bit R, G, B).
+    pub dac: [u8; 3],
+    /// The TGA bytes of the pixel: B, G, R (one grey byte in grey mode).
+    pub tga: Vec<u8>,
+    /// `Colors used : N` of the whole run.
+    pub colors_used: u32,
+}
+
+/// Builds the [`RayStep`] tree from the observer's events.
+#[derive(Debug, Default)]
+struct TreeBuilder {
+    stack: Vec<RayStep>,
+    root: Option<RayStep>,
+}
+
+fn opt_t(t: f32) -> Option<f32> {
+    (t != f32::INFINITY).then_some(t)
+}
+
+fn rgb(c: &Color<f32>) -> [f32; 3] {
+    [c.r, c.g, c.b]
+}
+
+impl TreeBuilder {
+    fn node(&mut self) -> &mut RayStep {
+        self.stack.last_mut().expect("events come inside a ray")
+    }
+    fn light(&mut self) -> &mut LightStep {
+        let hit = self.node().hit.as_mut().expect("lights come after the hit");
+        hit.lights.last_mut().expect("a light has begun")
+    }
+    fn shadow_step(&mut self) -> &mut ShadowStep {
+        self.light().shadow.get_or_insert_with(|| ShadowStep {
+            ray: RayVector {
+                origin: [0.0; 3],
+                direction: [0.0; 3],
+            },
+            tests: Vec::new(),
+            blocker: None,
+            t: None,
+            dist: 0.0,
+            lit: true,
+        })
+    }
+}
+
+impl TraceObserver<f32> for TreeBuilder {
+    fn ray(&mut self, n: i32, v: &Vector<f32>, f: f32) {
+        self.stack.push(RayStep {
+            depth: n,
+            ray: v.into(),
+            factor: f,
+            tests: Vec::new(),
+            winner: None,
+            t: None,
+            hit: None,
+            color_after: [0.0; 3],
+        });
+    }
+    fn intersect(&mut self, shadow: bool, object: usize, t: f32) {
+        let test = Test {
+            object,
+            t: opt_t(t),
+        };
+        if shadow {
+            self.shadow_step().tests.push(test);
+        } else {
+            self.node().tests.push(test);
+        }
+    }
+    fn closest(&mut self, shadow: bool, tmin: f32, object: Option<usize>) {
+        if shadow {
+            let s = self.shadow_step();
+            s.blocker = object;
+            s.t = opt_t(tmin);
+        } else {
+            let n = self.node();
+            n.winner = object;
+            n.t = opt_t(tmin);
+        }
+    }
+    fn surface(&mut self, object: usize, p: &Vector<f32>, un: &Vector<f32>) {
+        self.node().hit = Some(HitStep {
+            object,
+            kind: "",
+            point: [p.x, p.y, p.z],
+            normal: [un.dx, un.dy, un.dz],
+            lights: Vec::new(),
+            reflection: None,
+        });
+    }
+    fn light(&mut self, light: usize, us: &Vector<f32>) {
+        let hit = self.node().hit.as_mut().expect("lights come after the hit");
+        hit.lights.push(LightStep {
+            light,
+            us: [us.dx, us.dy, us.dz],
+            shadow: None,
+            diff: None,
+            diffuse_added: None,
+            color_after_diffuse: None,
+            specular: None,
+        });
+    }
+    fn shadow(&mut self, ray: &Vector<f32>, dist: f32, lit: bool) {
+        let s = self.shadow_step();
+        s.ray = ray.into();
+        s.dist = dist;
+        s.lit = lit;
+    }
+    fn diffuse(&mut self, diff: f32, added: &Color<f32>, i: &Color<f32>) {
+        let l = self.light();
+        l.diff = Some(diff);
+        l.diffuse_added = Some(rgb(added));
+        l.color_after_diffuse = Some(rgb(i));
+    }
+    fn specular(&mut self, ur: &Vector<f32>, spec: f32, added: &Color<f32>, i: &Color<f32>) {
+        self.light().specular = Some(SpecularStep {
+            ur: [ur.dx, ur.dy, ur.dz],
+            spec,
+            added: rgb(added),
+            color_after: rgb(i),
+        });
+    }
+    fn ray_done(&mut self, _n: i32, i: &Color<f32>) {
+        let mut node = self.stack.pop().expect("ray_done follows ray");
+        node.color_after = rgb(i);
+        match self.stack.last_mut() {
+            Some(parent) => {
+                if let Some(hit) = parent.hit.as_mut() {
+                    hit.reflection = Some(Box::new(node));
+                }
+            }
+            None => self.root = Some(node),
+        }
+    }
+}
+
+fn name_kinds(step: &mut RayStep, world: &World<f32>) {
+    if let Some(hit) = step.hit.as_mut() {
+        hit.kind = match world.objects[hit.object].shape {
+            Shape::Sphere { .. } => "sphere",
+            Shape::Plane { .. } => "plane",
+        };
+        if let Some(r) = hit.reflection.as_mut() {
+            name_kinds(r, world);
+        }
+    }
+}
+
+/// Traces the ray tree of the pixel at column `x`, world height `z`, with
+/// the observer, and returns it with the final colour.
+pub fn trace_pixel(world: &World<f32>, x: i32, z: i32) -> (RayStep, Color<f32>) {
+    let mut builder = TreeBuilder::default();
+    let mut i = world.ambient;
+    world.ray_observed(0, world.primary_ray(x, z), 1.0, &mut i, &mut builder);
+    let mut root = builder.root.expect("the primary ray returns");
+    name_kinds(&mut root, world);
+    (root, i)
+}
+
+/// A whole `RayTrace` run, kept for inspecting its pixels: the true
+/// colours, the TGA rows, the screen and the DAC it left.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The tracer.
+    pub world: World<f32>,
+    /// The scene's render settings.
+    pub settings: crate::scene::RenderSettings,
+    /// Screen width and height.
+    pub width: u16,
+    /// Screen height.
+    pub height: u16,
+    /// True colours in raster order (row 0 at the top).
+    pub colors: Vec<Color<f32>>,
+    /// The TGA pixel data (rows top to bottom; B,G,R or grey bytes).
+    pub tga: Vec<u8>,
+    /// The displayed page of video memory.
+    pub vram: Vec<u8>,
+    /// `BytesPerScanLine`.
+    pub bytes_per_line: usize,
+    /// The DAC at the end of the run.
+    pub dac: [[u8; 3]; 256],
+    /// `Colors used : N`.
+    pub colors_used: u32,
+}
+
+struct KeepColors<'a> {
+    world: &'a World<f32>,
+    colors: Vec<Color<f32>>,
+}
+
+impl RowSource<f32> for KeepColors<'_> {
+    fn row(&mut self, z: i32, out: &mut [Color<f32>]) {
+        let mut w = self.world;
+        w.row(z, out);
+        self.colors.extend_from_slice(out);
+    }
+}
+
+struct KeepTga(Vec<u8>);
+
+impl TgaRows for KeepTga {
+    fn write_row(&mut self, row: &[u8]) -> std::io::Result<()> {
+        self.0.extend_from_slice(row);
+        Ok(())
+    }
+}
+
+/// A sink that ignores the palette calls (the replay needs only the table).
+struct Ignore;
+
+impl PaletteSink for Ignore {
+    fn load_color(&mut self, _index: u8, _r: i32, _g: i32, _b: i32) {}
+    fn activate_palette(&mut self) {}
+}
+
+impl Run {
+    /// Runs `RayTrace` for `scene` on a card built as `card`, as `vesaray
+    /// render` does (with a file name: no key wait, no palette display).
+    pub fn new(scene: &Scene, card: CardConfig) -> Result<Run, InspectError> {
+        let world: World<f32> = scene.world();
+        let mut svga = RaySvga::new(card);
+        let mut rows = KeepColors {
+            world: &world,
+            colors: Vec::new(),
+        };
+        let mut tga = KeepTga(Vec::new());
+        let summary = ray_trace(&scene.render, &mut rows, &mut svga, &mut tga, Ending::File)?;
+        let colors = rows.colors;
+        let capture = svga
+            .capture()
+            .cloned()
+            .expect("RayTrace always closes the screen");
+        let (width, height) = scene.render.resolution();
+        let bytes_per_line = capture.vram.len() / height as usize;
+        Ok(Run {
+            world,
+            settings: scene.render,
+            width,
+            height,
+            colors,
+            tga: tga.0,
+            vram: capture.vram,
+            bytes_per_line,
+            dac: capture.dac,
+            colors_used: summary.colors_used,
+        })
+    }
+
+    /// Checks that `(x, y)` is on the screen.
+    pub fn check(&self, x: i64, y: i64) -> Result<(u16, u16), InspectError> {
+        if (0..self.width as i64).contains(&x) && (0..self.height as i64).contains(&y) {
+            Ok((x as u16, y as u16))
+        } else {
+            Err(InspectError::OutOfScreen {
+                x,
+                y,
+                width: self.width,
+                height: self.height,
+            })
+        }
+    }
+
+    /// The story of the pixel at screen column `x`, row `y`.
+    pub fn inspect(&self, x: i64, y: i64) -> Result<Inspection, InspectError> {
+        let (x, y) = self.check(x, y)?;
+        let w = self.width as usize;
+        let pos = y as usize * w + x as usize;
+        let z = self.height as i32 - y as i32;
+        let (primary, color) = trace_pixel(&self.world, x as i32, z);
+        let disagree = |what: String| InspectError::Disagree { x, y, what };
+        let run_color = self.colors[pos];
+        if rgb(&color).map(f32::to_bits) != rgb(&run_color).map(f32::to_bits) {
+            return Err(disagree(format!(
+                "colour {:?} traced, {:?} in the run",
+                color, run_color
+            )));
+        }
+        let screen_index = self.vram[y as usize * self.bytes_per_line + x as usize];
+        let palette = if self.settings.bw {
+            let w = (0.39 * color.r as f64 + 0.50 * color.g as f64 + 0.11 * color.b as f64) as f32;
+            PaletteStep::Gray {
+                w,
+                folded_to_127: 255.0f32 < w,
+                byte: color.gray_byte(),
+            }
+        } else {
+            let mut palette =
+                AssociativePalette::new(self.settings.palette_size, self.settings.visibility)
+                    .map_err(RayTraceError::from)?;
+            let (spread, search) = (self.settings.spread, self.settings.search);
+            for c in &self.colors[..pos] {
+                palette.associate(c, spread, search, &mut Ignore);
+            }
+            let allocated_before = palette.allocated();
+            let a = palette.associate_explained(&color, spread, search, &mut Ignore);
+            let (decision, dac, activated, found_cell) = match a.decision {
+                Decision::Hit => ("hit", None, None, None),
+                Decision::Allocated { dac, activated } => {
+                    ("allocated", Some(dac), Some(activated), None)
+                }
+                Decision::Approximate { cell } => ("approximate", None, None, Some(cell)),
+                Decision::Black => ("black", None, None, None),
+            };
+            PaletteStep::Associative {
+                cell: a.cell,
+                decision,
+                dac,
+                activated,
+                found_cell,
+                allocated_before,
+                index: a.index,
+            }
+        };
+        let index = match palette {
+            PaletteStep::Associative { index, .. } => index,
+            PaletteStep::Gray { byte, .. } => byte,
+        };
+        if index != screen_index {
+            return Err(disagree(format!(
+                "the palette gives byte {index}, the video memory holds {screen_index}"
+            )));
+        }
+        let bpp = if self.settings.bw { 1 } else { 3 };
+        let tga = self.tga[pos * bpp..pos * bpp + bpp].to_vec();
+        let expected_tga = if self.settings.bw {
+            vec![color.gray_byte()]
+        } else {
+            color.tga_bgr().to_vec()
+        };
+        if tga != expected_tga {
+            return Err(disagree(format!(
+                "TGA bytes {tga:?} written, {expected_tga:?} expected"
+            )));
+        }
+        Ok(Inspection {
+            x,
+            y,
+            z,
+            ambient: rgb(&self.world.ambient),
+            primary,
+            color: rgb(&color),
+            palette,
+            screen_index,
+            dac: self.dac[screen_index as usize],
+            tga,
+            colors_used: self.colors_used,
+        })
+    }
+}
+
+/// Runs the scene and inspects one pixel: see [`Run::inspect`].
+pub fn inspect(
+    scene: &Scene,
+    card: CardConfig,
+    x: i64,
+    y: i64,
+) -> Result<Inspection, InspectError> {
+    let (width, height) = scene.render.resolution();
+    if !((0..width as i64).contains(&x) && (0..height as i64).contains(&y)) {
+        return Err(InspectError::OutOfScreen {
+            x,
+            y,
+            width,
+            height,
+        });
+    }
+    Run::new(scene, card)?.inspect(x, y)
+}
+
+fn v3(v: [f32; 3]) -> String {
+    format!("({}, {}, {})", v[0], v[1], v[2])
+}
+
+fn t_text(t: Option<f32>) -> String {
+    match t {
+        Some(t) => format!("t = {t}"),
+        None => "NO_INTERSECTION".to_string(),
+    }
+}
+
+impl Inspection {
+    /// The story as text, one step per line, indented by recursion depth.
+    pub fn to_text(&self, world: &World<f32>) -> String {
+        let mut out = String::new();
+        let obj = |i: usize| -> String {
+            let kind = match world.objects[i].shape {
+                Shape::Sphere { .. } => "sphere",
+                Shape::Plane { .. } => "plane",
+            };
+            format!("object {i} ({kind})")
+        };
+        out.push_str(&format!(
+            "pixel ({}, {}): screen row {} is world Z = GetMaxY - y = {}\n",
+            self.x, self.y, self.y, self.z
+        ));
+        out.push_str(&format!("I starts as Ambient {}\n", v3(self.ambient)));
+        fn ray(out: &mut String, step: &RayStep, obj: &dyn Fn(usize) -> String) {
+            let pad = "  ".repeat(step.depth as usize);
+            let what = if step.depth == 0 {
+                "primary ray".to_string()
+            } else {
+                format!("reflection ray (depth {})", step.depth)
+            };
+            out.push_str(&format!(
+                "{pad}{what}: origin {} direction {} f = {}\n",
+                v3(step.ray.origin),
+                v3(step.ray.direction),
+                step.factor
+            ));
+            for t in &step.tests {
+                out.push_str(&format!("{pad}  test {}: {}\n", obj(t.object), t_text(t.t)));
+            }
+            match step.winner {
+                None => out.push_str(&format!("{pad}  nothing hit: I unchanged\n")),
+                Some(w) => {
+                    let tie = step
+                        .tests
+                        .iter()
+                        .any(|t| t.object != w && t.t.is_some() && t.t == step.t);
+                    out.push_str(&format!(
+                        "{pad}  closest: {} at {}{}\n",
+                        obj(w),
+                        t_text(step.t),
+                        if tie {
+                            " (a tie: the first declared wins)"
+                        } else {
+                            ""
+                        }
+                    ))
+                }
+            }
+            if let Some(hit) = &step.hit {
+                out.push_str(&format!(
+                    "{pad}  hit point P = {} normal Un = {}\n",
+                    v3(hit.point),
+                    v3(hit.normal)
+                ));
+                for l in &hit.lights {
+                    out.push_str(&format!("{pad}  light {}: Us = {}\n", l.light, v3(l.us)));
+                    if let Some(s) = &l.shadow {
+                        out.push_str(&format!(
+                            "{pad}    shadow ray: origin {} direction {}\n",
+                            v3(s.ray.origin),
+                            v3(s.ray.direction)
+                        ));
+                        for t in &s.tests {
+                            out.push_str(&format!(
+                                "{pad}      test {}: {}\n",
+                                obj(t.object),
+                                t_text(t.t)
+                            ));
+                        }
+                        let verdict = match (s.blocker, s.lit) {
+                            (None, _) => "no caster: lit".to_string(),
+                            (Some(b), true) => format!(
+                                "{} at {} is beyond the light (Dist = {}): lit",
+                                obj(b),
+                                t_text(s.t),
+                                s.dist
+                            ),
+                            (Some(b), false) => format!(
+                                "blocked by {} at {} < Dist = {}: in shadow",
+                                obj(b),
+                                t_text(s.t),
+                                s.dist
+                            ),
+                        };
+                        out.push_str(&format!("{pad}    {verdict}\n"));
+                    }
+                    if let (Some(d), Some(a), Some(c)) =
+                        (l.diff, l.diffuse_added, l.color_after_diffuse)
+                    {
+                        out.push_str(&format!(
+                            "{pad}    Diff = {d}{}: diffuse adds {} -> I = {}\n",
+                            if d < 0.0 {
+                                " (facing away: max(0,Diff) = 0)"
+                            } else {
+                                ""
+                            },
+                            v3(a),
+                            v3(c)
+                        ));
+                    }
+                    if let Some(s) = &l.specular {
+                        out.push_str(&format!(
+                            "{pad}    Ur = {} Spec = {}: specular adds {} -> I = {}\n",
+                            v3(s.ur),
+                            s.spec,
+                            v3(s.added),
+                            v3(s.color_after)
+                        ));
+                    }
+                }
+                if let Some(r) = &hit.reflection {
+                    ray(out, r, obj);
+                }
+            }
+            out.push_str(&format!(
+                "{pad}  {} returns I = {}\n",
+                if step.depth == 0 { "Ray" } else { "reflection" },
+                v3(step.color_after)
+            ));
+        }
+        ray(&mut out, &self.primary, &obj);
+        out.push_str(&format!("final colour I = {}\n", v3(self.color)));
+        match &self.palette {
+            PaletteStep::Associative {
+                cell,
+                decision,
+                dac,
+                activated,
+                found_cell,
+                allocated_before,
+                index,
+            } => {
+                out.push_str(&format!(
+                    "associative palette: cell (R0,G0,B0) = ({}, {}, {}), {} entries allocated before\n",
+                    cell[0], cell[1], cell[2], allocated_before - 1
+                ));
+                let line = match *decision {
+                    "hit" => format!("  hit: the cell already holds index {index}"),
+                    "allocated" => {
+                        let d = dac.unwrap_or_default();
+                        format!(
+                            "  new allocation: index {index}, VESA_LoadColor({index}, {}, {}, {}) (6-bit){}",
+                            d[0],
+                            d[1],
+                            d[2],
+                            if activated.unwrap_or(false) {
+                                ", and VESA_ActivatePalette (n % 10 == 1)"
+                            } else {
+                                ""
+                            }
+                        )
+                    }
+                    "approximate" => {
+                        let c = found_cell.unwrap_or_default();
+                        format!(
+                            "  palette full: Search found index {index} in cell ({}, {}, {})",
+                            c[0], c[1], c[2]
+                        )
+                    }
+                    _ => "  palette full and nothing within Search: black (index 0)".to_string(),
+                };
+                out.push_str(&line);
+                out.push('\n');
+            }
+            PaletteStep::Gray {
+                w,
+                folded_to_127,
+                byte,
+            } => {
+                out.push_str(&format!(
+                    "grey scale: W = {w}{}: byte {byte}\n",
+                    if *folded_to_127 {
+                        " > 255: min(255,W) takes the constant branch, (char)255.0f folds to 127"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+        }
+        out.push_str(&format!(
+            "screen byte {} (DAC entry at the end: {}, {}, {} of 63)\n",
+            self.screen_index, self.dac[0], self.dac[1], self.dac[2]
+        ));
+        if self.tga.len() == 3 {
+            out.push_str(&format!(
+                "TGA bytes B, G, R = {}, {}, {}\n",
+                self.tga[0], self.tga[1], self.tga[2]
+            ));
+        } else {
+            out.push_str(&format!("TGA byte {}\n", self.tga[0]));
+        }
+        out.push_str(&format!("Colors used : {}\n", self.colors_used));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn out_of_screen_is_bad_input() {
+        let e = inspect(&Scene::figure1(), CardConfig::default(), 640, 0).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("outside"), "{e}");
+        assert!(inspect(&Scene::figure1(), CardConfig::default(), 0, -1).is_err());
+    }
+}

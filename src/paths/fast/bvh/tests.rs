@@ -1,0 +1,230 @@
+use super::*;
+
+#[test]
+fn every_item_is_in_exactly_one_leaf() {
+    let balls: Vec<Ball> = (0..100)
+        .map(|k| Ball {
+            center: [(k * 37 % 101) as f64, (k * 11 % 13) as f64, k as f64],
+            radius: 1.0 + (k % 5) as f64,
+        })
+        .collect();
+    let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
+    let mut seen = vec![0; balls.len()];
+    bvh.visit_all(0, &mut |first, count| {
+        for &i in &bvh.items[first..first + count] {
+            seen[i as usize] += 1;
+        }
+        Visit::Continue
+    });
+    assert!(seen.iter().all(|&n| n == 1));
+}
+
+#[test]
+fn a_ray_through_a_centre_reaches_its_leaf() {
+    let balls: Vec<Ball> = (0..64)
+        .map(|k| Ball {
+            center: [(k % 8) as f64 * 10.0, 100.0, (k / 8) as f64 * 10.0],
+            radius: 2.0,
+        })
+        .collect();
+    let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
+    let rb = bvh.bounds([30.0, 0.0, 40.0], [0.0, 1.0, 0.0]).unwrap();
+    let mut seen = Vec::new();
+    bvh.traverse(&rb, f64::INFINITY, |i| {
+        seen.push(i);
+        Visit::Continue
+    });
+    assert!(seen.contains(&(4 * 8 + 3)));
+    assert!(seen.len() <= 2 * LEAF, "{seen:?}");
+}
+
+/// The two-lane test gives bit for bit what the scalar one gives, on
+/// both children, for rays in all directions (tiny components whose
+/// inverse overflows included), origins inside, on and outside the
+/// boxes, and limits below, inside and above them.
+#[test]
+fn two_lane_test_is_the_scalar_test() {
+    let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+    let mut next = move || rng.unit();
+    let bits = |o: Option<f64>| o.map(f64::to_bits);
+    for k in 0..200_000 {
+        let mut kids = Kids::default();
+        let mut nodes = [0usize; 2].map(|_| Node {
+            lo: [0.0; 3],
+            hi: [0.0; 3],
+            start: 0,
+            count: 0,
+        });
+        for (c, node) in nodes.iter_mut().enumerate() {
+            for a in 0..3 {
+                let lo = next() * 200.0 - 100.0;
+                let hi = if k % 7 == 0 { lo } else { lo + next() * 50.0 };
+                node.lo[a] = lo;
+                node.hi[a] = hi;
+                kids.lo[a][c] = lo;
+                kids.hi[a][c] = hi;
+            }
+        }
+        let mut d = [0.0; 3].map(|_| next() * 2.0 - 1.0);
+        match k % 11 {
+            0 => d[k % 3] = 1e-310,
+            1 => d[k % 3] = -1e-300,
+            2 => d[(k + 1) % 3] = 1e-12,
+            _ => {}
+        }
+        if d.contains(&0.0) {
+            continue;
+        }
+        let o = if k % 5 == 0 {
+            [nodes[0].lo[0], nodes[0].hi[1], nodes[1].lo[2]]
+        } else {
+            [0.0; 3].map(|_| next() * 300.0 - 150.0)
+        };
+        let rb = RayBounds {
+            o,
+            d,
+            inv: d.map(|v| 1.0 / v),
+            pad: [0.0, 1e-6, 0.5][k % 3],
+            t_abs: [0.0, 1e-5][k % 2],
+            any_zero: false,
+        };
+        let limit = [f64::INFINITY, next() * 100.0, -1.0, 0.0][k % 4];
+        let (l, r) = entry2(&kids, &rb, limit);
+        assert_eq!(bits(l), bits(Bvh::entry_of(&nodes[0], &rb, limit)), "{k}");
+        assert_eq!(bits(r), bits(Bvh::entry_of(&nodes[1], &rb, limit)), "{k}");
+    }
+}
+
+/// The builder before the sort-once [`build`]: a sort per axis at every
+/// node. The tree must come out the same.
+fn build_by_sorting(balls: &[Ball], items: &mut [u32], base: usize, nodes: &mut Vec<Node>) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for &i in items.iter() {
+        let b = balls[i as usize];
+        let r = b.radius.abs();
+        for a in 0..3 {
+            lo[a] = lo[a].min(b.center[a] - r);
+            hi[a] = hi[a].max(b.center[a] + r);
+        }
+    }
+    // Round outwards, so that the box holds the exact ball.
+    for a in 0..3 {
+        lo[a] -= lo[a].abs() * 1e-12;
+        hi[a] += hi[a].abs() * 1e-12;
+    }
+    let me = nodes.len();
+    if items.len() <= LEAF {
+        nodes.push(Node {
+            lo,
+            hi,
+            start: base as u32,
+            count: items.len() as u16,
+        });
+        return;
+    }
+    // Surface area heuristic over the three axes (sorted by centre,
+    // ties by item so the tree does not depend on the sort).
+    let n = items.len();
+    let mut best = (f64::INFINITY, 0usize, n / 2);
+    let mut right_area = vec![0.0; n];
+    for axis in 0..3 {
+        sort_axis(balls, items, axis);
+        let mut bx = Bounds::EMPTY;
+        for k in (1..n).rev() {
+            bx.add(&balls[items[k] as usize]);
+            right_area[k] = bx.area();
+        }
+        let mut bx = Bounds::EMPTY;
+        for k in 1..n {
+            bx.add(&balls[items[k - 1] as usize]);
+            let cost = bx.area() * k as f64 + right_area[k] * (n - k) as f64;
+            if cost < best.0 {
+                best = (cost, axis, k);
+            }
+        }
+    }
+    let (_, axis, mid) = best;
+    if axis != 2 {
+        // (The last sort above was along axis 2.)
+        sort_axis(balls, items, axis);
+    }
+    nodes.push(Node {
+        lo,
+        hi,
+        start: 0,
+        count: 0,
+    });
+    let (left, right) = items.split_at_mut(mid);
+    build_by_sorting(balls, left, base, nodes);
+    nodes[me].start = nodes.len() as u32;
+    build_by_sorting(balls, right, base + mid, nodes);
+}
+
+fn sort_axis(balls: &[Ball], items: &mut [u32], axis: usize) {
+    // A total order (ties broken by item): the unstable sort gives the
+    // one sorted permutation.
+    items.sort_unstable_by(|&x, &y| {
+        balls[x as usize].center[axis]
+            .total_cmp(&balls[y as usize].center[axis])
+            .then(x.cmp(&y))
+    });
+}
+
+#[test]
+fn sorting_once_builds_the_same_tree_as_sorting_per_node() {
+    let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+    let mut next = move || rng.unit();
+    for n in [0usize, 1, 7, 8, 9, 17, 100, 333, 1024] {
+        for grid in [false, true] {
+            // Grids give ties along every axis.
+            let balls: Vec<Ball> = (0..n)
+                .map(|k| Ball {
+                    center: if grid {
+                        [(k % 5) as f64, (k / 5 % 4) as f64, (k / 20) as f64]
+                    } else {
+                        [0.0; 3].map(|_| next() * 1000.0 - 500.0)
+                    },
+                    radius: if grid { 0.5 } else { next() * 40.0 - 10.0 },
+                })
+                .collect();
+            let mut balls = balls;
+            if n == 100 && !grid {
+                // Non-finite values sort and bound as before, too.
+                balls[3].center[1] = f64::NAN;
+                balls[50].center[0] = f64::INFINITY;
+                balls[70].radius = -0.0;
+                balls[80].center[2] = -0.0;
+                balls[81].center[2] = 0.0;
+                balls[82].center[2] = -f64::NAN;
+            }
+            let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
+            let mut items: Vec<u32> = (0..n as u32).collect();
+            let mut nodes = Vec::new();
+            if n > 0 {
+                build_by_sorting(&balls, &mut items, 0, &mut nodes);
+            }
+            assert_eq!(bvh.items, items, "{n} {grid}");
+            assert_eq!(bvh.nodes.len(), nodes.len(), "{n} {grid}");
+            for (a, b) in bvh.nodes.iter().zip(&nodes) {
+                assert_eq!((a.start, a.count), (b.start, b.count), "{n} {grid}");
+                assert_eq!(a.lo.map(f64::to_bits), b.lo.map(f64::to_bits));
+                assert_eq!(a.hi.map(f64::to_bits), b.hi.map(f64::to_bits));
+            }
+        }
+    }
+}
+
+#[test]
+fn no_bounds_for_non_finite_or_long_directions() {
+    let bvh = Bvh::new(
+        &[Ball {
+            center: [0.0; 3],
+            radius: 1.0,
+        }],
+        2f64.powi(-24),
+        &[],
+    );
+    assert!(bvh.bounds([f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0]).is_none());
+    assert!(bvh.bounds([0.0; 3], [2.0, 0.0, 0.0]).is_none());
+    assert!(bvh.bounds([0.0; 3], [f64::NAN, 0.0, 0.0]).is_none());
+}

@@ -1,0 +1,418 @@
+//! The acceleration structures a `FastTracer` holds: sphere groups (a BVH each, or a test each), leaf spheres in lanes, the planes.
+
+use super::*;
+
+/// A set of objects to intersect (all objects, or the shadow casters).
+#[derive(Debug, Clone)]
+pub(in crate::paths::fast) struct Accel<R> {
+    /// `(index in World::objects, shape)`, in declaration order.
+    pub(in crate::paths::fast) linear: Vec<(u32, Shape<R>)>,
+    /// The spheres as `(index, centre, radius)`, in declaration order.
+    spheres: Vec<(u32, [R; 3], R)>,
+    /// The planes as `(index, normal, d)`, in declaration order.
+    planes: Vec<(u32, [R; 3], R)>,
+    /// Trees over the spheres, when there are enough of them: over their
+    /// bulk, then over the bulk of the outliers, and so on. Empty: the
+    /// listing's loop over `linear`.
+    groups: Vec<Group<R>>,
+    /// With `groups`, the spheres in none of them (fewer outliers than
+    /// make a tree), tested one by one.
+    loose: Vec<(u32, [R; 3], R)>,
+}
+
+/// A tree over some of a set's spheres.
+#[derive(Debug, Clone)]
+struct Group<R> {
+    bvh: Bvh,
+    /// Its spheres as `(index, centre, radius)`, in declaration order:
+    /// item `k` of the tree is `spheres[k]`.
+    spheres: Vec<(u32, [R; 3], R)>,
+    /// The tree's spheres in its item order, for whole-leaf tests.
+    leaves: LeafSpheres<R>,
+}
+
+/// The spheres of a [`Bvh`] in its item order, component by component,
+/// padded so that every leaf can be read as [`Bvh::LEAF`] lanes: the
+/// listing's `Sphere::Intersect` runs on a whole leaf at once, lane by lane
+/// the same operations.
+#[derive(Debug, Clone, Default)]
+struct LeafSpheres<R> {
+    x: Vec<R>,
+    y: Vec<R>,
+    z: Vec<R>,
+    /// `R*R`.
+    r2: Vec<R>,
+    /// Index in `World::objects`.
+    index: Vec<u32>,
+}
+
+impl<R: FastReal> LeafSpheres<R> {
+    pub(in crate::paths::fast) fn new(bvh: &Bvh, spheres: &[(u32, [R; 3], R)]) -> Self {
+        let mut out = LeafSpheres::default();
+        let pad = (u32::MAX, [R::ZERO; 3], R::ZERO);
+        let items = bvh.items().iter().map(|&k| spheres[k as usize]);
+        for (i, c, r) in items.chain(std::iter::repeat_n(pad, Bvh::LEAF - 1)) {
+            out.x.push(c[0]);
+            out.y.push(c[1]);
+            out.z.push(c[2]);
+            out.r2.push(r * r);
+            out.index.push(i);
+        }
+        out
+    }
+
+    /// `Sphere::Intersect` of ray `v` with the spheres `first ..
+    /// first + LEAF` (lanes past the leaf hold other spheres' values).
+    #[inline(always)]
+    fn leaf_t(&self, first: usize, v: &Vector<R>) -> [R; Bvh::LEAF] {
+        const N: usize = Bvh::LEAF;
+        let lane = |a: &[R]| -> [R; N] { a[first..first + N].try_into().unwrap() };
+        let (x, y, z, r2) = (lane(&self.x), lane(&self.y), lane(&self.z), lane(&self.r2));
+        let mut t = [R::NO_INTERSECTION; N];
+        for k in 0..N {
+            let (ox, oy, oz) = (x[k] - v.x, y[k] - v.y, z[k] - v.z);
+            let tpp = (ox * v.dx + oy * v.dy) + oz * v.dz;
+            let tdc2 = r2[k] - (((ox * ox + oy * oy) + oz * oz) - tpp * tpp);
+            let s = tdc2.sqrt();
+            let m = c_min(tpp - s, tpp + s);
+            // `&` rather than `&&`: no branch, so the lanes vectorise.
+            t[k] = if (tdc2 > R::ZERO) & (m > R::ZERO) {
+                m
+            } else {
+                R::NO_INTERSECTION
+            };
+        }
+        t
+    }
+}
+
+impl<R: FastReal> Group<R> {
+    /// `better` of every sphere of this tree with a valid `t` for ray `v`
+    /// (origin `o`, direction `d` in `f64`) at most `limit`, into `best`.
+    #[inline]
+    fn closest<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        (o, d): ([f64; 3], [f64; 3]),
+        limit: f64,
+        best: &mut (R, u32),
+    ) {
+        let Some(rb) = self.bvh.bounds(o, d) else {
+            for &(i, c, r) in &self.spheres {
+                better(best, K::sphere(c, r, v), i);
+            }
+            return;
+        };
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            self.bvh.traverse_leaves(&rb, limit, |first, count| {
+                let t = leaves.leaf_t(first, v);
+                // Most leaves hold no hit: one vectorised test first.
+                let mut any = false;
+                for &t in &t {
+                    any |= t < R::NO_INTERSECTION;
+                }
+                if !any {
+                    return Visit::Continue;
+                }
+                let mut changed = false;
+                for (&t, &i) in t.iter().zip(&leaves.index[first..first + count]) {
+                    changed |= better(best, t, i);
+                }
+                if changed {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        } else {
+            self.bvh.traverse(&rb, limit, |k| {
+                let (i, c, r) = self.spheres[k as usize];
+                if better(best, K::sphere(c, r, v), i) {
+                    Visit::Limit(best.0.to_f64())
+                } else {
+                    Visit::Continue
+                }
+            });
+        }
+    }
+
+    /// Some sphere of this tree blocks ray `v` (`blocks(t)`), found by a
+    /// traversal up to `dist`.
+    #[inline]
+    pub(in crate::paths::fast) fn any_hit<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        (o, d): ([f64; 3], [f64; 3]),
+        dist: f64,
+        blocks: impl Fn(R) -> bool,
+    ) -> bool {
+        let Some(rb) = self.bvh.bounds(o, d) else {
+            return self
+                .spheres
+                .iter()
+                .any(|&(_, c, r)| blocks(K::sphere(c, r, v)));
+        };
+        let mut found = false;
+        if K::LISTING_SPHERE {
+            let leaves = &self.leaves;
+            self.bvh.traverse_leaves(&rb, dist, |first, count| {
+                let t = leaves.leaf_t(first, v);
+                let mut any = false;
+                for &t in &t[..count] {
+                    any |= blocks(t);
+                }
+                if any {
+                    found = true;
+                    Visit::Stop
+                } else {
+                    Visit::Continue
+                }
+            });
+            return found;
+        }
+        self.bvh.traverse(&rb, dist, |k| {
+            let (_, c, r) = self.spheres[k as usize];
+            if blocks(K::sphere(c, r, v)) {
+                found = true;
+                Visit::Stop
+            } else {
+                Visit::Continue
+            }
+        });
+        found
+    }
+}
+
+impl<R: FastReal> Accel<R> {
+    /// The objects `keep` selects; `balls` are their spheres in `f64`
+    /// ([`sphere_balls`] of the same selection), for the trees.
+    pub(in crate::paths::fast) fn new(
+        world: &World<R>,
+        keep: impl Fn(usize) -> bool,
+        balls: &[Ball],
+        bvh_threshold: usize,
+    ) -> Self {
+        let mut linear = Vec::new();
+        let mut spheres = Vec::new();
+        let mut planes = Vec::new();
+        for (i, o) in world.objects.iter().enumerate() {
+            if !keep(i) {
+                continue;
+            }
+            linear.push((i as u32, o.shape));
+            match o.shape {
+                Shape::Sphere { center, radius } => spheres.push((i as u32, center, radius)),
+                Shape::Plane { normal, d } => planes.push((i as u32, normal, d)),
+            }
+        }
+        debug_assert_eq!(balls.len(), spheres.len());
+        let mut groups = Vec::new();
+        let mut rest: Vec<u32> = Vec::new();
+        if spheres.len() >= bvh_threshold {
+            let mut points = vec![world.camera.map(|x: R| x.to_f64())];
+            points.extend(
+                world
+                    .lights
+                    .iter()
+                    .map(|l| l.position.map(|x: R| x.to_f64())),
+            );
+            rest = (0..spheres.len() as u32).collect();
+            while !rest.is_empty() && rest.len() >= bvh_threshold {
+                let (mut bulk, mut out) = if groups.len() + 1 < MAX_GROUPS {
+                    split(balls, &rest)
+                } else {
+                    (Vec::new(), Vec::new())
+                };
+                if bulk.is_empty() {
+                    (bulk, out) = (std::mem::take(&mut rest), Vec::new());
+                }
+                let group_balls: Vec<Ball> = bulk.iter().map(|&k| balls[k as usize]).collect();
+                let group_spheres: Vec<_> = bulk.iter().map(|&k| spheres[k as usize]).collect();
+                let bvh = Bvh::new(&group_balls, R::UNIT_ROUNDOFF, &points);
+                let leaves = LeafSpheres::new(&bvh, &group_spheres);
+                groups.push(Group {
+                    bvh,
+                    spheres: group_spheres,
+                    leaves,
+                });
+                rest = out;
+            }
+        }
+        let loose = rest.iter().map(|&k| spheres[k as usize]).collect();
+        Accel {
+            linear,
+            spheres,
+            planes,
+            groups,
+            loose,
+        }
+    }
+
+    /// Whether the spheres go through trees (else the listing's loop).
+    #[inline]
+    pub(in crate::paths::fast) fn accelerated(&self) -> bool {
+        !self.groups.is_empty()
+    }
+
+    /// The trees over the spheres (for reports and tests).
+    pub(in crate::paths::fast) fn trees(&self) -> impl Iterator<Item = &Bvh> {
+        self.groups.iter().map(|g| &g.bvh)
+    }
+
+    #[inline(always)]
+    fn intersect<K: Kernel<R>>(shape: &Shape<R>, v: &Vector<R>) -> R {
+        match *shape {
+            Shape::Sphere { center, radius } => K::sphere(center, radius, v),
+            Shape::Plane { normal, d } => plane_intersect(normal, d, v),
+        }
+    }
+
+    /// `Scene::ClosestIntersect` over this set: the smallest valid `t`
+    /// (`0 < t < NO_INTERSECTION`), the first declared object on ties.
+    #[inline]
+    pub(in crate::paths::fast) fn closest<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+    ) -> (R, Option<usize>) {
+        if self.groups.is_empty() {
+            // The listing's loop.
+            let mut tmin = R::NO_INTERSECTION;
+            let mut hit = None;
+            for (i, shape) in &self.linear {
+                let t = Self::intersect::<K>(shape, v);
+                if t < tmin && t > R::ZERO {
+                    tmin = t;
+                    hit = Some(*i as usize);
+                }
+            }
+            return (tmin, hit);
+        }
+        // Order-independent form of the listing's rule: smallest t, then
+        // smallest index.
+        let mut best = (R::NO_INTERSECTION, u32::MAX);
+        // Planes and loose spheres first: their hit bounds the traversals
+        // (the rule above does not depend on the order).
+        for &(i, n, d) in &self.planes {
+            better(&mut best, plane_intersect(n, d, v), i);
+        }
+        for &(i, c, r) in &self.loose {
+            better(&mut best, K::sphere(c, r, v), i);
+        }
+        let ray = origin_direction(v);
+        for g in &self.groups {
+            let limit = if best.1 == u32::MAX {
+                f64::INFINITY
+            } else {
+                best.0.to_f64()
+            };
+            g.closest::<K>(v, ray, limit, &mut best);
+        }
+        if best.1 == u32::MAX {
+            (R::NO_INTERSECTION, None)
+        } else {
+            (best.0, Some(best.1 as usize))
+        }
+    }
+
+    /// The listing's shadow test, `!(blocker == None || tshadow > dist)`,
+    /// as an any-hit search: some object has a valid `t` with
+    /// `!(t > dist)` (then the closest one has too).
+    #[inline]
+    pub(in crate::paths::fast) fn any_hit<K: Kernel<R>>(&self, v: &Vector<R>, dist: R) -> bool {
+        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
+        if self.groups.is_empty() {
+            return self
+                .linear
+                .iter()
+                .any(|(_, shape)| blocks(Self::intersect::<K>(shape, v)));
+        }
+        if self
+            .planes
+            .iter()
+            .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
+            || self
+                .loose
+                .iter()
+                .any(|&(_, c, r)| blocks(K::sphere(c, r, v)))
+        {
+            return true;
+        }
+        let ray = origin_direction(v);
+        self.groups
+            .iter()
+            .any(|g| g.any_hit::<K>(v, ray, dist.to_f64(), blocks))
+    }
+}
+
+impl<R: FastReal> Accel<R> {
+    /// [`Accel::any_hit`] over the planes and the spheres at positions
+    /// `candidates` (two lists) of `spheres` (holding every sphere that
+    /// can block).
+    #[inline]
+    pub(in crate::paths::fast) fn any_hit_in<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        dist: R,
+        candidates: [&[u32]; 2],
+    ) -> bool {
+        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && !(t > dist);
+        self.planes
+            .iter()
+            .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
+            || candidates.iter().any(|list| {
+                list.iter().any(|&k| {
+                    let (_, c, r) = self.spheres[k as usize];
+                    blocks(K::sphere(c, r, v))
+                })
+            })
+    }
+
+    /// [`Accel::closest`] over the planes and the spheres at positions
+    /// `candidates` (two lists) of `spheres` (holding every sphere that
+    /// can give a valid `t`): the smallest valid `t`, the first declared on
+    /// ties.
+    #[inline]
+    pub(in crate::paths::fast) fn closest_in<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        candidates: [&[u32]; 2],
+    ) -> (R, Option<usize>) {
+        let mut best = (R::NO_INTERSECTION, u32::MAX);
+        for &(i, n, d) in &self.planes {
+            better(&mut best, plane_intersect(n, d, v), i);
+        }
+        for list in candidates {
+            for &k in list {
+                let (i, c, r) = self.spheres[k as usize];
+                better(&mut best, K::sphere(c, r, v), i);
+            }
+        }
+        if best.1 == u32::MAX {
+            (R::NO_INTERSECTION, None)
+        } else {
+            (best.0, Some(best.1 as usize))
+        }
+    }
+}
+
+/// The spheres among the objects `keep` selects, in `f64`, in
+/// declaration order (the spheres of `Accel::new` for the same set).
+pub(in crate::paths::fast) fn sphere_balls<R: Real>(
+    world: &World<R>,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<Ball> {
+    world
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| keep(i))
+        .filter_map(|(_, o)| match o.shape {
+            Shape::Sphere { center, radius } => Some(Ball {
+                center: center.map(|x| x.to_f64()),
+                radius: radius.to_f64(),
+            }),
+            Shape::Plane { .. } => None,
+        })
+        .collect()
+}

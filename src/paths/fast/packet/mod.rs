@@ -17,6 +17,9 @@ use super::tracer::{FastTracer, Primary};
 use super::Faithful;
 use crate::ray::trace::{Color, Shape, Vector};
 
+mod lanes;
+use lanes::*;
+
 /// Lanes per packet. 32 measured faster than 8 and 16 (whole process,
 /// CPU time: Figure 1 17.7 ms with 8 lanes, 14.1 with 16, 12.2 with 32;
 /// many-16 28.5, 23.1, 17.2): with AVX2 each step is four independent
@@ -27,45 +30,6 @@ pub const LANES: usize = 32;
 
 type L = [f32; LANES];
 type M = [bool; LANES];
-
-#[inline(always)]
-fn map1(a: L, f: impl Fn(f32) -> f32) -> L {
-    let mut o = [0.0; LANES];
-    for k in 0..LANES {
-        o[k] = f(a[k]);
-    }
-    o
-}
-
-#[inline(always)]
-fn map2(a: L, b: L, f: impl Fn(f32, f32) -> f32) -> L {
-    let mut o = [0.0; LANES];
-    for k in 0..LANES {
-        o[k] = f(a[k], b[k]);
-    }
-    o
-}
-
-#[inline(always)]
-fn add(a: L, b: L) -> L {
-    map2(a, b, |x, y| x + y)
-}
-#[inline(always)]
-fn sub(a: L, b: L) -> L {
-    map2(a, b, |x, y| x - y)
-}
-#[inline(always)]
-fn mul(a: L, b: L) -> L {
-    map2(a, b, |x, y| x * y)
-}
-#[inline(always)]
-fn div(a: L, b: L) -> L {
-    map2(a, b, |x, y| x / y)
-}
-#[inline(always)]
-fn splat(x: f32) -> L {
-    [x; LANES]
-}
 
 /// [`LANES`] `Vector`s, component by component.
 #[derive(Clone, Copy)]
@@ -598,50 +562,4 @@ fn shape_t(shape: &Shape<f32>, v: &Rays) -> L {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::ray::trace::World;
-    use crate::scene::Scene;
-
-    #[test]
-    fn packets_equal_the_listing_on_figure1() {
-        let world: World<f32> = Scene::figure1().world();
-        let fast = FastTracer::<f32, Faithful>::new(&world);
-        for z in (1..=480).step_by(5) {
-            // Packets from unaligned columns too.
-            for x0 in (0..640).step_by(LANES + 8) {
-                // The dispatched form, each form this CPU can run, and the
-                // portable one give the same bits.
-                let got = fast.packet(x0, z);
-                let bits = |c: &[Color<f32>; LANES]| c.map(|c| [c.r, c.g, c.b].map(f32::to_bits));
-                assert!(
-                    bits(&got) == bits(&fast.packet_generic(x0, z)),
-                    "({x0},{z})"
-                );
-                #[cfg(target_arch = "x86_64")]
-                {
-                    if std::arch::is_x86_feature_detected!("avx2") {
-                        // SAFETY: the CPU supports AVX2.
-                        let avx2 = unsafe { fast.packet_avx2(x0, z) };
-                        assert!(bits(&got) == bits(&avx2), "({x0},{z})");
-                    }
-                    if std::arch::is_x86_feature_detected!("avx512f") {
-                        // SAFETY: the CPU supports AVX-512F.
-                        let avx512 = unsafe { fast.packet_avx512(x0, z) };
-                        assert!(bits(&got) == bits(&avx512), "({x0},{z})");
-                    }
-                }
-                for (k, g) in got.iter().enumerate() {
-                    let want = world.pixel(x0 + k as i32, z);
-                    assert!(
-                        g.r.to_bits() == want.r.to_bits()
-                            && g.g.to_bits() == want.g.to_bits()
-                            && g.b.to_bits() == want.b.to_bits(),
-                        "({},{z}) {g:?} {want:?}",
-                        x0 + k as i32
-                    );
-                }
-            }
-        }
-    }
-}
+mod tests;

@@ -1,0 +1,75 @@
+use super::*;
+
+#[test]
+fn counted_world_traces_the_same_bits() {
+    let scene = Scene::figure1();
+    let faithful: World<f32> = scene.world();
+    let mut meter = RowMeter::new(&scene);
+    for z in [480, 400, 300, 240, 120, 30, 1] {
+        meter.row(z, 640);
+        for (x, c) in meter.colors().enumerate() {
+            let f = faithful.pixel(x as i32, z);
+            assert_eq!(
+                (c.r.to_bits(), c.g.to_bits(), c.b.to_bits()),
+                (f.r.to_bits(), f.g.to_bits(), f.b.to_bits()),
+                "pixel ({x}, {z})"
+            );
+        }
+    }
+}
+
+#[test]
+fn counts_one_primary_ray() {
+    take_counts();
+    let a = Counted(3.0);
+    let b = Counted(4.0);
+    let n = (a * a + b * b).sqrt();
+    assert_eq!(n.0, 5.0);
+    let c = take_counts();
+    assert_eq!(c[Op::Mul as usize], 2);
+    assert_eq!(c[Op::Add as usize], 1);
+    assert_eq!(c[Op::Sqrt as usize], 1);
+}
+
+#[test]
+fn figure1_takes_one_to_three_minutes_on_the_dx() {
+    let w = picture_work(&Scene::figure1());
+    let dx = CostModel::I486DX_33.seconds(&w);
+    let sx = CostModel::I486SX_25.seconds(&w);
+    eprintln!("Figure 1: {w:?}\n486DX-33 {dx:.1} s, 486SX-25 {sx:.1} s");
+    assert!((60.0..=180.0).contains(&dx), "486DX-33 estimate {dx} s");
+    assert!(sx > 3.0 * dx, "the SX emulates floating point: {sx} s");
+    assert_eq!(w.pixels, 640 * 480);
+    assert_eq!(w.palette_loads, 254);
+    assert_eq!(w.activations, 26);
+}
+
+#[test]
+fn search_visits_follow_the_listing_order() {
+    // Both 2x2x2 boxes when nothing is found.
+    assert_eq!(search_visits([10, 10, 10], 63, 1, None), 16);
+    // Clipped at A above and at 0 below.
+    assert_eq!(search_visits([63, 0, 0], 63, 1, None), 2 * 2 + 2);
+    // Stops at the cell found: (10,10,11) is the second of the box above,
+    // (9,9,9) the first of the box below.
+    assert_eq!(search_visits([10, 10, 10], 63, 1, Some([10, 10, 11])), 2);
+    assert_eq!(search_visits([10, 10, 10], 63, 1, Some([9, 9, 9])), 9);
+}
+
+#[test]
+fn work_round_trips_through_its_array() {
+    let w = Work {
+        pixels: 1,
+        add: 2,
+        vram_bytes: 14,
+        ..Work::default()
+    };
+    assert_eq!(Work::from_array(w.to_array()), w);
+}
+
+#[test]
+fn clock_formats_minutes_and_hours() {
+    assert_eq!(Clock(125.4).to_string(), "2:05");
+    assert_eq!(Clock(3725.0).to_string(), "1:02:05");
+    assert_eq!(Clock(f64::NAN).to_string(), "0:00");
+}

@@ -2,6 +2,9 @@
 //! robust), a primary pixel (plain and fast), the BVH closest hit, and a
 //! row of the associative palette's work through the fast path.
 
+// `criterion_group!` defines a public function without a doc comment.
+#![allow(missing_docs)]
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 use vesaray::paths::fast::{Faithful, FastTracer};

@@ -1,3 +1,6 @@
+//! Holds: the scene model, its TOML schema (`file`), the parallel piece reader (`pieces`), [`mod@quote`].
+//! May use: [`crate::ray`] for the types a scene becomes (`World`, `Color`, the palette); nothing else.
+//!
 //! Scene files (TOML, DESIGN section 7) and the built-in Figure 1 scene.
 //!
 //! A scene holds what RAY1.CPP's `main` passes to the `Scene`, `AddLight`,

@@ -1,3 +1,6 @@
+//! Holds: the TARGA writer of RAYTGA and a small reader.
+//! May use: nothing else in the crate.
+//!
 //! TARGA files as RAYTGA writes them (Tables 4 and 5 of the article):
 //! type 2 (uncompressed true colour, B,G,R) for colour images and type 1
 //! (uncompressed colour-mapped, 256-entry grey map) for grey-scale images.

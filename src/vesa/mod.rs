@@ -1,3 +1,6 @@
+//! Holds: the PC only (machine, BIOS, card components, info blocks, BIOS scripts, the monitor [`screen`]).
+//! May use: nothing above it, except [`crate::ray::Capture`] that [`screen`] shows.
+//!
 //! A VESA VBE 1.2 Super VGA card and its BIOS, at the level a DOS program
 //! sees them: INT 10h calls with registers, a 64 KiB window at A000h over
 //! banked video memory, a 6-bit DAC behind ports 3C6h-3C9h.

@@ -1,3 +1,6 @@
+//! Holds: the fast path (analysis, BVH, tiles, pencils, packets, rows ahead, memory budget).
+//! May use: [`crate::ray`] (the operations it reproduces), [`crate::scene`], [`crate::paths::robust`] (its kernel).
+//!
 //! The fast path: the same floating-point operations as the faithful port
 //! ([`crate::ray::trace`]), organised for speed, and byte-identical to it.
 //!

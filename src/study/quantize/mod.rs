@@ -1,3 +1,6 @@
+//! Holds: the associative palette against modern quantisers, their metrics and the contact sheet.
+//! May use: [`crate::ray`], [`crate::scene`], [`crate::paths`], [`crate::tga`].
+//!
 //! The associative palette against modern quantisers (`vesaray palette`).
 //!
 //! RAY maps every traced colour to one of 256 VGA palette entries *while

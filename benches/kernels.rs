@@ -2,12 +2,15 @@
 //! robust), a primary pixel (plain and fast), the BVH closest hit, and a
 //! row of the associative palette's work through the fast path.
 
+// `criterion_group!` defines a public function without a doc comment.
+#![allow(missing_docs)]
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
-use vesaray::fast::{Faithful, FastTracer};
-use vesaray::robust::sphere_intersect_robust;
+use vesaray::paths::fast::{Faithful, FastTracer};
+use vesaray::paths::robust::sphere_intersect_robust;
+use vesaray::ray::trace::{sphere_intersect, Vector, World};
 use vesaray::scene::Scene;
-use vesaray::trace::{sphere_intersect, Vector, World};
 
 fn kernels(c: &mut Criterion) {
     let world: World<f32> = Scene::figure1().world();

@@ -9,12 +9,13 @@ mod common;
 use std::fs;
 
 use common::{bin, fixture, run, scratch, stderr};
-use vesaray::cost::{picture_work, CostModel};
-use vesaray::engine::Engine;
-use vesaray::raytrace::Ending;
+use vesaray::live::cost::{picture_work, CostModel};
+use vesaray::paths::engine::Engine;
+use vesaray::ray::raysvga::{Call, CallLog};
+use vesaray::ray::raytrace::Ending;
+use vesaray::ray::RaySvga;
 use vesaray::scene::Scene;
-use vesaray::vesa::raysvga::{Call, CallLog};
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 fn stdout(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()

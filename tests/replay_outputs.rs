@@ -5,13 +5,14 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use vesaray::cost::{CostModel, MeteredRows, WorkSlot};
-use vesaray::output::PendingFile;
-use vesaray::raytrace::{ray_trace, Ending};
-use vesaray::record::{RecordReader, Recorder};
+use vesaray::live::cost::{CostModel, MeteredRows, WorkSlot};
+use vesaray::live::record::{RecordReader, Recorder};
+use vesaray::ray::raytrace::{ray_trace, Ending};
+use vesaray::ray::trace::World;
+use vesaray::ray::RaySvga;
+use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
-use vesaray::trace::World;
-use vesaray::vesa::{CardConfig, RaySvga};
+use vesaray::vesa::CardConfig;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("vesaray-rout-{}-{name}", std::process::id()));

@@ -46,7 +46,7 @@ pub fn man(args: &ManArgs, cli: clap::Command) -> Result<(), Failure> {
             found.ok_or_else(|| {
                 Failure::input(format!(
                     "no command `{}`; the commands are {}",
-                    vesaray::quote::quote(name),
+                    vesaray::scene::quote::quote(name),
                     names.join(", ")
                 ))
             })?

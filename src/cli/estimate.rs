@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::args::{Failure, SceneArgs};
 use super::stdout::print_line;
-use vesaray::cost::{picture_work, Clock, CostModel, Work};
+use vesaray::live::cost::{picture_work, Clock, CostModel, Work};
 
 /// The CPU models an estimate is given for, in the order printed.
 pub const MODELS: [&CostModel; 2] = [&CostModel::I486DX_33, &CostModel::I486SX_25];

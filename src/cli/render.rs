@@ -7,11 +7,11 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::stdout::print_line;
-use vesaray::animation::{GifPace, DEFAULT_FPS, MAX_FPS};
-use vesaray::cost::{picture_work, Work};
-use vesaray::engine::{Engine, Precision};
-use vesaray::pace::Speed;
-use vesaray::render::{render, render_reading, Outputs, Rendered};
+use vesaray::live::animation::{GifPace, DEFAULT_FPS, MAX_FPS};
+use vesaray::live::cost::{picture_work, Work};
+use vesaray::live::pace::Speed;
+use vesaray::paths::engine::{Engine, Precision};
+use vesaray::run::render::{render, render_reading, Outputs, Rendered};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 

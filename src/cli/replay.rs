@@ -8,12 +8,12 @@ use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
 use super::replay_outputs::{self, record_failure};
 use super::stdout::print_line;
-use vesaray::animation::{DEFAULT_FPS, MAX_FPS};
-use vesaray::moment::Moment;
-use vesaray::output::{commit_all, Plan};
-use vesaray::play::{Live, TotalWork};
-use vesaray::record::{replay, RecordReader};
-use vesaray::vesa::RaySvga;
+use vesaray::live::animation::{DEFAULT_FPS, MAX_FPS};
+use vesaray::live::moment::Moment;
+use vesaray::live::play::{Live, TotalWork};
+use vesaray::live::record::{replay, RecordReader};
+use vesaray::ray::RaySvga;
+use vesaray::run::output::{commit_all, Plan};
 
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
@@ -106,7 +106,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
                 &reason,
                 &format!(
                     "`vesaray replay {} --screen-png screen.png` (the last screen, as PNG)",
-                    vesaray::quote::quote(&args.file.display().to_string())
+                    vesaray::scene::quote::quote(&args.file.display().to_string())
                 ),
             )
         })?;

@@ -7,15 +7,15 @@ use std::path::Path;
 
 use super::args::Failure;
 use super::stdout::print;
-use vesaray::animation::{Animation, AnimationError, DEFAULT_SPEED};
-use vesaray::call_listing::list_calls;
-use vesaray::moment::{screen_at, Moment, MomentError};
-use vesaray::output::PendingFile;
-use vesaray::pace::Speed;
-use vesaray::record::{replay, RecordError, RecordReader};
-use vesaray::render::encode_png;
-use vesaray::screen::capture_frame;
-use vesaray::vesa::RaySvga;
+use vesaray::live::animation::{Animation, AnimationError, DEFAULT_SPEED};
+use vesaray::live::call_listing::list_calls;
+use vesaray::live::moment::{screen_at, Moment, MomentError};
+use vesaray::live::pace::Speed;
+use vesaray::live::record::{replay, RecordError, RecordReader};
+use vesaray::ray::RaySvga;
+use vesaray::run::output::PendingFile;
+use vesaray::run::render::encode_png;
+use vesaray::vesa::screen::capture_frame;
 
 /// A recording's error: exit 2 for bad input, 1 for a failed read.
 pub fn record_failure(e: RecordError) -> Failure {

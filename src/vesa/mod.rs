@@ -1,3 +1,6 @@
+//! Holds: the PC only (machine, BIOS, card components, info blocks, BIOS scripts, the monitor [`screen`]).
+//! May use: nothing above it, except [`crate::ray::Capture`] that [`screen`] shows.
+//!
 //! A VESA VBE 1.2 Super VGA card and its BIOS, at the level a DOS program
 //! sees them: INT 10h calls with registers, a 64 KiB window at A000h over
 //! banked video memory, a 6-bit DAC behind ports 3C6h-3C9h.
@@ -17,7 +20,7 @@
 //! A program drives it as a DOS program would:
 //!
 //! ```
-//! use vesaray::screen::frame;
+//! use vesaray::vesa::screen::frame;
 //! use vesaray::vesa::{CardConfig, Machine, Regs, VBE_OK};
 //!
 //! let mut pc = Machine::new(CardConfig::new(1024, 16).unwrap());
@@ -46,6 +49,7 @@ mod indexed;
 pub mod info;
 pub mod modes;
 pub mod probe;
+pub mod screen;
 pub mod script;
 pub mod sequencer;
 
@@ -54,5 +58,3 @@ pub use card::{Card, CardConfig, ConfigError, DisplayError, VideoMode};
 pub use dac::Dac;
 pub use info::{ModeInfo, VbeInfo};
 pub use modes::{MemoryModel, VesaMode, MODES};
-pub mod raysvga;
-pub use raysvga::{Call, CallLog, Capture, RayScreen, RaySvga, SetModeError};

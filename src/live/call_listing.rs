@@ -6,7 +6,7 @@
 //!
 //! The listing is read as it is printed, one record at a time: every
 //! line is [`Call::line`] of the call the record is, so a recording of a
-//! run and [`CallLog`](crate::vesa::CallLog) of the same run give the
+//! run and [`CallLog`](crate::ray::CallLog) of the same run give the
 //! same lines.
 
 use std::io::BufRead;

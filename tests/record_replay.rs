@@ -1,7 +1,10 @@
 //! Recordings round-trip: replaying a recorded run gives the same video
 //! memory and DAC, byte for byte; `vesaray replay --screen-png` shows it.
 
-use std::path::{Path, PathBuf};
+#[allow(dead_code)]
+mod common;
+
+use std::path::Path;
 use std::process::Command;
 
 use vesaray::live::cost::MeteredRows;
@@ -13,19 +16,9 @@ use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vesaray-rec-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
+/// A file of `fixtures/ray1`.
 fn fixture(name: &str) -> Vec<u8> {
-    std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("fixtures/ray1")
-            .join(name),
-    )
-    .unwrap()
+    std::fs::read(common::fixture(&format!("ray1/{name}"))).unwrap()
 }
 
 /// Records Figure 1 (metered, as `play` does) into `path`; returns the
@@ -59,7 +52,7 @@ fn replayed(path: &Path) -> (Vec<u8>, Vec<u8>, Option<u32>) {
 
 #[test]
 fn figure1_recording_replays_to_the_same_vram_and_dac() {
-    let dir = scratch("fig1");
+    let dir = common::scratch("fig1");
     let path = dir.join("fig1.rec");
     let (vram, dac) = record(
         &Scene::figure1(),
@@ -110,7 +103,7 @@ fn figure1_recording_replays_to_the_same_vram_and_dac() {
 
 #[test]
 fn interactive_run_in_another_mode_round_trips() {
-    let dir = scratch("bw");
+    let dir = common::scratch("bw");
     let path = dir.join("bw.rec");
     let mut scene = Scene::figure1();
     scene.render.mode = 0x100;
@@ -129,7 +122,7 @@ fn interactive_run_in_another_mode_round_trips() {
 
 #[test]
 fn without_a_display_play_and_replay_say_to_use_render() {
-    let dir = scratch("nodisplay");
+    let dir = common::scratch("nodisplay");
     let path = dir.join("x.rec");
     record(
         &Scene::figure1(),
@@ -270,7 +263,7 @@ fn run_measured(args: &[&std::ffi::OsStr], dir: &Path) -> (Option<i32>, String, 
 
 #[test]
 fn replay_memory_does_not_grow_with_the_recording() {
-    let dir = scratch("memory");
+    let dir = common::scratch("memory");
     // 8 MiB of palette loads and 8 MiB of palette activations.
     let mut block = Vec::new();
     for i in 0..=255u8 {
@@ -312,7 +305,7 @@ fn replay_memory_does_not_grow_with_the_recording() {
 
 #[test]
 fn impossible_records_fail_naming_file_and_offset_and_write_nothing() {
-    let dir = scratch("impossible");
+    let dir = common::scratch("impossible");
     let (good, tail_at) = recording_around(&[]);
     let mode = |m: u16, w: u16, h: u16| {
         let mut b = good.clone();
@@ -415,7 +408,7 @@ impl vesaray::live::play::Display for Counter {
 #[test]
 fn a_window_replay_streams_and_shows_a_run_of_activations_once() {
     use vesaray::live::play::{Live, PlayOptions, TotalWork};
-    let dir = scratch("live");
+    let dir = common::scratch("live");
     // 100,000 activations in a row, then the rows.
     let (bytes, _) = recording_around(&vec![0x05; 100_000]);
     let path = dir.join("acts.rec");

@@ -2,6 +2,9 @@
 //! `--gif`, on recordings of Figure 1 made here headlessly, against the
 //! fixtures (`ray1.log`, `ray1.vram`, `ray1.dac`) and `render --screen-png`.
 
+#[allow(dead_code)]
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -14,19 +17,9 @@ use vesaray::run::output::PendingFile;
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vesaray-rout-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
+/// A file of `fixtures/ray1`.
 fn fixture(name: &str) -> Vec<u8> {
-    std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("fixtures/ray1")
-            .join(name),
-    )
-    .unwrap()
+    std::fs::read(common::fixture(&format!("ray1/{name}"))).unwrap()
 }
 
 /// Records Figure 1 as `play` does (metered) into `path`.
@@ -86,7 +79,7 @@ struct Fig1 {
 }
 
 fn fig1(name: &str) -> Fig1 {
-    let dir = scratch(name);
+    let dir = common::scratch(name);
     let interactive = dir.join("play.rec");
     let file = dir.join("file.rec");
     record(&interactive, Ending::Interactive);
@@ -218,7 +211,7 @@ fn screen_png_at_each_moment() {
 
 #[test]
 fn log_is_the_reference_call_log_with_the_other_calls() {
-    let dir = scratch("log");
+    let dir = common::scratch("log");
     let (file, interactive) = (dir.join("file.rec"), dir.join("play.rec"));
     record(&file, Ending::File);
     record(&interactive, Ending::Interactive);

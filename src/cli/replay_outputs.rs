@@ -14,8 +14,7 @@ use vesaray::live::pace::Speed;
 use vesaray::live::record::{replay, RecordError, RecordReader};
 use vesaray::ray::RaySvga;
 use vesaray::run::output::PendingFile;
-use vesaray::run::render::encode_png;
-use vesaray::vesa::screen::capture_frame;
+use vesaray::run::render::encode_screen_png;
 
 /// A recording's error: exit 2 for bad input, 1 for a failed read.
 pub fn record_failure(e: RecordError) -> Failure {
@@ -34,14 +33,7 @@ pub fn screen_png(recording: &Path, moment: Moment, file: &mut PendingFile) -> R
         MomentError::Record(e) => record_failure(e),
         e => Failure::input(e),
     })?;
-    let frame = capture_frame(&capture);
-    encode_png(
-        file,
-        &frame.to_rgb(),
-        frame.width as u32,
-        frame.height as u32,
-    )
-    .map_err(|e| Failure::io(e.to_string()))
+    encode_screen_png(file, &capture).map_err(|e| Failure::io(e.to_string()))
 }
 
 /// Prints the calls of `recording`, one line each (`--log`).

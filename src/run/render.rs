@@ -241,13 +241,7 @@ pub fn render_reading(
         )?;
     }
     if let Some(file) = screen_file.as_mut() {
-        let frame = capture_frame(&capture);
-        encode_png(
-            file,
-            &frame.to_rgb(),
-            frame.width as u32,
-            frame.height as u32,
-        )?;
+        encode_screen_png(file, &capture)?;
     }
     if let Some(file) = vram_file.as_mut() {
         file.write_all(&capture.vram).map_err(|e| file.error(e))?;
@@ -323,6 +317,18 @@ pub fn encode_png(
     height: u32,
 ) -> Result<(), RenderError> {
     encode_png_as(file, rgb, width, height, ExtendedColorType::Rgb8)
+}
+
+/// Encodes what the screen of `capture` shows (video memory through the
+/// DAC, `--screen-png`) as a PNG into `file`.
+pub fn encode_screen_png(file: &mut PendingFile, capture: &Capture) -> Result<(), RenderError> {
+    let frame = capture_frame(capture);
+    encode_png(
+        file,
+        &frame.to_rgb(),
+        frame.width as u32,
+        frame.height as u32,
+    )
 }
 
 /// Encodes `pixels` of colour type `color` as a PNG into `file`.

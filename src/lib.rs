@@ -19,6 +19,7 @@
 //!
 //! The rooms, in the order the data flows (docs/architecture.md draws it):
 //!
+//! - [`input`]: input files read whole, up to a stated size.
 //! - [`scene`]: scene files and the built-in Figure 1 scene, and their text
 //!   made safe to quote in error messages.
 //! - [`ray`]: the port itself: `Vector`, `Color`, `Sphere`, `Plane`,
@@ -34,6 +35,7 @@
 //!   against modern quantisers (`vesaray palette`), run time against error
 //!   (`vesaray bench`), a test card.
 
+pub mod input;
 pub mod live;
 pub mod paths;
 pub mod ray;

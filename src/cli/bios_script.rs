@@ -3,13 +3,13 @@
 //! result.
 
 use std::fmt::Write as _;
-use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 
 use super::args::{CardArgs, Failure};
 use super::stdout::print;
+use vesaray::input::{read_at_most, InputError};
 use vesaray::run::output::Plan;
 use vesaray::vesa::script::{Op, Script};
 use vesaray::vesa::Machine;
@@ -70,19 +70,13 @@ pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
 /// Reads the script file, refusing one larger than [`MAX_SCRIPT_BYTES`]
 /// (an endless device included) before it is held in memory.
 fn read_script(path: &Path) -> Result<Vec<u8>, Failure> {
-    let io = |e: std::io::Error| Failure::io(format!("{}: {e}", path.display()));
-    let file = std::fs::File::open(path).map_err(io)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_SCRIPT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_SCRIPT_BYTES {
-        return Err(Failure::input(format!(
+    read_at_most(path, MAX_SCRIPT_BYTES).map_err(|e| match e {
+        InputError::Io(e) => Failure::io(format!("{}: {e}", path.display())),
+        InputError::TooLarge => Failure::input(format!(
             "{}: larger than {MAX_SCRIPT_BYTES} bytes, the most a script may have",
             path.display()
-        )));
-    }
-    Ok(bytes)
+        )),
+    })
 }
 
 /// Runs `vesaray bios-script`.

@@ -10,7 +10,6 @@
 
 pub mod quote;
 
-use std::io::Read;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -18,6 +17,7 @@ use serde::de::{self, Deserializer};
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::input::{read_at_most, InputError};
 use crate::ray::palette::AssociativePalette;
 use crate::ray::real::Real;
 use crate::ray::trace::{Color, Features, Light, Object, Shape, World, MAX_LIGHT};
@@ -302,31 +302,16 @@ impl Scene {
     /// Reads a scene file: at most [`MAX_SCENE_BYTES`] (a larger file is
     /// [`SceneError::TooLarge`]), which must be UTF-8 text.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let io = |e: std::io::Error| SceneError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        };
-        let too_large = || SceneError::TooLarge {
-            path: path.to_path_buf(),
-            limit: MAX_SCENE_BYTES,
-        };
-        let file = std::fs::File::open(path).map_err(io)?;
-        // A regular file's size is known: a large one is refused unread.
-        let size = file
-            .metadata()
-            .ok()
-            .filter(|m| m.is_file())
-            .map_or(0, |m| m.len());
-        if size > MAX_SCENE_BYTES {
-            return Err(too_large());
-        }
-        let mut bytes = Vec::with_capacity(size as usize + 1);
-        file.take(MAX_SCENE_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(io)?;
-        if bytes.len() as u64 > MAX_SCENE_BYTES {
-            return Err(too_large());
-        }
+        let bytes = read_at_most(path, MAX_SCENE_BYTES).map_err(|e| match e {
+            InputError::Io(e) => SceneError::Io {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            },
+            InputError::TooLarge => SceneError::TooLarge {
+                path: path.to_path_buf(),
+                limit: MAX_SCENE_BYTES,
+            },
+        })?;
         let name = path.display().to_string();
         let src =
             String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error(), &name))?;

@@ -191,3 +191,42 @@ fn far_sphere_and_many_lights_keep_the_lists_within_budget() {
         }
     }
 }
+
+/// Without `#define Diffuse` every pixel is the ambient: the fast paths
+/// (which then trace nothing) give the plain port's bytes, in colour and
+/// grey mode, with any other switches and on any number of threads.
+#[test]
+fn without_diffuse_every_path_is_the_plain_ports_bytes() {
+    use vesaray::ray::trace::Features;
+    for features in [
+        Features::empty(),
+        Features::all() - Features::DIFFUSE,
+        Features::SHADOW,
+    ] {
+        for bw in [false, true] {
+            let mut scene = Scene::figure1();
+            scene.render.features = features;
+            scene.render.bw = bw;
+            let want = run(&scene, &Engine::PLAIN);
+            let f64_want = run(&scene, &Engine::of(TracePath::F64Plain));
+            for (engine, want) in [
+                (Engine::default(), &want),
+                (
+                    Engine {
+                        threads: Some(1),
+                        ..Engine::default()
+                    },
+                    &want,
+                ),
+                (Engine::of(TracePath::Robust), &want),
+                (Engine::of(TracePath::F64), &f64_want),
+            ] {
+                assert!(
+                    run(&scene, &engine) == *want,
+                    "{features:?} bw {bw} {}",
+                    engine.name()
+                );
+            }
+        }
+    }
+}

@@ -82,6 +82,9 @@ pub struct PreparedRow<'r> {
     /// Colour mode: each pixel's cell, an offset in the palette's table
     /// ([`CellIndexer::offsets`]).
     pub cells: &'r [u32],
+    /// Every pixel of the row has the colour, the TGA bytes and the cell
+    /// of its first pixel.
+    pub uniform: bool,
 }
 
 /// The TGA bytes of a colour-mode pixel and its `(int)` channels (R, G,
@@ -341,6 +344,24 @@ pub fn ray_trace<R: Real>(
                     && matches!(p.kind,
                 Prepare::Color(i) if i.size_and_visibility() == (settings.palette_size, settings.visibility)) =>
             {
+                if p.uniform && settings.spread >= 0 && w > 0 {
+                    // One colour: the first pixel's byte is every pixel's,
+                    // and the others would call nothing ([`color_row`]:
+                    // a pixel with the `(int)` channels of the colour
+                    // associated before it).
+                    let index = palette.associate_at(
+                        p.cells[0] as usize,
+                        &colors[0],
+                        settings.spread,
+                        settings.search,
+                        screen,
+                    );
+                    screen_line.fill(index);
+                    last = None;
+                    screen.write_pixel(0, y, &screen_line);
+                    tga.write_row(p.tga)?;
+                    continue;
+                }
                 // The cells that hold an index give it (no call, no
                 // change to the table); the others are associated in
                 // order, each after the calls before it.

@@ -42,6 +42,12 @@ impl<R: super::FastReal, K: super::Kernel<R>> Tracer<R> for super::FastTracer<R,
     fn row_into_prepared(&self, z: i32, row: &mut [Color<R>], bytes: RowBytes<'_>) {
         K::trace_row_prepared(self, z, row, bytes)
     }
+    /// Without `#define Diffuse` every pixel is `I = Ambient`: `Scene::Ray`
+    /// adds nothing to it ([`super::analysis::Plan::diffuse`]; `pixel` and
+    /// the packets return the ambient as it is).
+    fn uniform(&self) -> Option<Color<R>> {
+        (!self.plan().diffuse).then(|| self.world().ambient)
+    }
 }
 
 /// About this many pixels per block: a block is the unit threads claim,
@@ -118,6 +124,9 @@ where
     if height == 0 || width == 0 {
         return consume(&mut OnTheSpot(source));
     }
+    if let Some(color) = source.uniform() {
+        return consume(&mut Uniform::new(color, width, prepare));
+    }
     let block = BLOCK_PIXELS.div_ceil(width).clamp(1, height);
     let blocks = height.div_ceil(block);
     let workers = threads.clamp(1, blocks);
@@ -171,6 +180,81 @@ struct OnTheSpot<'a, P>(&'a P);
 impl<R: Real, P: Tracer<R>> RowSource<R> for OnTheSpot<'_, P> {
     fn row(&mut self, z: i32, out: &mut [Color<R>]) {
         self.0.row_into(z, out);
+    }
+}
+
+/// The rows of a picture whose pixels are all one colour
+/// ([`Tracer::uniform`]): one row, its bytes made once as a tracing
+/// thread makes them ([`RowBytes::fill`]), is every row. Nothing is
+/// traced and no thread is started.
+struct Uniform<R> {
+    /// One row of the colour.
+    colors: Vec<Color<R>>,
+    /// What its bytes are.
+    prepare: Prepare,
+    /// Its TGA bytes ([`Prepare::tga_bytes`] per pixel).
+    tga: Vec<u8>,
+    /// Its pixels' cells (colour mode; empty otherwise).
+    cells: Vec<u32>,
+}
+
+impl<R: Real> Uniform<R> {
+    /// Rows of `width` (at least 1) pixels of `color`, with the bytes
+    /// `prepare` asks for.
+    fn new(color: Color<R>, width: usize, prepare: Prepare) -> Self {
+        let colors = vec![color; width];
+        let mut tga = vec![0; prepare.tga_bytes() * width];
+        let cell_row = match prepare {
+            Prepare::Color(_) => width,
+            _ => 0,
+        };
+        let mut cells = vec![0; cell_row];
+        RowBytes {
+            prepare: &prepare,
+            tga: &mut tga,
+            cells: &mut cells,
+        }
+        .fill(&colors);
+        Uniform {
+            colors,
+            prepare,
+            tga,
+            cells,
+        }
+    }
+}
+
+impl<R: Real> RowSource<R> for Uniform<R> {
+    fn row(&mut self, _z: i32, out: &mut [Color<R>]) {
+        out.fill(self.colors[0]);
+    }
+
+    /// The one row, not copied (a row of another width is filled in).
+    fn row_ref<'r>(&'r mut self, z: i32, scratch: &'r mut [Color<R>]) -> &'r [Color<R>] {
+        if scratch.len() == self.colors.len() {
+            return &self.colors;
+        }
+        self.row(z, scratch);
+        scratch
+    }
+
+    /// The one row and its bytes, marked [`PreparedRow::uniform`].
+    fn row_prepared<'r>(
+        &'r mut self,
+        z: i32,
+        scratch: &'r mut [Color<R>],
+    ) -> (&'r [Color<R>], Option<PreparedRow<'r>>) {
+        if scratch.len() != self.colors.len() {
+            self.row(z, scratch);
+            return (scratch, None);
+        }
+        let prepared = (self.prepare != Prepare::Nothing).then_some(PreparedRow {
+            kind: &self.prepare,
+            tga: &self.tga,
+            cells: &self.cells,
+            uniform: true,
+        });
+        (&self.colors, prepared)
     }
 }
 
@@ -492,6 +576,7 @@ impl<R: Real, P: Tracer<R>> RowSource<R> for DriverRows<'_, '_, '_, R, P> {
                         kind,
                         tga: &rows.tga[k * bytes..(k + 1) * bytes],
                         cells: &rows.cells[k * cells..(k + 1) * cells],
+                        uniform: false,
                     }
                 });
                 (colors, prepared)
@@ -716,6 +801,106 @@ mod tests {
             tga.0,
             summary.colors_used,
         )
+    }
+
+    /// A picture of one colour, and whether its source says so; counts
+    /// the rows it traces.
+    struct OneColour {
+        color: Color<f32>,
+        says_so: bool,
+        traced: AtomicUsize,
+    }
+    impl OneColour {
+        fn new(color: Color<f32>, says_so: bool) -> Self {
+            OneColour {
+                color,
+                says_so,
+                traced: AtomicUsize::new(0),
+            }
+        }
+    }
+    impl Tracer<f32> for OneColour {
+        fn pixel(&self, _x: i32, _z: i32) -> Color<f32> {
+            self.color
+        }
+        fn row_into(&self, _z: i32, row: &mut [Color<f32>]) {
+            self.traced.fetch_add(1, Ordering::SeqCst);
+            row.fill(self.color);
+        }
+        fn uniform(&self) -> Option<Color<f32>> {
+            self.says_so.then_some(self.color)
+        }
+    }
+
+    /// A source that knows its picture is one colour is not traced at all
+    /// (no row, no thread), and the run gives the bytes of the same
+    /// picture traced row by row: colour and grey mode, palettes, spreads
+    /// (negative too), colours the bytes and cells find hard.
+    #[test]
+    fn a_uniform_picture_is_not_traced_and_gives_the_same_bytes() {
+        use crate::scene::RenderSettings;
+        let colours = [
+            Color::new(40.0, 40.0, 40.0),
+            Color::new(0.0, 0.0, 0.0),
+            Color::new(255.9, 0.5, 128.0),
+            Color::new(f32::NAN, 300.0, -5.0),
+            Color::new(1e12, -1e12, f32::INFINITY),
+        ];
+        let cases = [
+            (false, 63, 10, 0, 1),
+            (false, 1, 0, 2, 3),
+            (false, 255, 255, 0, 0),
+            (false, 7, 3, -1, 2),
+            (true, 63, 10, 0, 1),
+        ];
+        for colour in colours {
+            for (bw, a, a0, spread, search) in cases {
+                let settings = RenderSettings {
+                    bw,
+                    palette_size: a,
+                    visibility: a0,
+                    spread,
+                    search,
+                    ..RenderSettings::default()
+                };
+                let (width, height) = settings.resolution();
+                let (width, height) = (width as usize, height as usize);
+                let want = run_over(&settings, &mut OnTheSpot(&OneColour::new(colour, false)));
+                for threads in [1, 2] {
+                    let source = OneColour::new(colour, true);
+                    let prepare = Prepare::for_settings(&settings);
+                    let got =
+                        pipelined_preparing(&source, width, height, threads, prepare, |rows| {
+                            run_over(&settings, rows)
+                        });
+                    let what =
+                        format!("{colour:?} bw {bw} A {a} spread {spread} threads {threads}");
+                    assert!(got == want, "{what}");
+                    assert_eq!(source.traced.load(Ordering::SeqCst), 0, "{what}");
+                }
+            }
+        }
+    }
+
+    /// Without `#define Diffuse` the fast tracer knows its picture: the
+    /// ambient, in every kernel; with it, it does not.
+    #[test]
+    fn without_diffuse_the_fast_tracer_is_uniform() {
+        use crate::paths::fast::{FastTracer, Listing};
+        use crate::paths::robust::Robust;
+        use crate::ray::trace::Features;
+        let mut world: crate::ray::trace::World<f32> = crate::scene::Scene::figure1().world();
+        assert_eq!(FastTracer::<f32, Listing>::new(&world).uniform(), None);
+        world.features = Features::all() - Features::DIFFUSE;
+        let ambient = world.ambient;
+        let listing = FastTracer::<f32, Listing>::new(&world);
+        let robust = FastTracer::<f32, Robust>::new(&world);
+        assert_eq!(listing.uniform(), Some(ambient));
+        assert_eq!(robust.uniform(), Some(ambient));
+        for (x, z) in [(0, 1), (320, 240), (639, 480), (17, 100)] {
+            assert_eq!(listing.pixel(x, z), ambient);
+            assert_eq!(robust.pixel(x, z), ambient);
+        }
     }
 
     /// Rows whose TGA bytes and palette cells the workers made give the

@@ -511,6 +511,12 @@ pub trait Tracer<R>: Sync {
             *c = self.pixel(x as i32, z);
         }
     }
+    /// The colour of every pixel, when the source knows them all to be
+    /// this one (`None`: they have to be traced). A source that gives
+    /// `Some(c)` gives `c` for every pixel of every row.
+    fn uniform(&self) -> Option<Color<R>> {
+        None
+    }
     /// [`row_into`](Self::row_into), and the row's `bytes`.
     fn row_into_prepared(&self, z: i32, row: &mut [Color<R>], bytes: RowBytes<'_>)
     where

@@ -153,3 +153,32 @@ fn render_0x107_on_1_mib_fails_with_status_2_and_writes_nothing() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A render reads the displayed page back at `VESA_Close` only for the
+/// files made from it: with `--tga` alone its capture holds the DAC and
+/// no video memory; with `--vram` the page, which is the file's bytes.
+/// The TGA file and the DAC are the original's either way.
+#[test]
+fn the_page_is_read_back_only_for_the_files_made_from_it() {
+    use vesaray::run::render::{render, Outputs};
+    let dir = tempfile::tempdir().unwrap();
+    let (tga, vram) = (dir.path().join("a.tga"), dir.path().join("a.vram"));
+    let dac = |c: &vesaray::ray::Capture| c.dac.iter().flatten().copied().collect::<Vec<u8>>();
+    let outputs = Outputs {
+        tga: Some(tga.clone()),
+        ..Outputs::default()
+    };
+    let alone = render(&Scene::figure1(), CardConfig::default(), &outputs).unwrap();
+    assert!(alone.capture.vram.is_empty());
+    assert!(dac(&alone.capture) == fixture("ray1.dac"));
+    assert!(std::fs::read(&tga).unwrap() == fixture("ray1.tga"));
+    let outputs = Outputs {
+        vram: Some(vram.clone()),
+        ..outputs
+    };
+    let with_vram = render(&Scene::figure1(), CardConfig::default(), &outputs).unwrap();
+    assert!(with_vram.capture.vram == fixture("ray1.vram"));
+    assert!(std::fs::read(&vram).unwrap() == fixture("ray1.vram"));
+    assert!(dac(&with_vram.capture) == fixture("ray1.dac"));
+    assert!(std::fs::read(&tga).unwrap() == fixture("ray1.tga"));
+}

@@ -132,7 +132,8 @@ pub struct Capture {
     /// The mode.
     pub mode: VesaMode,
     /// YResolution rows of BytesPerScanLine bytes from offset 0, read back
-    /// through the BIOS window.
+    /// through the BIOS window (empty if not asked for:
+    /// [`RaySvga::set_page_capture`]).
     pub vram: Vec<u8>,
     /// The DAC registers (6-bit R, G, B).
     pub dac: [[u8; 3]; 256],
@@ -175,6 +176,9 @@ pub struct RaySvga<B = Machine> {
     capture: Option<Capture>,
     /// Window moves of the modes set before the current one.
     past_switches: u64,
+    /// Whether `VESA_Close` reads the displayed page into the capture
+    /// ([`RaySvga::set_page_capture`]).
+    capture_page: bool,
 }
 
 impl RaySvga {
@@ -193,7 +197,17 @@ impl<B: PcBus> RaySvga<B> {
             state: None,
             capture: None,
             past_switches: 0,
+            capture_page: true,
         }
+    }
+
+    /// Whether `VESA_Close` reads the displayed page back into the
+    /// [`Capture`] (the default) or leaves [`Capture::vram`] empty: a run
+    /// that writes neither the video memory nor the screen saves the read
+    /// (at 640x480, a 300 KiB copy into fresh memory: 75 page faults).
+    /// The DAC is captured either way; RAY's own calls are the same.
+    pub fn set_page_capture(&mut self, keep: bool) {
+        self.capture_page = keep;
     }
 
     /// The machine RAYSVGA runs on.
@@ -389,7 +403,11 @@ impl<B: PcBus> RayScreen for RaySvga<B> {
     /// the [`Capture`].
     fn close(&mut self) {
         if let Some(s) = self.state {
-            let vram = self.read_page();
+            let vram = if self.capture_page {
+                self.read_page()
+            } else {
+                Vec::new()
+            };
             let dac = self.read_dac();
             self.capture = Some(Capture {
                 mode: s.mode,

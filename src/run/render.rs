@@ -113,7 +113,8 @@ impl RenderError {
 pub struct Rendered {
     /// `Colors used : N`.
     pub summary: RunSummary,
-    /// The screen just before `VESA_Close`.
+    /// The screen just before `VESA_Close` (its video memory only if
+    /// `--vram` or `--screen-png` was asked for: empty otherwise).
     pub capture: Capture,
     /// The true-colour image, R,G,B, if `--png` was asked for in colour
     /// mode (a grey run's PNG is made from its TGA rows).
@@ -171,6 +172,8 @@ pub fn render_observed(
     let mut gif_file = files.take("--gif");
 
     let mut svga = RaySvga::new(card);
+    // The displayed page is read back only for the files made from it.
+    svga.set_page_capture(outputs.vram.is_some() || outputs.screen_png.is_some());
     let (width, height) = scene.render.resolution();
     let kind = tga::Kind::for_bw(scene.render.bw);
     // The PNG shows the TGA's picture: the true colour, or in grey mode

@@ -365,17 +365,20 @@ pub fn ray_trace<R: Real>(
                 // The cells that hold an index give it (no call, no
                 // change to the table); the others are associated in
                 // order, each after the calls before it.
+                // The empty ones are few once the palette has filled up:
+                // they are found with `memchr`, not a test per pixel.
                 palette.look_up(p.cells, &mut screen_line);
-                for (x, s) in screen_line.iter_mut().enumerate() {
-                    if *s == 0 {
-                        *s = palette.associate_at(
-                            p.cells[x] as usize,
-                            &colors[x],
-                            settings.spread,
-                            settings.search,
-                            screen,
-                        );
-                    }
+                let mut x = 0;
+                while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
+                    x += k;
+                    screen_line[x] = palette.associate_at(
+                        p.cells[x] as usize,
+                        &colors[x],
+                        settings.spread,
+                        settings.search,
+                        screen,
+                    );
+                    x += 1;
                 }
                 // The next row that comes without its bytes starts afresh.
                 last = None;

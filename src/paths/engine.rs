@@ -12,7 +12,7 @@ use crate::ray::raytrace::{
     ray_trace, Ending, KeepTrueColor, Prepare, RayTraceError, RowSource, RunSummary, TgaRows,
 };
 use crate::ray::real::Real;
-use crate::ray::trace::World;
+use crate::ray::trace::{Tracer, World};
 use crate::ray::RayScreen;
 use crate::scene::{RenderSettings, Scene};
 
@@ -170,7 +170,9 @@ impl Engine {
         keep_true_color: bool,
         ending: Ending,
     ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
-        let threads = self.threads.unwrap_or_else(default_threads).max(1);
+        // One per core is looked up (cgroup files) only for a picture
+        // that is traced at all.
+        let threads = || self.threads.unwrap_or_else(default_threads).max(1);
         let out = (keep_true_color, ending);
         match self.path {
             TracePath::Plain => plain::<f32>(scene, screen, tga, out),
@@ -202,10 +204,10 @@ fn plain<R: Real>(
 }
 
 /// `RayTrace` of the fast path in `R` with kernel `K`, rows traced ahead
-/// on `threads` workers.
+/// on `threads()` workers (asked only if the picture needs tracing).
 fn fast<R: FastReal, K: Kernel<R>>(
     scene: &Scene,
-    threads: usize,
+    threads: impl FnOnce() -> usize,
     screen: &mut impl RayScreen,
     tga: &mut impl TgaRows,
     (keep_true_color, ending): (bool, Ending),
@@ -214,6 +216,12 @@ fn fast<R: FastReal, K: Kernel<R>>(
     let (width, height) = (width as usize, height as usize);
     let tracer = FastTracer::<R, K>::new(&scene.world()).for_image(width, height);
     let prepare = Prepare::for_settings(&scene.render);
+    // A uniform picture is not traced ([`Tracer::uniform`]): no workers.
+    let threads = if tracer.uniform().is_some() {
+        1
+    } else {
+        threads()
+    };
     pipelined_preparing(&tracer, width, height, threads, prepare, |rows| {
         run(&scene.render, rows, screen, tga, keep_true_color, ending)
     })

@@ -138,8 +138,11 @@ pub fn prepare_row<R: Real>(
             }
         }
         Prepare::Color(indexer) => {
+            // Less than one chunk of 16 is made without asking the CPU
+            // (the first ask runs `cpuid`, which a virtual machine traps:
+            // tens of microseconds); the integer arithmetic is the same.
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if colors.len() >= 16 && std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 unsafe { prepare_color_avx2(indexer, colors, tga, cells) };
                 return;

@@ -200,21 +200,25 @@ struct Uniform<R> {
 
 impl<R: Real> Uniform<R> {
     /// Rows of `width` (at least 1) pixels of `color`, with the bytes
-    /// `prepare` asks for.
+    /// `prepare` asks for: the first pixel's, repeated.
     fn new(color: Color<R>, width: usize, prepare: Prepare) -> Self {
         let colors = vec![color; width];
-        let mut tga = vec![0; prepare.tga_bytes() * width];
-        let cell_row = match prepare {
-            Prepare::Color(_) => width,
-            _ => 0,
-        };
-        let mut cells = vec![0; cell_row];
+        let bytes = prepare.tga_bytes();
+        let mut pixel = [0u8; 3];
+        let mut cell = [0u32];
+        let with_cells = matches!(prepare, Prepare::Color(_));
         RowBytes {
             prepare: &prepare,
-            tga: &mut tga,
-            cells: &mut cells,
+            tga: &mut pixel[..bytes],
+            cells: if with_cells { &mut cell } else { &mut [] },
         }
-        .fill(&colors);
+        .fill(&colors[..1]);
+        let tga = pixel[..bytes].repeat(width);
+        let cells = if with_cells {
+            vec![cell[0]; width]
+        } else {
+            Vec::new()
+        };
         Uniform {
             colors,
             prepare,

@@ -32,7 +32,8 @@ impl<'de> Deserialize<'de> for Num {
     }
 }
 
-type Triple = Spanned<[Num; 3]>;
+/// Three numbers (a point, a direction, a colour) and where they stand.
+pub(super) type Triple = Spanned<[Num; 3]>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,20 +44,12 @@ pub(super) struct FileScene {
     pub(super) render: Option<FileRender>,
     #[serde(default)]
     pub(super) light: Vec<Spanned<FileLight>>,
-    /// `None` when the file has no `object` key at all (see
-    /// [`read_in_pieces`]).
+    /// `None` when the file has no `object` key at all.
     #[serde(default)]
     pub(super) object: Option<Vec<Spanned<FileObject>>>,
 }
 
-/// A piece of a scene file from one `[[object]]` header on: objects only.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct FileObjects {
-    pub(super) object: Vec<Spanned<FileObject>>,
-}
-
-#[derive(Deserialize)]
+#[derive(Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct FileRender {
     pub(super) mode: Option<Spanned<i64>>,

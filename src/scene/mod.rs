@@ -1,4 +1,5 @@
-//! Holds: the scene model, its TOML schema (`file`), the parallel piece reader (`pieces`), [`mod@quote`].
+//! Holds: the scene model, its TOML schema (`file`), the direct reader of plain files (`direct`),
+//! the parallel piece reader (`pieces`), [`mod@quote`].
 //! May use: [`crate::ray`] for the types a scene becomes (`World`, `Color`, the palette); nothing else.
 //!
 //! Scene files (TOML, DESIGN section 7) and the built-in Figure 1 scene.
@@ -24,6 +25,7 @@ use crate::ray::trace::{Color, Features, Light, Object, Shape, World, MAX_LIGHT}
 use crate::scene::quote::{quote, sanitize};
 use crate::vesa::VesaMode;
 
+mod direct;
 mod file;
 mod pieces;
 use file::*;
@@ -314,18 +316,20 @@ impl Scene {
 
     /// Parses the text of a scene file; `file` names it in errors.
     ///
-    /// A long file (32 KiB and more) is read in pieces on two threads,
-    /// which are checked to mean what the whole file means; if that fails,
-    /// or the scene it gives has an error, the whole file is read as one,
+    /// A plain file (simple keys, scalars and arrays of scalars, the
+    /// schema's tables) is read straight from the TOML parser's events,
+    /// a long one (32 KiB and more) in two pieces on two threads, which
+    /// are checked to mean what the whole file means; if that fails, or
+    /// the scene it gives has an error, the whole file is read by `toml`,
     /// so errors and their positions are always those of the whole file.
     pub fn parse(src: &str, file: &str) -> Result<Scene, SceneError> {
-        match read_in_pieces(src).and_then(|p| Scene::check(&p, src, file).ok()) {
+        match read_plain(src).and_then(|p| Scene::check(&p, src, file).ok()) {
             Some(scene) => Ok(scene),
             None => Scene::parse_whole(src, file),
         }
     }
 
-    /// [`Scene::parse`] of the whole file read as one.
+    /// [`Scene::parse`] of the whole file read by `toml`.
     fn parse_whole(src: &str, file: &str) -> Result<Scene, SceneError> {
         let parsed: FileScene = toml::from_str(src).map_err(|e| {
             // One line: toml's messages may carry a second line of

@@ -1,33 +1,52 @@
-//! The parallel reader of large scene files: the file cut into pieces at object boundaries, read on all cores.
+//! The reader of plain scene files: long ones cut in two at an object boundary, read on two cores.
 
+use super::direct::{read_direct, Part};
 use super::*;
 
-/// Files from this size on are read in pieces (about 150 objects).
+/// Files from this size on are read in two pieces (about 150 objects).
 const PIECES_FROM: usize = 32 * 1024;
 
-/// [`FileScene`] of a long file, read by `toml` in three pieces, the
-/// last on a thread of its own: the text before the first line
-/// `[[object]]`, and from there two halves that begin at such a line;
-/// `None` when the file is short, has no two such lines, or a piece does
-/// not read as what it must be.
+/// [`FileScene`] of a plain file (see [`read_direct`]); `None` when the
+/// file is not plain, or when it is long and a piece is not what it
+/// must be.
 ///
-/// This is the whole file's meaning: a piece that reads as a whole
-/// document ends between two expressions, and TOML reads left to right,
-/// so the line after it is a real `[[object]]` header in the whole file
-/// too (a line in a multi-line string or array would leave the piece
-/// before it unfinished). The first piece has no `object` key at all
-/// (checked), so that header opens the array of tables `object`; the
-/// others, from such a header on, hold nothing but more of its tables
-/// (`deny_unknown_fields`), and appending a table with each header is
-/// what they mean in the whole file. Their spans are relative to their
-/// piece, which is why a scene read this way is used only if it has no
-/// error.
-pub(super) fn read_in_pieces(src: &str) -> Option<FileScene> {
+/// A long file is read in two pieces, the second on a thread of its own:
+/// the text before a line `[[object]]` in its second half, and from there.
+/// This is the whole file's meaning: the first piece reads without an
+/// error, so it ends between two expressions, and TOML reads left to
+/// right, so the line after it is a real `[[object]]` header in the whole
+/// file too (a line in a multi-line string or array would leave the
+/// first piece unfinished). The second piece holds nothing but more
+/// `[[object]]` tables (checked), and appending a table with each header
+/// is what they mean in the whole file. Its spans are the whole file's.
+pub(super) fn read_plain(src: &str) -> Option<FileScene> {
+    let Some(second) = second_half_header(src) else {
+        let read = read_direct(src, 0, Part::Head)?;
+        let mut head = read.head?;
+        head.object = read.objects;
+        return Some(head);
+    };
+    let (one, two) = src.split_at(second);
+    let (one, two) = std::thread::scope(|s| {
+        let two = s.spawn(|| read_direct(two, second, Part::Objects));
+        let one = read_direct(one, 0, Part::Head);
+        (one, two.join().ok().flatten())
+    });
+    let (one, two) = (one?, two?);
+    let mut head = one.head?;
+    let mut objects = one.objects.unwrap_or_default();
+    objects.extend(two.objects?);
+    head.object = Some(objects);
+    Some(head)
+}
+
+/// The offset of the first line that is exactly `[[object]]` in the
+/// second half of `src`, if `src` is long enough to be read in pieces.
+pub(super) fn second_half_header(src: &str) -> Option<usize> {
     const HEADER: &str = "[[object]]";
     if src.len() < PIECES_FROM {
         return None;
     }
-    // Offsets of the lines that are exactly the header.
     let is_header = |at: usize| {
         (at == 0 || src.as_bytes()[at - 1] == b'\n')
             && matches!(
@@ -35,29 +54,11 @@ pub(super) fn read_in_pieces(src: &str) -> Option<FileScene> {
                 [] | [b'\n', ..] | [b'\r', b'\n', ..]
             )
     };
-    let mut headers = src
+    let middle = src.len() / 2;
+    src[middle..]
         .match_indices(HEADER)
-        .map(|(at, _)| at)
-        .filter(|&at| is_header(at));
-    let first = headers.next()?;
-    let middle = first + (src.len() - first) / 2;
-    let second = headers.find(|&at| at >= middle)?;
-    let (head, objects) = src.split_at(first);
-    let (one, two) = objects.split_at(second - first);
-    let (head, one, two) = std::thread::scope(|s| {
-        let two = s.spawn(|| toml::from_str::<FileObjects>(two).ok());
-        let head = toml::from_str::<FileScene>(head).ok();
-        let one = toml::from_str::<FileObjects>(one).ok();
-        (head, one, two.join().ok().flatten())
-    });
-    let (mut head, one, two) = (head?, one?, two?);
-    if head.object.is_some() {
-        return None;
-    }
-    let mut all = one.object;
-    all.extend(two.object);
-    head.object = Some(all);
-    Some(head)
+        .map(|(at, _)| middle + at)
+        .find(|&at| is_header(at))
 }
 
 /// 1-based line and column of byte offset `at` in `src`.

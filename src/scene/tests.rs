@@ -1,4 +1,5 @@
 use super::*;
+use direct::read_direct;
 
 const FIGURE1: &str = include_str!("../../fixtures/ray1/ray1.toml");
 const MANY_1024: &str = include_str!("../../scenes/many-1024.toml");
@@ -22,10 +23,10 @@ fn long_scene(head: &str, n: usize, header: &str) -> String {
 }
 
 /// `Scene::parse` of `src` is what the whole file read as one gives
-/// (the same scene, or the same error), and the pieces read or not as
-/// `in_pieces` says. The parse's result.
-fn parses_as_whole(src: &str, in_pieces: bool) -> Result<Scene, SceneError> {
-    assert_eq!(read_in_pieces(src).is_some(), in_pieces);
+/// (the same scene, or the same error), and the file is read directly
+/// or not as `plain` says. The parse's result.
+fn parses_as_whole(src: &str, plain: bool) -> Result<Scene, SceneError> {
+    assert_eq!(read_plain(src).is_some(), plain, "{src:.300}");
     let parsed = Scene::parse(src, "t.toml");
     match (&parsed, whole(src)) {
         (Ok(p), Ok(w)) => assert_eq!(*p, w),
@@ -35,11 +36,20 @@ fn parses_as_whole(src: &str, in_pieces: bool) -> Result<Scene, SceneError> {
     parsed
 }
 
+/// The checks of the scene read directly give what they give on `toml`'s
+/// reading, errors and their positions included: the spans are the
+/// whole file's.
+fn checks_as_whole(src: &str) -> Result<Scene, SceneError> {
+    let direct = read_plain(src).expect("a plain file");
+    let checked = Scene::check(&direct, src, "t.toml");
+    assert_eq!(checked, whole(src));
+    checked
+}
+
 #[test]
 fn a_long_file_read_in_pieces_is_the_whole_file() {
-    let pieces = read_in_pieces(MANY_1024).expect("read in pieces");
-    let scene = Scene::check(&pieces, MANY_1024, "many-1024.toml").unwrap();
-    assert_eq!(scene, whole(MANY_1024).unwrap());
+    assert!(second_half_header(MANY_1024).is_some());
+    let scene = checks_as_whole(MANY_1024).unwrap();
     assert_eq!(scene.objects.len(), 1025);
     let crlf = long_scene(
         "[[light]]\nposition = [0, 0, 0]\ncolor = [9, 9, 9]\n",
@@ -47,6 +57,90 @@ fn a_long_file_read_in_pieces_is_the_whole_file() {
         "[[object]]\r",
     );
     parses_as_whole(&crlf, true).unwrap();
+    checks_as_whole(&crlf).unwrap();
+}
+
+#[test]
+fn plain_files_read_directly_are_what_toml_reads() {
+    let head = "camera = [0, -100, 0]\nambient = [1, 2, 3]\n";
+    let sphere =
+        "[[object]]\nkind = \"sphere\"\ncenter = [1, 500, 0]\nradius = 2\ncolor = [1, 2, 3]\n";
+    let mut plain = vec![FIGURE1.to_string()];
+    for dir in ["fixtures/scenes", "scenes"] {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                plain.push(std::fs::read_to_string(path).unwrap());
+            }
+        }
+    }
+    // The ways TOML has of writing the same keys and numbers.
+    for variant in [
+        "\"camera\" = [0.5, -1e2, +3]\n'ambient' = [1_0, 0x1F, 0o17]\n",
+        "camera = [ 0 , 0 , 0 , ] # trailing comma\nambient = [\n  1,\n  2,\n  3\n]\n",
+        "camera = [0, 0, 0]\r\nambient = [0, 0, 0]\r\n[ render ]\r\nmode = 0x103\r\nfeatures = []\r\n",
+        "camera = [0, 0, 0]\nambient = [0, 0, 0]\n[render]\nfeatures = ['diffuse', \"shadow\", \"\"\"specular\"\"\"]\nbw = true\nspread = 0b11\nsearch = 0\npalette_size = 255\nvisibility = 255\n",
+        "camera = [0, 0, 0]\nambient = [0, 0, 0]\n[[ object ]]\nkind = 'plane'\nnormal = [0, 0, 1]\nd = -1.5E3\ncolor = [1, 1, 1]\nrd = 0\nrs = 1.0\nrr = 0.25\nmax_ref = -3\nmake_shadow = false\n",
+        "# a comment\n\n\tcamera=[0,0,0]\nambient=[0,0,0]\n[[object]]\nkind=\"sph\\u0065re\"\ncenter=[0,9,0]\nradius=1\ncolor=[1,1,1]\n[render]\nspread=3\n[[light]]\nposition=[0,0,0]\ncolor=[1,1,1]\n",
+        // Plain, but the checks refuse it: the same error at the same place.
+        "camera = [0, 0, 0]\nambient = [0, 0, 0]\n[render]\nmode = 0x102\n",
+        "camera = [0, 0, 0]\nambient = [0, 0, 0]\n[[object]]\nkind = \"cube\"\ncolor = [1, 1, 1]\n",
+        "camera = [0, 0, 0]\nambient = [0, 0, 0]\n[[object]]\nkind = \"sphere\"\ncolor = [1, 1, 1]\nnormal = [0, 0, 1]\n",
+        "camera = [0, 0, 0]\nambient = [0, 0, 0]\n[[object]]\nkind = \"plane\"\ncolor = [1, 1, 1]\nnormal = [0, 0, 1]\n",
+        "camera = [0, 0, 0]\nambient = [0, 0, 0]\n[render]\nfeatures = [\"glow\"]\n",
+    ] {
+        plain.push(variant.to_string());
+        plain.push(format!("{variant}{sphere}"));
+    }
+    plain.push(format!(
+        "{head}{}",
+        "[[light]]\nposition = [0, 0, 0]\ncolor = [1, 1, 1]\n".repeat(11)
+    ));
+    for src in &plain {
+        parses_as_whole(src, true).ok();
+        checks_as_whole(src).ok();
+    }
+}
+
+#[test]
+fn files_that_are_not_plain_are_read_by_toml() {
+    let head = "camera = [0, -100, 0]\nambient = [1, 2, 3]\n";
+    for rest in [
+        "render.spread = 3\n",
+        "[render]\nspread = 3\n[render]\nsearch = 3\n",
+        "[render]\nspread = 3\nspread = 4\n",
+        "[render]\nspread = 3.0\n",
+        "[render]\nzoom = 3\n",
+        "[render.extra]\n",
+        "[[render]]\n",
+        "light = [{ position = [0, 0, 0], color = [1, 1, 1] }]\n",
+        "[[light]]\nposition = [0, 0, 0]\n",
+        "[[light]]\nposition = [0, 0]\ncolor = [1, 1, 1]\n",
+        "[[light]]\nposition = [0, 0, 0, 0]\ncolor = [1, 1, 1]\n",
+        "[[light]]\nposition = [[0], 0, 0]\ncolor = [1, 1, 1]\n",
+        "[[object]]\nkind = \"sphere\"\ncenter = [0, 9, 0]\nradius = 9223372036854775808\ncolor = [1, 1, 1]\n",
+        "[[object]]\nkind = \"sphere\"\ncenter = [0, 9, 0]\nradius = inf\ncolor = [1, 1, 1]\n",
+        "[[object]]\nkind = \"sphere\"\ncenter = [0, 9, 0]\nradius = 1e999\ncolor = [1, 1, 1]\n",
+        "[[object]]\nkind = \"sphere\"\ncenter = [0, 9, 0]\nradius = 1979-05-27\ncolor = [1, 1, 1]\n",
+        "[[object]]\nkind = \"sphere\"\ncenter = [0, 9, 0]\nradius = 1\n",
+        "[[object]]\ncenter = [0, 9, 0]\nradius = 1\ncolor = [1, 1, 1]\n",
+        "[[object]]\nkind = 3\ncolor = [1, 1, 1]\n",
+        "[[object]]\nkind = \"sphere\"\nmake_shadow = 1\ncolor = [1, 1, 1]\n",
+        "[object]\nkind = \"sphere\"\ncolor = [1, 1, 1]\n",
+        "object = []\n",
+        "camera = [0, 0, 0]\n",
+        "\"camera\" = [0, 0, 0]\n",
+        "[[object]]\nkind = \"sphere\"\ncolor = [1, 1, 1]\n[[object.extra]]\n",
+        "x = 1979-05-27T07:32:00Z\n",
+        "bad = [1, 2\n",
+        "[render\n",
+        "= 3\n",
+    ] {
+        parses_as_whole(&format!("{head}{rest}"), false).ok();
+    }
+    parses_as_whole("ambient = [1, 2, 3]\n", false).ok();
+    parses_as_whole("", false).ok();
 }
 
 #[test]
@@ -62,14 +156,15 @@ fn pieces_that_do_not_mean_the_whole_file_are_not_used() {
         "[[object]]",
     );
     assert!(parses_as_whole(&fixed, false).is_err());
-    // A header line inside a multi-line string (here in the head):
-    // the pieces do not read, and the error is the whole file's (an
-    // unknown feature).
-    let quoted = long_scene(
-        "[render]\nfeatures = [\"\"\"\n[[object]]\n\"\"\"]\n",
-        2000,
-        "[[object]]",
-    );
+    // A header line inside a multi-line string, where the file would be
+    // cut: the first piece does not read, and the error is the whole
+    // file's (an unknown kind).
+    let mut quoted = long_scene("", 2000, "[[object]]");
+    let at = second_half_header(&quoted).unwrap();
+    quoted.insert_str(at + "[[object]]\n".len(), "\"\"\"\n");
+    let kind = quoted[..at].rfind("kind = \"sphere\"").unwrap() + "kind = ".len();
+    quoted.insert_str(kind, "\"\"");
+    assert!(read_direct(&quoted[..at + 2], 0, direct::Part::Head).is_none());
     assert!(parses_as_whole(&quoted, false).is_err());
 }
 
@@ -199,4 +294,86 @@ fn mode_and_feature_errors_are_typed_with_the_old_messages() {
             quote("glow\u{7}")
         )
     );
+}
+
+#[test]
+fn mutated_files_parse_as_toml_reads_them() {
+    // Seeded edits of a plain file: whatever the direct reader accepts
+    // must be what `toml` reads, and the rest is `toml`'s (a scene or
+    // the same error).
+    let base = include_str!("../../scenes/many-16.toml");
+    let lines: Vec<&str> = base.lines().collect();
+    let pieces = [
+        "[",
+        "]",
+        "\"",
+        "'",
+        "=",
+        ".",
+        ",",
+        "#",
+        "\n",
+        " ",
+        "0",
+        "-",
+        "_",
+        "e",
+        "+",
+        "x",
+        "{",
+        "}",
+        "\"\"\"",
+        "1.5",
+        "nan",
+        "inf",
+        "true",
+        "kind",
+        "render",
+        "[[object]]",
+        "[[light]]",
+        "[render]",
+        "object",
+        "radius = 1",
+        "max_ref = 2",
+        "features = [\"all\"]",
+    ];
+    let mut rng = fastrand::Rng::with_seed(15);
+    let (mut direct, mut cases) = (0, 0);
+    for _ in 0..3000 {
+        let mut src = base.to_string();
+        for _ in 0..rng.usize(1..3) {
+            let at = rng.usize(0..=src.len());
+            let at = (0..=at).rev().find(|&a| src.is_char_boundary(a)).unwrap();
+            match rng.u8(0..4) {
+                0 => src.insert_str(at, pieces[rng.usize(0..pieces.len())]),
+                1 => {
+                    let end = (at + rng.usize(1..8)).min(src.len());
+                    if let Some(end) = (end..=src.len()).find(|&e| src.is_char_boundary(e)) {
+                        src.replace_range(at..end, "");
+                    }
+                }
+                2 => {
+                    let line = lines[rng.usize(0..lines.len())];
+                    let nl = src[at..].find('\n').map_or(src.len(), |n| at + n + 1);
+                    src.insert_str(nl, &format!("{line}\n"));
+                }
+                _ => {
+                    let line = lines[rng.usize(0..lines.len())];
+                    src.insert_str(at, line.get(..1).unwrap_or("\n"));
+                }
+            }
+        }
+        cases += 1;
+        if read_plain(&src).is_some() {
+            direct += 1;
+        }
+        let parsed = Scene::parse(&src, "t.toml");
+        match (&parsed, whole(&src)) {
+            (Ok(p), Ok(w)) => assert_eq!(*p, w, "{src}"),
+            (Err(p), Err(w)) => assert_eq!(p.to_string(), w.to_string(), "{src}"),
+            (p, w) => panic!("parse {p:?}, whole file {w:?}:\n{src}"),
+        }
+    }
+    // Both readers had their share.
+    assert!(direct > cases / 20 && direct < cases, "{direct} of {cases}");
 }

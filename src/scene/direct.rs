@@ -81,6 +81,7 @@ enum Table {
 }
 
 /// A decoded scalar, as `toml` would hand it to a visitor.
+#[derive(Debug)]
 enum Scalar<'s> {
     Str(Cow<'s, str>),
     Int(i64),
@@ -167,6 +168,63 @@ fn num(s: &Scalar) -> Option<Num> {
     match *s {
         Scalar::Int(i) => Some(Num(i as f64)),
         Scalar::Float(f) => Some(Num(f)),
+        _ => None,
+    }
+}
+
+/// The scalar `raw` as `toml` converts it (`DeInteger::to_i64`,
+/// `DeFloat::to_f64`); `None` for a date, an integer beyond `i64` and a
+/// float that is not finite (which [`Num`] refuses and no other field
+/// takes).
+fn decode_scalar<'s>(raw: Raw<'s>, errors: &mut dyn ErrorSink) -> Option<Scalar<'s>> {
+    let mut text = Cow::Borrowed("");
+    Some(match raw.decode_scalar(&mut text, errors) {
+        ScalarKind::String => Scalar::Str(text),
+        ScalarKind::Boolean(b) => Scalar::Bool(b),
+        ScalarKind::DateTime => return None,
+        ScalarKind::Float => {
+            let f: f64 = text.parse().ok()?;
+            if !f.is_finite() {
+                return None;
+            }
+            Scalar::Float(f)
+        }
+        ScalarKind::Integer(radix) => Scalar::Int(i64::from_str_radix(&text, radix.value()).ok()?),
+    })
+}
+
+/// The number an unquoted scalar written in the plainest way is, as
+/// [`decode_scalar`] gives it: an optional sign, the digits of
+/// the integer part without a leading zero (`0` alone may be), and
+/// optionally a point and one or more digits. Every such text is a
+/// TOML decimal integer (`dec-int`) or float (`dec-int frac`), which
+/// `toml_parser` decodes to itself (there is no underscore to drop), so
+/// its value is `i64::from_str_radix(text, 10)` or `text.parse::<f64>()`
+/// as on `decode_scalar`'s path; `None` for any other text (an exponent,
+/// an underscore, a radix prefix, `inf`, a date ...), which is left to
+/// `toml_parser`, and for an integer beyond `i64` or a float that is not
+/// finite (refused on that path too). Most scalars of a scene are such
+/// numbers, and this is about ten times cheaper than the general decoder.
+fn plain_number<'s>(text: &str) -> Option<Scalar<'s>> {
+    let bytes = text.as_bytes();
+    let unsigned = match bytes.first()? {
+        b'+' | b'-' => &bytes[1..],
+        _ => bytes,
+    };
+    let int_len = unsigned
+        .iter()
+        .position(|b| !b.is_ascii_digit())
+        .unwrap_or(unsigned.len());
+    let (int, rest) = unsigned.split_at(int_len);
+    if int.is_empty() || (int[0] == b'0' && int.len() > 1) {
+        return None;
+    }
+    match rest {
+        [] => Some(Scalar::Int(i64::from_str_radix(text, 10).ok()?)),
+        [b'.', frac @ ..] if !frac.is_empty() && frac.iter().all(u8::is_ascii_digit) => {
+            let f: f64 = text.parse().ok()?;
+            f.is_finite().then_some(Scalar::Float(f))
+        }
         _ => None,
     }
 }
@@ -282,34 +340,19 @@ impl<'s> Reader<'s> {
         Some(key)
     }
 
-    /// The scalar as `toml` converts it (`DeInteger::to_i64`,
-    /// `DeFloat::to_f64`); `None` for a date, an integer beyond `i64`
-    /// and a float that is not finite (which [`Num`] refuses and no other
-    /// field takes).
+    /// The scalar (see [`decode_scalar`]): a plain number straight from
+    /// its text ([`plain_number`]), anything else through `toml_parser`.
     fn decode_scalar(
         &self,
         span: Span,
         encoding: Option<Encoding>,
         errors: &mut dyn ErrorSink,
     ) -> Option<Scalar<'s>> {
-        let mut text = Cow::Borrowed("");
-        Some(
-            match self.raw(span, encoding)?.decode_scalar(&mut text, errors) {
-                ScalarKind::String => Scalar::Str(text),
-                ScalarKind::Boolean(b) => Scalar::Bool(b),
-                ScalarKind::DateTime => return None,
-                ScalarKind::Float => {
-                    let f: f64 = text.parse().ok()?;
-                    if !f.is_finite() {
-                        return None;
-                    }
-                    Scalar::Float(f)
-                }
-                ScalarKind::Integer(radix) => {
-                    Scalar::Int(i64::from_str_radix(&text, radix.value()).ok()?)
-                }
-            },
-        )
+        let raw = self.raw(span, encoding)?;
+        match encoding {
+            None => plain_number(raw.as_str()).or_else(|| decode_scalar(raw, errors)),
+            Some(_) => decode_scalar(raw, errors),
+        }
     }
 
     /// Ends the `[[light]]` or `[[object]]` table being read.
@@ -552,5 +595,93 @@ impl EventReceiver for Reader<'_> {
     }
     fn error(&mut self, _: Span, _: &mut dyn ErrorSink) {
         self.plain = false;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scalar with its float's bits, so that `-0.0` is not `0.0`.
+    fn bits(s: &Scalar) -> (u8, String, i64, u64, bool) {
+        match s {
+            Scalar::Str(t) => (0, t.to_string(), 0, 0, false),
+            Scalar::Int(i) => (1, String::new(), *i, 0, false),
+            Scalar::Float(f) => (2, String::new(), 0, f.to_bits(), false),
+            Scalar::Bool(b) => (3, String::new(), 0, 0, *b),
+        }
+    }
+
+    /// `plain_number(text)`, checked against `toml_parser`'s decoding.
+    fn same_as_decoder(text: &str) -> bool {
+        let Some(plain) = plain_number(text) else {
+            return false;
+        };
+        let raw = Raw::new_unchecked(text, None, Span::new_unchecked(0, text.len()));
+        let mut reported = None;
+        let decoded = decode_scalar(raw, &mut |e: ParseError| reported = Some(e));
+        assert!(reported.is_none(), "{text}: {reported:?}");
+        assert_eq!(bits(&plain), bits(&decoded.expect(text)), "{text}");
+        true
+    }
+
+    #[test]
+    fn plain_numbers_are_what_the_decoder_gives() {
+        for text in [
+            "0",
+            "-0",
+            "+0",
+            "7",
+            "-150",
+            "0x101",
+            "1_000",
+            "0.0",
+            "-0.0",
+            "+0.5",
+            "259.9358875569594",
+            "9223372036854775807",
+            "-9223372036854775808",
+            "1e3",
+            "01",
+            "00.5",
+            "1.",
+            ".5",
+            "-",
+            "",
+            "1.5.5",
+            "1979-05-27",
+            "inf",
+            "nan",
+            "1.0e-3",
+        ] {
+            same_as_decoder(text);
+        }
+        assert!(same_as_decoder("-150"));
+        assert!(same_as_decoder("259.9358875569594"));
+        assert!(!same_as_decoder("9223372036854775808"));
+        assert!(!same_as_decoder("01"));
+        assert!(!same_as_decoder("1e3"));
+        // Every short text of number characters.
+        let alphabet = b"0123456789+-._eE";
+        let mut rng = fastrand::Rng::with_seed(15);
+        let mut plain = 0;
+        for _ in 0..200_000 {
+            let len = rng.usize(1..24);
+            let text: String = (0..len)
+                .map(|_| {
+                    // Digits most of the time, so that numbers are common.
+                    let k = if rng.u8(0..4) == 0 {
+                        rng.usize(0..alphabet.len())
+                    } else {
+                        rng.usize(0..10)
+                    };
+                    alphabet[k] as char
+                })
+                .collect();
+            if same_as_decoder(&text) {
+                plain += 1;
+            }
+        }
+        assert!(plain > 10_000, "{plain}");
     }
 }

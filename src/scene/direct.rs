@@ -199,7 +199,8 @@ fn decode_scalar<'s>(raw: Raw<'s>, errors: &mut dyn ErrorSink) -> Option<Scalar<
 /// optionally a point and one or more digits. Every such text is a
 /// TOML decimal integer (`dec-int`) or float (`dec-int frac`), which
 /// `toml_parser` decodes to itself (there is no underscore to drop), so
-/// its value is `i64::from_str_radix(text, 10)` or `text.parse::<f64>()`
+/// its value is `i64::from_str_radix(text, 10)` (which `text.parse::<i64>()`
+/// is) or `text.parse::<f64>()`
 /// as on `decode_scalar`'s path; `None` for any other text (an exponent,
 /// an underscore, a radix prefix, `inf`, a date ...), which is left to
 /// `toml_parser`, and for an integer beyond `i64` or a float that is not
@@ -220,7 +221,7 @@ fn plain_number<'s>(text: &str) -> Option<Scalar<'s>> {
         return None;
     }
     match rest {
-        [] => Some(Scalar::Int(i64::from_str_radix(text, 10).ok()?)),
+        [] => Some(Scalar::Int(text.parse().ok()?)),
         [b'.', frac @ ..] if !frac.is_empty() && frac.iter().all(u8::is_ascii_digit) => {
             let f: f64 = text.parse().ok()?;
             f.is_finite().then_some(Scalar::Float(f))

@@ -27,7 +27,7 @@ use std::borrow::Cow;
 use std::ops::Range;
 
 use toml_parser::decoder::{Encoding, ScalarKind};
-use toml_parser::parser::{EventReceiver, ValidateWhitespace};
+use toml_parser::parser::EventReceiver;
 use toml_parser::{ErrorSink, ParseError, Raw, Source, Span};
 
 use super::*;
@@ -60,11 +60,7 @@ pub(super) fn read_direct(src: &str, base: usize, part: Part) -> Option<DirectRe
     let mut reader = Reader::new(source, base, part);
     let mut reported = false;
     let mut errors = |_: ParseError| reported = true;
-    toml_parser::parser::parse_document(
-        &tokens,
-        &mut ValidateWhitespace::new(&mut reader, source),
-        &mut errors,
-    );
+    toml_parser::parser::parse_document(&tokens, &mut reader, &mut errors);
     if reported {
         return None;
     }
@@ -93,9 +89,9 @@ enum Scalar<'s> {
 type Elements<'s> = Vec<(Range<usize>, Scalar<'s>)>;
 
 /// A value: a scalar, or an array of scalars; with its span.
-enum Value<'s> {
+enum Value<'a, 's> {
     Scalar(Range<usize>, Scalar<'s>),
-    Array(Range<usize>, Elements<'s>),
+    Array(Range<usize>, &'a [(Range<usize>, Scalar<'s>)]),
 }
 
 /// A `[[light]]` table being read.
@@ -139,8 +135,10 @@ struct Reader<'s> {
     header: Option<Header<'s>>,
     /// The key of the key-value pair being read.
     key: Option<Cow<'s, str>>,
-    /// The array being read: its start and its elements so far.
-    array: Option<(usize, Elements<'s>)>,
+    /// Where the array being read starts.
+    array: Option<usize>,
+    /// Its elements so far (one buffer for all arrays).
+    elements: Elements<'s>,
     camera: Option<Triple>,
     ambient: Option<Triple>,
     render: Option<FileRender>,
@@ -230,7 +228,7 @@ fn plain_number<'s>(text: &str) -> Option<Scalar<'s>> {
     }
 }
 
-impl Value<'_> {
+impl Value<'_, '_> {
     fn span(&self) -> Range<usize> {
         match self {
             Value::Scalar(span, _) | Value::Array(span, _) => span.clone(),
@@ -309,6 +307,7 @@ impl<'s> Reader<'s> {
             header: None,
             key: None,
             array: None,
+            elements: Vec::new(),
             camera: None,
             ambient: None,
             render: None,
@@ -336,8 +335,15 @@ impl<'s> Reader<'s> {
         encoding: Option<Encoding>,
         errors: &mut dyn ErrorSink,
     ) -> Option<Cow<'s, str>> {
+        let raw = self.raw(span, encoding)?;
+        if encoding.is_none() {
+            // A bare key is its text if it is a valid one; the schema's
+            // names all are, so any other text is a key the schema does
+            // not have (or an error), and not plain either way.
+            return Some(Cow::Borrowed(raw.as_str()));
+        }
         let mut key = Cow::Borrowed("");
-        self.raw(span, encoding)?.decode_key(&mut key, errors);
+        raw.decode_key(&mut key, errors);
         Some(key)
     }
 
@@ -427,7 +433,7 @@ impl<'s> Reader<'s> {
     }
 
     /// Gives the key-value pair's value to its field.
-    fn value(&mut self, value: Value<'s>) {
+    fn value(&mut self, value: Value<'_, 's>) {
         let Some(key) = self.key.take() else {
             self.plain = false;
             return;
@@ -550,7 +556,7 @@ impl EventReceiver for Reader<'_> {
             self.plain = false;
             return false;
         }
-        self.array = Some((span.start(), Vec::with_capacity(3)));
+        self.array = Some(span.start());
         true
     }
     fn array_close(&mut self, span: Span, _: &mut dyn ErrorSink) {
@@ -558,9 +564,12 @@ impl EventReceiver for Reader<'_> {
             return;
         }
         match self.array.take() {
-            Some((start, items)) => {
+            Some(start) => {
                 let span = self.range(Span::new_unchecked(start, span.end()));
-                self.value(Value::Array(span, items));
+                let mut elements = std::mem::take(&mut self.elements);
+                self.value(Value::Array(span, &elements));
+                elements.clear();
+                self.elements = elements;
             }
             None => self.plain = false,
         }
@@ -589,9 +598,23 @@ impl EventReceiver for Reader<'_> {
             return;
         };
         let range = self.range(span);
-        match &mut self.array {
-            Some((_, items)) => items.push((range, scalar)),
+        match self.array {
+            Some(_) => self.elements.push((range, scalar)),
             None => self.value(Value::Scalar(range, scalar)),
+        }
+    }
+    // Comments and newlines are validated as `toml`'s `ValidateWhitespace`
+    // receiver does (whitespace needs nothing).
+    fn comment(&mut self, span: Span, errors: &mut dyn ErrorSink) {
+        match self.raw(span, None) {
+            Some(raw) => raw.decode_comment(errors),
+            None => self.plain = false,
+        }
+    }
+    fn newline(&mut self, span: Span, errors: &mut dyn ErrorSink) {
+        match self.raw(span, None) {
+            Some(raw) => raw.decode_newline(errors),
+            None => self.plain = false,
         }
     }
     fn error(&mut self, _: Span, _: &mut dyn ErrorSink) {

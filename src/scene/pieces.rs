@@ -54,7 +54,8 @@ pub(super) fn second_half_header(src: &str) -> Option<usize> {
                 [] | [b'\n', ..] | [b'\r', b'\n', ..]
             )
     };
-    let middle = src.len() / 2;
+    // The middle, or the first character boundary after it.
+    let middle = (src.len() / 2..=src.len()).find(|&m| src.is_char_boundary(m))?;
     src[middle..]
         .match_indices(HEADER)
         .map(|(at, _)| middle + at)

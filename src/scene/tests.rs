@@ -61,6 +61,17 @@ fn a_long_file_read_in_pieces_is_the_whole_file() {
 }
 
 #[test]
+fn a_long_file_is_cut_at_a_character_boundary() {
+    // A comment of two-byte characters across the middle of the file.
+    let objects = long_scene("", 1000, "[[object]]");
+    let src = format!("# {}\n{objects}", "é".repeat(objects.len()));
+    assert!(!src.is_char_boundary(src.len() / 2));
+    let at = second_half_header(&src).unwrap();
+    assert!(at > src.len() / 2 && src[at..].starts_with("[[object]]"));
+    assert_eq!(parses_as_whole(&src, true).unwrap().objects.len(), 1000);
+}
+
+#[test]
 fn plain_files_read_directly_are_what_toml_reads() {
     let head = "camera = [0, -100, 0]\nambient = [1, 2, 3]\n";
     let sphere =

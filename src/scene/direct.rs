@@ -16,9 +16,12 @@
 //! file with `toml` itself, which then gives the scene or the error with
 //! its position. For a file read here, `toml` gives the same
 //! [`FileScene`], spans included: a key is the same key however it is
-//! quoted (keys and scalars are decoded by `toml_parser`'s own decoders),
-//! a value is converted as `toml`'s deserializer converts it for the
-//! field's type, and what a file of this shape means (each `[[x]]` header
+//! quoted (a quoted key is decoded by `toml_parser`'s own decoder, a bare
+//! key is its text), a scalar is decoded by `toml_parser` too (but for
+//! the plainest numbers, [`plain_number`]) and converted as `toml`'s
+//! deserializer converts it for the field's type, comments and newlines
+//! are validated as `toml` validates them, and what a file of this shape
+//! means (each `[[x]]` header
 //! appends a table to the array `x`, `[render]` defines the table
 //! `render` once, keys after a header belong to its table) has no other
 //! reading.
@@ -192,18 +195,18 @@ fn decode_scalar<'s>(raw: Raw<'s>, errors: &mut dyn ErrorSink) -> Option<Scalar<
 }
 
 /// The number an unquoted scalar written in the plainest way is, as
-/// [`decode_scalar`] gives it: an optional sign, the digits of
-/// the integer part without a leading zero (`0` alone may be), and
-/// optionally a point and one or more digits. Every such text is a
-/// TOML decimal integer (`dec-int`) or float (`dec-int frac`), which
-/// `toml_parser` decodes to itself (there is no underscore to drop), so
-/// its value is `i64::from_str_radix(text, 10)` (which `text.parse::<i64>()`
-/// is) or `text.parse::<f64>()`
-/// as on `decode_scalar`'s path; `None` for any other text (an exponent,
-/// an underscore, a radix prefix, `inf`, a date ...), which is left to
-/// `toml_parser`, and for an integer beyond `i64` or a float that is not
-/// finite (refused on that path too). Most scalars of a scene are such
-/// numbers, and this is about ten times cheaper than the general decoder.
+/// [`decode_scalar`] gives it: an optional sign, the digits of the
+/// integer part without a leading zero (`0` alone may be), and optionally
+/// a point and one or more digits. Every such text is a TOML decimal
+/// integer (`dec-int`) or float (`dec-int frac`), which `toml_parser`
+/// decodes to itself (there is no underscore to drop), so its value is
+/// `i64::from_str_radix(text, 10)` (which `text.parse::<i64>()` is) or
+/// `text.parse::<f64>()` as on `decode_scalar`'s path; `None` for any
+/// other text (an exponent, an underscore, a radix prefix, `inf`, a date
+/// ...), which is left to `toml_parser`, and for an integer beyond `i64`
+/// or a float that is not finite (refused on that path too). Most scalars
+/// of a scene are such numbers, and this is about ten times cheaper than
+/// the general decoder.
 fn plain_number<'s>(text: &str) -> Option<Scalar<'s>> {
     let bytes = text.as_bytes();
     let unsigned = match bytes.first()? {

@@ -27,10 +27,16 @@ pub(super) fn read_plain(src: &str) -> Option<FileScene> {
         return Some(head);
     };
     let (one, two) = src.split_at(second);
+    let read_two = || read_direct(two, second, Part::Objects);
     let (one, two) = std::thread::scope(|s| {
-        let two = s.spawn(|| read_direct(two, second, Part::Objects));
+        // Without a thread (a limit on threads or memory), on this one.
+        let thread = std::thread::Builder::new().spawn_scoped(s, read_two);
         let one = read_direct(one, 0, Part::Head);
-        (one, two.join().ok().flatten())
+        let two = match thread {
+            Ok(thread) => thread.join().ok().flatten(),
+            Err(_) => read_two(),
+        };
+        (one, two)
     });
     let (one, two) = (one?, two?);
     let mut head = one.head?;

@@ -71,7 +71,12 @@ impl Rays {
     /// `V^f`.
     #[inline(always)]
     fn advance(&self, f: L) -> Rays {
-        let n = self.length();
+        self.advance_by(f, self.length())
+    }
+    /// `V^f` where `n` is `V.Length()`, already computed (the same
+    /// operations on the same values: the same bits).
+    #[inline(always)]
+    fn advance_by(&self, f: L, n: L) -> Rays {
         Rays {
             x: add(self.x, div(mul(f, self.dx), n)),
             y: add(self.y, div(mul(f, self.dy), n)),
@@ -265,6 +270,10 @@ impl FastTracer<f32, Listing> {
         // Per lane, the object the rays of this depth leave (reflection
         // rays: its mirror pencil, if any, may serve them).
         let mut from = [u32::MAX; LANES];
+        // `V.Length()` of this depth's rays when already computed: a
+        // reflection ray `V = W^0.01` keeps `W`'s direction, whose length
+        // `W^0.01` computed; `V^t` would compute it again.
+        let mut v_len: Option<L> = None;
         loop {
             let (t, hit) = if n == 0 && !self.primary.is_empty() {
                 match candidates {
@@ -336,20 +345,38 @@ impl FastTracer<f32, Listing> {
                 o.rr[k] = obj.rr;
                 o.max_ref[k] = obj.max_ref;
             }
-            let p = v.advance(t);
-            let mut nrm = p;
-            for k in 0..LANES {
-                if o.sphere[k] {
-                    nrm.dx[k] = p.x[k] - o.a[0][k];
-                    nrm.dy[k] = p.y[k] - o.a[1][k];
-                    nrm.dz[k] = p.z[k] - o.a[2][k];
-                } else {
-                    nrm.dx[k] = o.a[0][k];
-                    nrm.dy[k] = o.a[1][k];
-                    nrm.dz[k] = o.a[2][k];
+            let p = match v_len {
+                Some(len) => v.advance_by(t, len),
+                None => v.advance(t),
+            };
+            let un = match objects[first].shape {
+                // Every lane's normal is this plane's `(A, B, C)`: its
+                // unit vector once, the same operations as in each lane.
+                Shape::Plane { normal, .. } if uniform => {
+                    let u = Vector::new(0.0, 0.0, 0.0, normal[0], normal[1], normal[2]).unit();
+                    Rays {
+                        dx: splat(u.dx),
+                        dy: splat(u.dy),
+                        dz: splat(u.dz),
+                        ..p
+                    }
                 }
-            }
-            let un = nrm.unit();
+                _ => {
+                    let mut nrm = p;
+                    for k in 0..LANES {
+                        if o.sphere[k] {
+                            nrm.dx[k] = p.x[k] - o.a[0][k];
+                            nrm.dy[k] = p.y[k] - o.a[1][k];
+                            nrm.dz[k] = p.z[k] - o.a[2][k];
+                        } else {
+                            nrm.dx[k] = o.a[0][k];
+                            nrm.dy[k] = o.a[1][k];
+                            nrm.dz[k] = o.a[2][k];
+                        }
+                    }
+                    nrm.unit()
+                }
+            };
             let mut specular = [false; LANES];
             for k in 0..LANES {
                 specular[k] = plan.specular & (n == 0) & (o.rs[k] > 0.0);
@@ -388,20 +415,24 @@ impl FastTracer<f32, Listing> {
                         dz: sub(ur.dz, us.dz),
                         ..ur
                     };
-                    let spec = ur.unit().dot(&neg_v);
-                    let ms = map1(spec, |s| if 0.0 > s { 0.0 } else { s });
                     let mut pw = [0.0f32; LANES];
-                    let mut lit = [false; LANES];
-                    for k in 0..LANES {
-                        lit[k] = specular[k]
-                            & not_greater(<f32 as super::FastReal>::POW20_ZERO_BELOW, ms[k]);
-                    }
-                    // Most packets have no highlight: the power is 0
-                    // in every lane then, without a loop over them.
-                    if lit.iter().any(|&l| l) {
+                    // Most packets have no highlight: where no specular
+                    // lane can reach `POW20_ZERO_BELOW` (`dark_lanes`,
+                    // without dividing), `!Ur` and the power are skipped
+                    // and the power is 0 in every lane, as it would be.
+                    if !dark_lanes(&ur, &neg_v, &specular) {
+                        let spec = ur.unit().dot(&neg_v);
+                        let ms = map1(spec, |s| if 0.0 > s { 0.0 } else { s });
+                        let mut lit = [false; LANES];
                         for k in 0..LANES {
-                            if lit[k] {
-                                pw[k] = super::FastReal::pow20_fast(ms[k]);
+                            lit[k] = specular[k]
+                                & not_greater(<f32 as super::FastReal>::POW20_ZERO_BELOW, ms[k]);
+                        }
+                        if lit.iter().any(|&l| l) {
+                            for k in 0..LANES {
+                                if lit[k] {
+                                    pw[k] = super::FastReal::pow20_fast(ms[k]);
+                                }
                             }
                         }
                     }
@@ -464,7 +495,9 @@ impl FastTracer<f32, Listing> {
                 dz: add(uw.dz, v.dz),
                 ..uw
             };
-            v = uw.advance(offset);
+            let uw_len = uw.length();
+            v = uw.advance_by(offset, uw_len);
+            v_len = Some(uw_len);
             f = mul(f, o.rr);
             active = next;
             n += 1;
@@ -491,17 +524,19 @@ impl FastTracer<f32, Listing> {
                         mul(splat(oc[2]), v.dz),
                     );
                     let tdc2 = sub(splat(r2), sub(splat(oc2), mul(tpp, tpp)));
-                    sphere_t(tpp, tdc2)
+                    sphere_t(tpp, tdc2, &EVERY_LANE)
                 }
                 Primary::Plane { normal, num } => {
                     let denom = add(
                         add(mul(splat(normal[0]), v.dx), mul(splat(normal[1]), v.dy)),
                         mul(splat(normal[2]), v.dz),
                     );
-                    plane_t(splat(num), denom)
+                    plane_t(splat(num), denom, &EVERY_LANE)
                 }
             };
-            closer(&t, &mut tmin, &mut hit, i as u32);
+            if let Some(t) = t {
+                closer(&t, &mut tmin, &mut hit, i as u32);
+            }
         }
         (tmin, hit)
     }
@@ -525,8 +560,10 @@ impl FastTracer<f32, Listing> {
             return (tmin, hit);
         }
         for (i, shape) in &self.all.linear {
-            let t = shape_t(shape, v);
-            closer(&t, &mut tmin, &mut hit, *i);
+            // Inactive lanes' hits are not used.
+            if let Some(t) = shape_t(shape, v, active) {
+                closer(&t, &mut tmin, &mut hit, *i);
+            }
         }
         (tmin, hit)
     }
@@ -544,7 +581,10 @@ impl FastTracer<f32, Listing> {
             return blocked;
         }
         for (_, shape) in &self.casters.linear {
-            let t = shape_t(shape, v);
+            // Lanes not in `need` are not used.
+            let Some(t) = shape_t(shape, v, need) else {
+                continue;
+            };
             for k in 0..LANES {
                 blocked[k] |= (t[k] > 0.0) & (t[k] < f32::INFINITY) & not_greater(t[k], dist[k]);
             }
@@ -571,10 +611,28 @@ fn closer(t: &L, tmin: &mut L, hit: &mut [u32; LANES], i: u32) {
     }
 }
 
+/// A mask of every lane.
+const EVERY_LANE: M = [true; LANES];
+
 /// The end of `Sphere::Intersect`: `tdc2 > 0`, `t = min(tpp-s, tpp+s)`,
-/// `t > 0`.
+/// `t > 0`; lanes outside `care` may be `NO_INTERSECTION` instead, and
+/// `None` is `NO_INTERSECTION` in every lane.
+///
+/// Without the square root where no lane of `care` has `tdc2 > 0` and
+/// `tpp > 0`, for every other lane's `t` is `NO_INTERSECTION` (infinity):
+/// `tdc2 > 0` fails, or NaN is in `tpp` (then `m` is NaN), or `tpp <= 0`
+/// and `s = sqrt(tdc2) > 0`: rounding is monotonic, so `a = tpp-s <=
+/// tpp <= 0` and `a <= b = tpp+s` (or `b` is NaN), and `m`, `a` or `b`,
+/// is `<= 0` or NaN, never `> 0`.
 #[inline(always)]
-fn sphere_t(tpp: L, tdc2: L) -> L {
+fn sphere_t(tpp: L, tdc2: L, care: &M) -> Option<L> {
+    let mut may_hit = false;
+    for k in 0..LANES {
+        may_hit |= care[k] & (tdc2[k] > 0.0) & (tpp[k] > 0.0);
+    }
+    if !may_hit {
+        return None;
+    }
     let s = map1(tdc2, f32::sqrt);
     let mut t = [f32::INFINITY; LANES];
     for k in 0..LANES {
@@ -587,13 +645,27 @@ fn sphere_t(tpp: L, tdc2: L) -> L {
             f32::INFINITY
         };
     }
-    t
+    Some(t)
 }
 
 /// The end of `Plane::Intersect`: `Denom == 0` misses; `t = num/Denom`;
-/// `t > 0`.
+/// `t > 0`; lanes outside `care` may be `NO_INTERSECTION` instead, and
+/// `None` is `NO_INTERSECTION` in every lane.
+///
+/// Without the division where no lane of `care` has `num` and `Denom`
+/// both `> 0` or both `< 0`: the sign of an IEEE quotient is the
+/// exclusive or of the operands' signs, so otherwise `num/Denom` is
+/// negative, a zero or NaN, never `> 0`.
 #[inline(always)]
-fn plane_t(num: L, denom: L) -> L {
+fn plane_t(num: L, denom: L, care: &M) -> Option<L> {
+    let mut may_hit = false;
+    for k in 0..LANES {
+        may_hit |=
+            care[k] & (((num[k] > 0.0) & (denom[k] > 0.0)) | ((num[k] < 0.0) & (denom[k] < 0.0)));
+    }
+    if !may_hit {
+        return None;
+    }
     let q = div(num, denom);
     let mut t = [f32::INFINITY; LANES];
     for k in 0..LANES {
@@ -603,12 +675,13 @@ fn plane_t(num: L, denom: L) -> L {
             f32::INFINITY
         };
     }
-    t
+    Some(t)
 }
 
-/// `Sphere::Intersect` / `Plane::Intersect` for a packet of rays.
+/// `Sphere::Intersect` / `Plane::Intersect` for a packet of rays (lanes
+/// outside `care` may be `NO_INTERSECTION` instead; `None`: in every lane).
 #[inline(always)]
-fn shape_t(shape: &Shape<f32>, v: &Rays) -> L {
+fn shape_t(shape: &Shape<f32>, v: &Rays, care: &M) -> Option<L> {
     match *shape {
         Shape::Sphere { center, radius } => {
             let oc = Rays {
@@ -619,7 +692,7 @@ fn shape_t(shape: &Shape<f32>, v: &Rays) -> L {
             };
             let tpp = oc.dot(v);
             let tdc2 = sub(splat(radius * radius), sub(oc.dot(&oc), mul(tpp, tpp)));
-            sphere_t(tpp, tdc2)
+            sphere_t(tpp, tdc2, care)
         }
         Shape::Plane { normal, d } => {
             let denom = add(
@@ -633,9 +706,44 @@ fn shape_t(shape: &Shape<f32>, v: &Rays) -> L {
                 ),
                 splat(d),
             );
-            plane_t(map1(num, |x| -x), denom)
+            plane_t(map1(num, |x| -x), denom, care)
         }
     }
+}
+
+/// The square of the bound [`dark_lanes`] proves `Spec` under:
+/// `0.004^2`.
+const DARK_SPEC2: f32 = 0.004 * 0.004;
+
+/// `true` when no lane of `specular` can reach `POW20_ZERO_BELOW`
+/// (0.005) in `Spec = !Ur * -V` (`neg_v`), shown without dividing.
+///
+/// Per lane, with `r = Ur`, `w = -V` as computed, `d = r*w` and `q =
+/// r*r`, `vv = w*w` (rounded), a lane is dark when `1e-30 <= q <= 1e30`,
+/// `vv <= 4` and `d <= 0` or `d*d < 0.004^2 * q`. Then `|w| < 2.001`
+/// and every value below is finite; `!Ur = r/|r|` within `6u` per
+/// component (`u = 2^-24`), so `Spec` is within `2e-6` of `T = r*w/|r|`
+/// (three products and two sums of terms whose magnitudes add up to at
+/// most `|w|`; underflow adds at most `2^-149` each, nothing next to `|r| >=
+/// 1e-15`). `d` is `r*w` within `3u*|r|*|w|`, so `d <= 0` gives `T <=
+/// 1e-6`, and `d*d < 0.004^2*q` gives `d < 0.004*|r|*(1+4u)` (if `d*d`
+/// underflows, `d < 1e-19`: `T < 1e-4`), so `T < 0.00401`. Either way
+/// `Spec < 0.0041 < 0.005`: `max(0,Spec)` is not lit and the power is 0.
+/// A NaN anywhere fails a comparison: such lanes are not dark.
+#[inline(always)]
+fn dark_lanes(ur: &Rays, neg_v: &Rays, specular: &M) -> bool {
+    let d = ur.dot(neg_v);
+    let q = ur.dot(ur);
+    let vv = neg_v.dot(neg_v);
+    let mut may_light = false;
+    for k in 0..LANES {
+        let dark = (q[k] >= 1e-30)
+            & (q[k] <= 1e30)
+            & (vv[k] <= 4.0)
+            & ((d[k] <= 0.0) | (d[k] * d[k] < DARK_SPEC2 * q[k]));
+        may_light |= specular[k] & !dark;
+    }
+    !may_light
 }
 
 #[cfg(test)]

@@ -133,3 +133,242 @@ fn packet_bytes_are_prepare_rows_bytes() {
         }
     }
 }
+
+/// Values that reach the edges of the intersection tests: signed zeros,
+/// infinities, NaN, subnormals, and ordinary numbers.
+fn edge_value(rng: &mut crate::test_rng::XorShift) -> f32 {
+    const SPECIAL: [f32; 12] = [
+        0.0,
+        -0.0,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        1e-45,
+        -1e-45,
+        1.0,
+        -1.0,
+        3.0,
+        -2.5,
+        1e30,
+    ];
+    let r = rng.next_u64();
+    match r % 4 {
+        0 => SPECIAL[(r >> 8) as usize % SPECIAL.len()],
+        1 => f32::from_bits((r >> 16) as u32),
+        _ => ((r >> 11) as f64 / (1u64 << 53) as f64 * 8.0 - 4.0) as f32,
+    }
+}
+
+/// `sphere_t` and `plane_t` without their skips: the listing's formula in
+/// every lane.
+fn sphere_t_every_lane(tpp: L, tdc2: L) -> L {
+    let mut t = [f32::INFINITY; LANES];
+    for k in 0..LANES {
+        let s = tdc2[k].sqrt();
+        let (a, b) = (tpp[k] - s, tpp[k] + s);
+        let m = if a < b { a } else { b };
+        if tdc2[k] > 0.0 && m > 0.0 {
+            t[k] = m;
+        }
+    }
+    t
+}
+
+fn plane_t_every_lane(num: L, denom: L) -> L {
+    let mut t = [f32::INFINITY; LANES];
+    for k in 0..LANES {
+        let q = num[k] / denom[k];
+        if denom[k] != 0.0 && q > 0.0 {
+            t[k] = q;
+        }
+    }
+    t
+}
+
+/// The tests skip the square root or the division only where no lane that
+/// counts can have a valid `t`, and give the listing's bits in every lane
+/// that counts (edge values, random bits, lanes that count at random;
+/// packets where a single lane may hit, so that both outcomes are met).
+#[test]
+fn skipped_sphere_and_plane_tests_are_misses() {
+    let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+    let (mut skipped, mut traced) = (0, 0);
+    for round in 0..20_000 {
+        let (mut a, mut b, mut care) = ([0.0f32; LANES], [0.0f32; LANES], [false; LANES]);
+        // Few candidate lanes in most packets: skips happen.
+        let lanes = if round % 2 == 0 { 1 } else { LANES };
+        for k in 0..lanes {
+            a[k] = edge_value(&mut rng);
+            b[k] = edge_value(&mut rng);
+            care[k] = !rng.next_u64().is_multiple_of(4);
+        }
+        for (got, want) in [
+            (sphere_t(a, b, &care), sphere_t_every_lane(a, b)),
+            (plane_t(a, b, &care), plane_t_every_lane(a, b)),
+        ] {
+            match got {
+                None => skipped += 1,
+                Some(_) => traced += 1,
+            }
+            let got = got.unwrap_or([f32::INFINITY; LANES]);
+            for k in 0..LANES {
+                assert!(
+                    !care[k] || got[k].to_bits() == want[k].to_bits(),
+                    "lane {k}: ({:e}, {:e}) gives {:e}, not {:e}",
+                    a[k],
+                    b[k],
+                    got[k],
+                    want[k]
+                );
+            }
+        }
+    }
+    assert!(skipped > 5000 && traced > 5000, "{skipped} {traced}");
+}
+
+/// A lane `dark_lanes` calls dark has no highlight: `max(0, !Ur * -V)` is
+/// under `POW20_ZERO_BELOW` (vectors around the bound's edge, of every
+/// magnitude, and edge values); and the bound is not empty.
+#[test]
+fn dark_lanes_have_no_highlight() {
+    let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+    let below = <f32 as super::super::FastReal>::POW20_ZERO_BELOW;
+    let (mut dark, mut undecided) = (0, 0);
+    for round in 0..20_000 {
+        let mut ur = Rays::default();
+        let mut neg_v = Rays::default();
+        for k in 0..LANES {
+            // A unit `-V`, and `Ur` at a cosine near the bound with it,
+            // scaled by a power of ten from 1e-20 to 1e20.
+            let w = [rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5];
+            let wn = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let w = w.map(|c| c / wn);
+            let p = [rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5];
+            let pw = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
+            let p = [0, 1, 2].map(|i| p[i] - pw * w[i]);
+            let pn = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            let cos = 0.01 * (rng.unit() - 0.3);
+            let sin = (1.0 - cos * cos).sqrt();
+            let scale = 10f64.powi((rng.next_u64() % 41) as i32 - 20);
+            let r = [0, 1, 2].map(|i| (cos * w[i] + sin * p[i] / pn) * scale);
+            let mut r = r.map(|c| c as f32);
+            let mut w = w.map(|c| c as f32);
+            if round % 10 == 0 {
+                // Edge values in one component.
+                r[(rng.next_u64() % 3) as usize] = edge_value(&mut rng);
+                w[(rng.next_u64() % 3) as usize] = edge_value(&mut rng);
+            }
+            (ur.dx[k], ur.dy[k], ur.dz[k]) = (r[0], r[1], r[2]);
+            (neg_v.dx[k], neg_v.dy[k], neg_v.dz[k]) = (w[0], w[1], w[2]);
+        }
+        let spec = ur.unit().dot(&neg_v);
+        for k in 0..LANES {
+            let mut one = [false; LANES];
+            one[k] = true;
+            let ms = if 0.0 > spec[k] { 0.0 } else { spec[k] };
+            let lit = not_greater(below, ms);
+            if dark_lanes(&ur, &neg_v, &one) {
+                dark += 1;
+                assert!(
+                    !lit,
+                    "Ur ({:e},{:e},{:e}) -V ({:e},{:e},{:e}): Spec {:e}",
+                    ur.dx[k], ur.dy[k], ur.dz[k], neg_v.dx[k], neg_v.dy[k], neg_v.dz[k], spec[k]
+                );
+            } else if !lit {
+                undecided += 1;
+            }
+        }
+        assert!(dark_lanes(&ur, &neg_v, &[false; LANES]));
+    }
+    // Most lanes below 0.004 are proved dark, and some between the
+    // bound and the threshold are not.
+    assert!(dark > 300_000 && undecided > 10_000, "{dark} {undecided}");
+}
+
+/// Scenes that reach the skipped tests' edges: the camera inside a
+/// sphere, shadow rays leaving a sphere inward, planes edge on to rows of
+/// rays (`Denom == 0`), highlights, mixed objects in a packet; packets
+/// equal the listing pixel by pixel.
+#[test]
+fn packets_equal_the_listing_on_edge_scenes() {
+    use crate::ray::trace::{Light, Object};
+    let figure1: World<f32> = Scene::figure1().world();
+    let object = |shape, rs, rr| Object {
+        shape,
+        color: Color::new(120.0, 80.0, 200.0),
+        rd: 0.9,
+        rs,
+        rr,
+        max_ref: 2,
+        make_shadow: true,
+    };
+    let mut worlds = Vec::new();
+    // The camera inside a big sphere, with a small one and a plane.
+    let mut w = figure1.clone();
+    w.objects.push(object(
+        Shape::Sphere {
+            center: [300.0, 100.0, 250.0],
+            radius: 5000.0,
+        },
+        0.5,
+        0.5,
+    ));
+    worlds.push(w);
+    // A plane edge on to the primary rays of row 240 (`Z - CamZ == 0`),
+    // lights in every direction.
+    let mut w = figure1.clone();
+    w.objects.push(object(
+        Shape::Plane {
+            normal: [0.0, 0.0, 1.0],
+            d: -240.0,
+        },
+        0.9,
+        0.0,
+    ));
+    w.lights.push(Light {
+        position: [320.0, 3000.0, -3000.0],
+        color: Color::new(90.0, 90.0, 90.0),
+    });
+    w.lights.push(Light {
+        position: [-900.0, 2700.0, 240.0],
+        color: Color::new(50.0, 10.0, 10.0),
+    });
+    worlds.push(w);
+    // Many small spheres: mixed packets, shadows between them.
+    let mut w = figure1.clone();
+    let mut rng = crate::test_rng::XorShift(0x1234_5678_9abc_def1);
+    for _ in 0..12 {
+        let c = [
+            (rng.unit() * 1600.0 - 400.0) as f32,
+            (rng.unit() * 2000.0 + 500.0) as f32,
+            (rng.unit() * 900.0 - 300.0) as f32,
+        ];
+        let r = (rng.unit() * 150.0 + 20.0) as f32;
+        w.objects.push(object(
+            Shape::Sphere {
+                center: c,
+                radius: r,
+            },
+            0.9,
+            0.7,
+        ));
+    }
+    worlds.push(w);
+    for world in &worlds {
+        let fast = FastTracer::<f32, Listing>::with_bvh_threshold(world, usize::MAX);
+        for z in (1..=480).step_by(3) {
+            for x0 in (0..640).step_by(LANES) {
+                let got = fast.packet(x0, z);
+                for (k, g) in got.iter().enumerate() {
+                    let want = world.pixel(x0 + k as i32, z);
+                    assert!(
+                        [g.r, g.g, g.b].map(f32::to_bits)
+                            == [want.r, want.g, want.b].map(f32::to_bits),
+                        "({},{z}) {g:?} {want:?}",
+                        x0 + k as i32
+                    );
+                }
+            }
+        }
+    }
+}

@@ -359,6 +359,14 @@ fn packets_equal_the_listing_on_edge_scenes() {
         for z in (1..=480).step_by(3) {
             for x0 in (0..640).step_by(LANES) {
                 let got = fast.packet(x0, z);
+                let bits = |c: &[Color<f32>; LANES]| c.map(|c| [c.r, c.g, c.b].map(f32::to_bits));
+                // Each instruction set gives the same bits.
+                assert!(bits(&got) == bits(&fast.packet_generic(x0, z)));
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU supports AVX-512F.
+                    assert!(bits(&got) == bits(&unsafe { fast.packet_avx512(x0, z) }));
+                }
                 for (k, g) in got.iter().enumerate() {
                     let want = world.pixel(x0 + k as i32, z);
                     assert!(

@@ -26,6 +26,7 @@
 //! bounds at all ([`Bvh::bounds`] returns `None`) and the caller tests
 //! every sphere.
 
+use std::mem::MaybeUninit;
 use std::ops::Range;
 
 use super::outliers::OUTLIER_FACTOR;
@@ -53,13 +54,101 @@ struct Node {
     count: u16,
 }
 
-/// The boxes of an inner node's two children side by side (`[a][0]` the
-/// left child's, `[a][1]` the right child's, per axis `a`), so that one
-/// visit tests both with lane-wise `f64` operations.
-#[derive(Debug, Clone, Copy, Default)]
-struct Kids {
-    lo: [[f64; 2]; 3],
-    hi: [[f64; 2]; 3],
+/// A node of the four-wide tree that traversals walk: up to four
+/// children of the binary tree's inner node (its children, an inner child
+/// replaced by its own two), their boxes side by side (`[a][c]` child
+/// `c`'s bound along axis `a`), so that one visit tests all of them with
+/// lane-wise `f64` operations. The boxes are the binary tree's, so each
+/// test is [`Bvh::entry_of`] of a binary node; skipping the test of the
+/// replaced child only visits more (a child's box lies in its parent's).
+#[derive(Debug, Clone, Copy)]
+struct Quad {
+    lo: [[f64; 4]; 3],
+    hi: [[f64; 4]; 3],
+    /// Per child: a leaf's first item, or the index of the child's quad.
+    start: [u32; 4],
+    /// Per child: a leaf's number of items; 0 for a quad.
+    count: [u32; 4],
+    /// Bit `c` set: child `c` exists (the children are `0 .. n`).
+    used: u32,
+    /// The items under this quad: `items[first .. end]`.
+    first: u32,
+    end: u32,
+}
+
+impl Quad {
+    const EMPTY: Quad = Quad {
+        lo: [[f64::INFINITY; 4]; 3],
+        hi: [[f64::NEG_INFINITY; 4]; 3],
+        start: [0; 4],
+        count: [0; 4],
+        used: 0,
+        first: u32::MAX,
+        end: 0,
+    };
+
+    /// Child `c` as a binary node (for [`Bvh::entry_of`]).
+    #[inline(always)]
+    fn node(&self, c: usize) -> Node {
+        Node {
+            lo: [self.lo[0][c], self.lo[1][c], self.lo[2][c]],
+            hi: [self.hi[0][c], self.hi[1][c], self.hi[2][c]],
+            start: self.start[c],
+            count: self.count[c] as u16,
+        }
+    }
+}
+
+/// The quads of the binary tree `nodes` (none when its root is a leaf):
+/// quad 0 holds the root's children; depth first.
+fn quads_of(nodes: &[Node]) -> Vec<Quad> {
+    let mut quads = Vec::with_capacity(nodes.len() / 3 + 1);
+    if nodes.first().is_some_and(|n| n.count == 0) {
+        quad_of(nodes, 0, &mut quads);
+    }
+    quads
+}
+
+/// Pushes the quad of inner node `b` (and those below it); its index.
+fn quad_of(nodes: &[Node], b: usize, quads: &mut Vec<Quad>) -> u32 {
+    let me = quads.len();
+    quads.push(Quad::EMPTY);
+    let kids = |k: usize| [k + 1, nodes[k].start as usize];
+    let mut list = [0usize; 4];
+    let mut n = 0;
+    for c in kids(b) {
+        if nodes[c].count == 0 {
+            for g in kids(c) {
+                list[n] = g;
+                n += 1;
+            }
+        } else {
+            list[n] = c;
+            n += 1;
+        }
+    }
+    let mut q = Quad::EMPTY;
+    for (slot, &c) in list[..n].iter().enumerate() {
+        let node = &nodes[c];
+        for a in 0..3 {
+            q.lo[a][slot] = node.lo[a];
+            q.hi[a][slot] = node.hi[a];
+        }
+        q.used |= 1 << slot;
+        let (first, end) = if node.count > 0 {
+            q.start[slot] = node.start;
+            q.count[slot] = u32::from(node.count);
+            (node.start, node.start + u32::from(node.count))
+        } else {
+            let k = quad_of(nodes, c, quads);
+            q.start[slot] = k;
+            (quads[k as usize].first, quads[k as usize].end)
+        };
+        q.first = q.first.min(first);
+        q.end = q.end.max(end);
+    }
+    quads[me] = q;
+    me as u32
 }
 
 /// What a traversal callback tells the tree.
@@ -73,6 +162,26 @@ pub enum Visit {
     Stop,
 }
 
+/// What [`Bvh::traverse_leaves`] calls for each leaf it visits: a trait
+/// rather than a closure so that an implementation can ask for its body
+/// to be inlined into the traversal loop (`#[inline(always)]` on the
+/// method), which the compiler did not do for a large closure.
+pub trait LeafVisitor {
+    /// The leaf's items are `items()[first .. first + count]`; the answer
+    /// may lower the limit or stop the traversal.
+    fn leaf(&mut self, first: usize, count: usize) -> Visit;
+}
+
+/// A closure as a [`LeafVisitor`].
+pub struct LeafFn<F>(pub F);
+
+impl<F: FnMut(usize, usize) -> Visit> LeafVisitor for LeafFn<F> {
+    #[inline(always)]
+    fn leaf(&mut self, first: usize, count: usize) -> Visit {
+        (self.0)(first, count)
+    }
+}
+
 /// The per-ray values of a traversal.
 #[derive(Debug, Clone, Copy)]
 pub struct RayBounds {
@@ -82,7 +191,7 @@ pub struct RayBounds {
     pad: f64,
     t_abs: f64,
     /// Some component of `d` is zero: [`Bvh::entry_of`] takes its other
-    /// branch, so the two-lane test is not used.
+    /// branch, so the four-lane test is not used.
     any_zero: bool,
 }
 
@@ -103,9 +212,9 @@ const LEAF: usize = Bvh::LEAF;
 #[derive(Debug, Clone)]
 pub struct Bvh {
     nodes: Vec<Node>,
-    /// Per node (inner nodes only; leaves hold zeros): its children's
-    /// boxes.
-    kids: Vec<Kids>,
+    /// The four-wide tree over the same boxes, which traversals walk
+    /// (empty when the root is a leaf).
+    quads: Vec<Quad>,
     items: Vec<u32>,
     center: [f64; 3],
     spread: f64,
@@ -171,19 +280,10 @@ impl Bvh {
             });
         }
         let r_min = if balls.is_empty() { 0.0 } else { r_min };
-        let mut kids = vec![Kids::default(); nodes.len()];
-        for (k, node) in nodes.iter().enumerate() {
-            if node.count == 0 {
-                let (l, r) = (&nodes[k + 1], &nodes[node.start as usize]);
-                for a in 0..3 {
-                    kids[k].lo[a] = [l.lo[a], r.lo[a]];
-                    kids[k].hi[a] = [l.hi[a], r.hi[a]];
-                }
-            }
-        }
+        let quads = quads_of(&nodes);
         let mut bvh = Bvh {
             nodes,
-            kids,
+            quads,
             items,
             center,
             spread,
@@ -295,17 +395,21 @@ impl Bvh {
     /// may lower the limit or stop.
     #[inline]
     pub fn traverse(&self, rb: &RayBounds, limit: f64, mut visit: impl FnMut(u32) -> Visit) {
-        self.traverse_leaves(rb, limit, |first, count| {
-            let mut out = Visit::Continue;
-            for &item in &self.items[first..first + count] {
-                match visit(item) {
-                    Visit::Continue => {}
-                    Visit::Limit(l) => out = Visit::Limit(l),
-                    Visit::Stop => return Visit::Stop,
+        self.traverse_leaves(
+            rb,
+            limit,
+            &mut LeafFn(|first: usize, count: usize| {
+                let mut out = Visit::Continue;
+                for &item in &self.items[first..first + count] {
+                    match visit(item) {
+                        Visit::Continue => {}
+                        Visit::Limit(l) => out = Visit::Limit(l),
+                        Visit::Stop => return Visit::Stop,
+                    }
                 }
-            }
-            out
-        });
+                out
+            }),
+        );
     }
 
     /// The item order: leaf `(first, count)` of [`Bvh::traverse_leaves`]
@@ -314,94 +418,183 @@ impl Bvh {
         &self.items
     }
 
-    /// [`Bvh::traverse`] a leaf at a time: the callback gets the leaf's
+    /// [`Bvh::traverse`] a leaf at a time: the visitor gets the leaf's
     /// range `(first, count)` in [`Bvh::items`] (`count` at most
     /// [`Bvh::LEAF`]) and may lower the limit or stop.
     #[inline]
-    pub fn traverse_leaves(
+    pub fn traverse_leaves(&self, rb: &RayBounds, limit: f64, visit: &mut impl LeafVisitor) {
+        self.walk::<false>(rb, limit, visit);
+    }
+
+    /// [`Bvh::traverse_leaves`] with the box tests in 256-bit registers
+    /// (the same operations lane by lane, so the same leaves in the same
+    /// order), for callers compiled with AVX enabled, into which it is
+    /// inlined.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX.
+    #[inline(always)]
+    pub unsafe fn traverse_leaves_avx(
         &self,
         rb: &RayBounds,
-        mut limit: f64,
-        mut visit: impl FnMut(usize, usize) -> Visit,
+        limit: f64,
+        visit: &mut impl LeafVisitor,
     ) {
+        self.walk::<true>(rb, limit, visit);
+    }
+
+    /// The traversal; `AVX`: the box tests of [`entry4_avx`] (only on a
+    /// CPU with AVX).
+    #[inline(always)]
+    fn walk<const AVX: bool>(&self, rb: &RayBounds, mut limit: f64, visit: &mut impl LeafVisitor) {
         if self.nodes.is_empty() {
             return;
         }
         if limit.is_nan() {
             limit = f64::INFINITY;
         }
-        let mut stack = [(0u32, 0.0f64); 64];
-        let mut top = 0usize;
-        let Some(root) = Self::entry_of(&self.nodes[0], rb, limit) else {
+        let root = &self.nodes[0];
+        let Some(root_lower) = Self::entry_of(root, rb, limit) else {
             return;
         };
-        stack[0] = (0, root);
-        top += 1;
-        while top > 0 {
-            top -= 1;
-            let (index, lower) = stack[top];
-            if lower > limit {
-                continue;
-            }
-            let node = &self.nodes[index as usize];
-            if node.count > 0 {
-                match visit(node.start as usize, node.count as usize) {
-                    Visit::Continue => {}
-                    Visit::Limit(l) => {
-                        if l < limit {
-                            limit = l;
-                        }
-                    }
-                    Visit::Stop => return,
-                }
-                continue;
-            }
-            let (left, right) = (index + 1, node.start);
-            let (el, er) = if rb.any_zero {
-                (
-                    Self::entry_of(&self.nodes[left as usize], rb, limit),
-                    Self::entry_of(&self.nodes[right as usize], rb, limit),
-                )
+        // Entries `(start, count, lower)`: a leaf (`count > 0`) or a quad
+        // (`count == 0`, `start` its index), with a lower bound of its
+        // valid `t`. Left uninitialised: only `stack[..top]` is read, all
+        // of it written before.
+        const DEPTH: usize = 64;
+        let mut stack = [MaybeUninit::<(u32, u32, f64)>::uninit(); DEPTH];
+        // A root leaf is visited as a leaf entry; an inner root is quad 0.
+        stack[0].write(if root.count > 0 {
+            (root.start, u32::from(root.count), root_lower)
+        } else {
+            (0, 0, root_lower)
+        });
+        let mut top = 1usize;
+        // Items of a subtree visited without tests, a leaf's worth at a
+        // time (when the stack is full: deeper than any tree built here,
+        // but safe anyway); the one place that calls `visit`.
+        let mut untested = 0u32..0u32;
+        loop {
+            let (first, count) = if !untested.is_empty() {
+                let count = (untested.end - untested.start).min(LEAF as u32);
+                untested.start += count;
+                (untested.start - count, count)
             } else {
-                entry2(&self.kids[index as usize], rb, limit)
-            };
-            if top + 2 > stack.len() {
-                // Deeper than any tree built here; stay safe anyway.
-                self.visit_all(index as usize, &mut visit);
-                continue;
-            }
-            match (el, er) {
-                (Some(l), Some(r)) => {
-                    // The nearer child goes on top, to be visited first.
-                    if l <= r {
-                        stack[top] = (right, r);
-                        stack[top + 1] = (left, l);
+                if top == 0 {
+                    return;
+                }
+                top -= 1;
+                // SAFETY: `top` < the number of entries written (see above).
+                let (start, count, lower) = unsafe { stack[top].assume_init() };
+                if lower > limit {
+                    continue;
+                }
+                if count > 0 {
+                    (start, count)
+                } else {
+                    let quad = &self.quads[start as usize];
+                    if top + 4 > DEPTH {
+                        untested = quad.first..quad.end;
                     } else {
-                        stack[top] = (left, l);
-                        stack[top + 1] = (right, r);
+                        top = Self::push_children::<AVX>(quad, rb, limit, &mut stack, top);
                     }
-                    top += 2;
+                    continue;
                 }
-                (Some(l), None) => {
-                    stack[top] = (left, l);
-                    top += 1;
+            };
+            match visit.leaf(first as usize, count as usize) {
+                Visit::Continue => {}
+                Visit::Limit(l) => {
+                    if l < limit {
+                        limit = l;
+                    }
                 }
-                (None, Some(r)) => {
-                    stack[top] = (right, r);
-                    top += 1;
-                }
-                (None, None) => {}
+                Visit::Stop => return,
             }
         }
     }
 
-    fn visit_all(&self, index: usize, visit: &mut impl FnMut(usize, usize) -> Visit) {
-        let node = &self.nodes[index];
-        if node.count > 0 {
-            visit(node.start as usize, node.count as usize);
+    /// Pushes the children of `quad` that may hold a valid `t` onto
+    /// `stack` above `top` (at least four free entries), the nearest on
+    /// top; the new top.
+    #[inline(always)]
+    fn push_children<const AVX: bool>(
+        quad: &Quad,
+        rb: &RayBounds,
+        limit: f64,
+        stack: &mut [MaybeUninit<(u32, u32, f64)>],
+        mut top: usize,
+    ) -> usize {
+        let (lowers, accept) = if rb.any_zero {
+            let mut lowers = [0.0; 4];
+            let mut accept = 0;
+            for (c, l) in lowers.iter_mut().enumerate() {
+                if quad.used & (1 << c) != 0 {
+                    if let Some(e) = Self::entry_of(&quad.node(c), rb, limit) {
+                        *l = e;
+                        accept |= 1 << c;
+                    }
+                }
+            }
+            (lowers, accept)
+        } else if AVX {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `walk::<true>` runs only on CPUs with AVX (the
+            // contract of `traverse_leaves_avx`).
+            unsafe {
+                entry4_avx(quad, rb, limit)
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            entry4(quad, rb, limit)
         } else {
-            self.visit_all(index + 1, visit);
-            self.visit_all(node.start as usize, visit);
+            entry4(quad, rb, limit)
+        };
+        // The accepted children, farthest first, so that the nearest
+        // is on top and visited first (NaN bounds sort anywhere).
+        let mut near = [(0u32, 0u32, 0.0f64); 4];
+        let mut n = 0;
+        for c in 0..4 {
+            if accept & (1 << c) != 0 {
+                let mut j = n;
+                while j > 0 && near[j - 1].2 < lowers[c] {
+                    near[j] = near[j - 1];
+                    j -= 1;
+                }
+                near[j] = (quad.start[c], quad.count[c], lowers[c]);
+                n += 1;
+            }
+        }
+        for &entry in &near[..n] {
+            stack[top].write(entry);
+            top += 1;
+        }
+        top
+    }
+
+    /// Visits every leaf, ignoring what the callback returns.
+    #[cfg(test)]
+    fn visit_all(&self, visit: &mut impl FnMut(usize, usize) -> Visit) {
+        match self.nodes.first() {
+            Some(root) if root.count > 0 => {
+                visit(root.start as usize, root.count as usize);
+            }
+            Some(_) => self.visit_quad(0, visit),
+            None => {}
+        }
+    }
+
+    #[cfg(test)]
+    fn visit_quad(&self, index: usize, visit: &mut impl FnMut(usize, usize) -> Visit) {
+        let quad = &self.quads[index];
+        for c in 0..4 {
+            if quad.used & (1 << c) == 0 {
+                continue;
+            }
+            if quad.count[c] > 0 {
+                visit(quad.start[c] as usize, quad.count[c] as usize);
+            } else {
+                self.visit_quad(quad.start[c] as usize, visit);
+            }
         }
     }
 
@@ -455,76 +648,139 @@ impl Bvh {
     }
 }
 
-/// [`Bvh::entry_of`] of both children at once, for a ray without a zero
-/// component in `d`: the same `f64` operations on the same values in two
-/// lanes, so the same results. The selects map onto `minpd`/`maxpd`,
+/// [`Bvh::entry_of`] of a quad's four children at once, for a ray
+/// without a zero component in `d` (its other branch): the same `f64`
+/// operations on the same values, lane by lane, so the same results
+/// (bit `c` of the mask set where child `c` exists and `entry_of` gives
+/// `Some`, its value in lane `c`). The selects map onto `minpd`/`maxpd`,
 /// which are `a < b ? a : b` and `a > b ? a : b` exactly (NaN and signed
 /// zeros included): `t1 < t2 ? t1 : t2` is `min(t1, t2)`,
 /// `t1 < t2 ? t2 : t1` is `max(t2, t1)`, `a1 > t_near ? a1 : t_near` is
 /// `max(a1, t_near)` and `a2 < t_far ? a2 : t_far` is `min(a2, t_far)`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn entry2(k: &Kids, rb: &RayBounds, limit: f64) -> (Option<f64>, Option<f64>) {
+fn entry4(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
     use std::arch::x86_64::*;
     // SAFETY: SSE2 is part of x86_64; the loads read two `f64` of
-    // `[f64; 2]` arrays.
+    // `[f64; 4]` arrays (at offsets 0 and 2), the stores write two.
     unsafe {
         let pad = _mm_set1_pd(rb.pad);
-        let mut t_near = _mm_set1_pd(f64::NEG_INFINITY);
-        let mut t_far = _mm_set1_pd(f64::INFINITY);
-        for a in 0..3 {
-            let o = _mm_set1_pd(rb.o[a]);
-            let inv = _mm_set1_pd(rb.inv[a]);
-            let lo = _mm_sub_pd(_mm_loadu_pd(k.lo[a].as_ptr()), pad);
-            let hi = _mm_add_pd(_mm_loadu_pd(k.hi[a].as_ptr()), pad);
-            let t1 = _mm_mul_pd(_mm_sub_pd(lo, o), inv);
-            let t2 = _mm_mul_pd(_mm_sub_pd(hi, o), inv);
-            let a1 = _mm_min_pd(t1, t2);
-            let a2 = _mm_max_pd(t2, t1);
-            t_near = _mm_max_pd(a1, t_near);
-            t_far = _mm_min_pd(a2, t_far);
-        }
         let zero = _mm_setzero_pd();
         let plus = _mm_set1_pd(1.0 + T_REL);
         let minus = _mm_set1_pd(1.0 - T_REL);
         let t_abs = _mm_set1_pd(rb.t_abs);
+        let limit = _mm_set1_pd(limit);
         // `x >= 0 ? x * p : x * q` as a select of the factor.
         let select =
             |m: __m128d, p: __m128d, q: __m128d| _mm_or_pd(_mm_and_pd(m, p), _mm_andnot_pd(m, q));
-        let far_pos = _mm_cmpge_pd(t_far, zero);
-        let upper = _mm_add_pd(_mm_mul_pd(t_far, select(far_pos, plus, minus)), t_abs);
-        let near_pos = _mm_cmpge_pd(t_near, zero);
-        let lower = _mm_sub_pd(_mm_mul_pd(t_near, select(near_pos, minus, plus)), t_abs);
-        // Rejected: `t_near > t_far`, `upper <= 0`, `lower > limit`.
-        let reject = _mm_or_pd(
-            _mm_or_pd(_mm_cmpgt_pd(t_near, t_far), _mm_cmple_pd(upper, zero)),
-            _mm_cmpgt_pd(lower, _mm_set1_pd(limit)),
-        );
-        let mask = _mm_movemask_pd(reject);
-        let mut out = [0.0f64; 2];
-        _mm_storeu_pd(out.as_mut_ptr(), lower);
-        (
-            (mask & 1 == 0).then_some(out[0]),
-            (mask & 2 == 0).then_some(out[1]),
-        )
+        let mut out = [0.0f64; 4];
+        let mut reject = 0;
+        for half in [0, 2] {
+            let mut t_near = _mm_set1_pd(f64::NEG_INFINITY);
+            let mut t_far = _mm_set1_pd(f64::INFINITY);
+            for a in 0..3 {
+                let o = _mm_set1_pd(rb.o[a]);
+                let inv = _mm_set1_pd(rb.inv[a]);
+                let lo = _mm_sub_pd(_mm_loadu_pd(q.lo[a][half..].as_ptr()), pad);
+                let hi = _mm_add_pd(_mm_loadu_pd(q.hi[a][half..].as_ptr()), pad);
+                let t1 = _mm_mul_pd(_mm_sub_pd(lo, o), inv);
+                let t2 = _mm_mul_pd(_mm_sub_pd(hi, o), inv);
+                let a1 = _mm_min_pd(t1, t2);
+                let a2 = _mm_max_pd(t2, t1);
+                t_near = _mm_max_pd(a1, t_near);
+                t_far = _mm_min_pd(a2, t_far);
+            }
+            let far_pos = _mm_cmpge_pd(t_far, zero);
+            let upper = _mm_add_pd(_mm_mul_pd(t_far, select(far_pos, plus, minus)), t_abs);
+            let near_pos = _mm_cmpge_pd(t_near, zero);
+            let lower = _mm_sub_pd(_mm_mul_pd(t_near, select(near_pos, minus, plus)), t_abs);
+            // Rejected: `t_near > t_far`, `upper <= 0`, `lower > limit`.
+            let r = _mm_or_pd(
+                _mm_or_pd(_mm_cmpgt_pd(t_near, t_far), _mm_cmple_pd(upper, zero)),
+                _mm_cmpgt_pd(lower, limit),
+            );
+            reject |= (_mm_movemask_pd(r) as u32) << half;
+            _mm_storeu_pd(out[half..].as_mut_ptr(), lower);
+        }
+        (out, !reject & q.used)
     }
 }
 
-/// [`Bvh::entry_of`] of both children (the portable form of the two-lane
-/// test).
+/// [`entry4`] in 256-bit registers: the same operations on the same
+/// values in the same lanes (`vminpd`/`vmaxpd` are `minpd`/`maxpd` lane
+/// for lane; the ordered comparisons give `false` on NaN as `cmpgepd`,
+/// `cmpgtpd` and `cmplepd` do), so the same results.
+///
+/// # Safety
+///
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn entry4_avx(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
+    use std::arch::x86_64::*;
+    let pad = _mm256_set1_pd(rb.pad);
+    let zero = _mm256_setzero_pd();
+    let plus = _mm256_set1_pd(1.0 + T_REL);
+    let minus = _mm256_set1_pd(1.0 - T_REL);
+    let t_abs = _mm256_set1_pd(rb.t_abs);
+    let select = |m: __m256d, p: __m256d, q: __m256d| {
+        _mm256_or_pd(_mm256_and_pd(m, p), _mm256_andnot_pd(m, q))
+    };
+    let mut t_near = _mm256_set1_pd(f64::NEG_INFINITY);
+    let mut t_far = _mm256_set1_pd(f64::INFINITY);
+    for a in 0..3 {
+        let o = _mm256_set1_pd(rb.o[a]);
+        let inv = _mm256_set1_pd(rb.inv[a]);
+        // SAFETY: four `f64` of a `[f64; 4]`.
+        let (lo, hi) = unsafe {
+            (
+                _mm256_loadu_pd(q.lo[a].as_ptr()),
+                _mm256_loadu_pd(q.hi[a].as_ptr()),
+            )
+        };
+        let lo = _mm256_sub_pd(lo, pad);
+        let hi = _mm256_add_pd(hi, pad);
+        let t1 = _mm256_mul_pd(_mm256_sub_pd(lo, o), inv);
+        let t2 = _mm256_mul_pd(_mm256_sub_pd(hi, o), inv);
+        let a1 = _mm256_min_pd(t1, t2);
+        let a2 = _mm256_max_pd(t2, t1);
+        t_near = _mm256_max_pd(a1, t_near);
+        t_far = _mm256_min_pd(a2, t_far);
+    }
+    let far_pos = _mm256_cmp_pd::<_CMP_GE_OQ>(t_far, zero);
+    let upper = _mm256_add_pd(_mm256_mul_pd(t_far, select(far_pos, plus, minus)), t_abs);
+    let near_pos = _mm256_cmp_pd::<_CMP_GE_OQ>(t_near, zero);
+    let lower = _mm256_sub_pd(_mm256_mul_pd(t_near, select(near_pos, minus, plus)), t_abs);
+    let reject = _mm256_or_pd(
+        _mm256_or_pd(
+            _mm256_cmp_pd::<_CMP_GT_OQ>(t_near, t_far),
+            _mm256_cmp_pd::<_CMP_LE_OQ>(upper, zero),
+        ),
+        _mm256_cmp_pd::<_CMP_GT_OQ>(lower, _mm256_set1_pd(limit)),
+    );
+    let mut out = [0.0f64; 4];
+    // SAFETY: four `f64` into a `[f64; 4]`.
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), lower) };
+    (out, !(_mm256_movemask_pd(reject) as u32) & q.used)
+}
+
+/// [`Bvh::entry_of`] of a quad's four children (the portable form of the
+/// four-lane test).
 #[cfg(not(target_arch = "x86_64"))]
 #[inline(always)]
-fn entry2(k: &Kids, rb: &RayBounds, limit: f64) -> (Option<f64>, Option<f64>) {
-    let node = |c: usize| Node {
-        lo: [k.lo[0][c], k.lo[1][c], k.lo[2][c]],
-        hi: [k.hi[0][c], k.hi[1][c], k.hi[2][c]],
-        start: 0,
-        count: 0,
-    };
-    (
-        Bvh::entry_of(&node(0), rb, limit),
-        Bvh::entry_of(&node(1), rb, limit),
-    )
+fn entry4(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
+    let mut lowers = [0.0; 4];
+    let mut accept = 0;
+    for (c, l) in lowers.iter_mut().enumerate() {
+        if q.used & (1 << c) != 0 {
+            if let Some(e) = Bvh::entry_of(&q.node(c), rb, limit) {
+                *l = e;
+                accept |= 1 << c;
+            }
+        }
+    }
+    (lowers, accept)
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ fn every_item_is_in_exactly_one_leaf() {
         .collect();
     let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
     let mut seen = vec![0; balls.len()];
-    bvh.visit_all(0, &mut |first, count| {
+    bvh.visit_all(&mut |first, count| {
         for &i in &bvh.items[first..first + count] {
             seen[i as usize] += 1;
         }
@@ -38,32 +38,27 @@ fn a_ray_through_a_centre_reaches_its_leaf() {
     assert!(seen.len() <= 2 * LEAF, "{seen:?}");
 }
 
-/// The two-lane test gives bit for bit what the scalar one gives, on
-/// both children, for rays in all directions (tiny components whose
+/// The four-lane test gives bit for bit what the scalar one gives, on
+/// every child, for rays in all directions (tiny components whose
 /// inverse overflows included), origins inside, on and outside the
-/// boxes, and limits below, inside and above them.
+/// boxes, and limits below, inside and above them; absent children are
+/// never accepted.
 #[test]
-fn two_lane_test_is_the_scalar_test() {
+fn four_lane_test_is_the_scalar_test() {
     let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
     let mut next = move || rng.unit();
     let bits = |o: Option<f64>| o.map(f64::to_bits);
     for k in 0..200_000 {
-        let mut kids = Kids::default();
-        let mut nodes = [0usize; 2].map(|_| Node {
-            lo: [0.0; 3],
-            hi: [0.0; 3],
-            start: 0,
-            count: 0,
-        });
-        for (c, node) in nodes.iter_mut().enumerate() {
+        let mut quad = Quad::EMPTY;
+        let used = 1 + k % 4;
+        for c in 0..used {
             for a in 0..3 {
                 let lo = next() * 200.0 - 100.0;
                 let hi = if k % 7 == 0 { lo } else { lo + next() * 50.0 };
-                node.lo[a] = lo;
-                node.hi[a] = hi;
-                kids.lo[a][c] = lo;
-                kids.hi[a][c] = hi;
+                quad.lo[a][c] = lo;
+                quad.hi[a][c] = hi;
             }
+            quad.used |= 1 << c;
         }
         let mut d = [0.0; 3].map(|_| next() * 2.0 - 1.0);
         match k % 11 {
@@ -76,7 +71,7 @@ fn two_lane_test_is_the_scalar_test() {
             continue;
         }
         let o = if k % 5 == 0 {
-            [nodes[0].lo[0], nodes[0].hi[1], nodes[1].lo[2]]
+            [quad.lo[0][0], quad.hi[1][0], quad.lo[2][used - 1]]
         } else {
             [0.0; 3].map(|_| next() * 300.0 - 150.0)
         };
@@ -89,9 +84,85 @@ fn two_lane_test_is_the_scalar_test() {
             any_zero: false,
         };
         let limit = [f64::INFINITY, next() * 100.0, -1.0, 0.0][k % 4];
-        let (l, r) = entry2(&kids, &rb, limit);
-        assert_eq!(bits(l), bits(Bvh::entry_of(&nodes[0], &rb, limit)), "{k}");
-        assert_eq!(bits(r), bits(Bvh::entry_of(&nodes[1], &rb, limit)), "{k}");
+        let (lowers, accept) = entry4(&quad, &rb, limit);
+        for c in 0..4 {
+            let got = (accept & (1 << c) != 0).then_some(lowers[c]);
+            let want = if c < used {
+                Bvh::entry_of(&quad.node(c), &rb, limit)
+            } else {
+                None
+            };
+            assert_eq!(bits(got), bits(want), "{k} {c}");
+        }
+    }
+}
+
+/// The leaves the four-wide traversal visits (no limit, every leaf
+/// continued) include every leaf the binary tree's walk reaches (each
+/// node's [`Bvh::entry_of`] on the way accepting it) and only leaves
+/// whose own test accepts them; rays with zero components included.
+#[test]
+fn quads_visit_the_leaves_the_binary_tree_reaches() {
+    let mut rng = crate::test_rng::XorShift(0x1234_5678_9abc_def1);
+    let mut next = move || rng.unit();
+    for n in [1usize, 8, 9, 20, 100, 1000] {
+        let balls: Vec<Ball> = (0..n)
+            .map(|_| Ball {
+                center: [0.0; 3].map(|_| next() * 1000.0 - 500.0),
+                radius: 1.0 + next() * 30.0,
+            })
+            .collect();
+        let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
+        fn walk(bvh: &Bvh, k: usize, rb: &RayBounds, out: &mut Vec<usize>) {
+            let node = &bvh.nodes[k];
+            if Bvh::entry_of(node, rb, f64::INFINITY).is_none() {
+                return;
+            }
+            if node.count > 0 {
+                out.push(node.start as usize);
+            } else {
+                walk(bvh, k + 1, rb, out);
+                walk(bvh, node.start as usize, rb, out);
+            }
+        }
+        let mut reached = 0;
+        for k in 0..2000 {
+            let o = [0.0; 3].map(|_| next() * 1400.0 - 700.0);
+            let mut d = [0.0; 3].map(|_| next() * 2.0 - 1.0);
+            if k % 5 == 0 {
+                d[k % 3] = 0.0;
+            }
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = d.map(|x| x / len);
+            let Some(rb) = bvh.bounds(o, d) else {
+                continue;
+            };
+            let mut want = Vec::new();
+            walk(&bvh, 0, &rb, &mut want);
+            let mut got = Vec::new();
+            bvh.traverse_leaves(
+                &rb,
+                f64::INFINITY,
+                &mut LeafFn(|first: usize, _| {
+                    got.push(first);
+                    Visit::Continue
+                }),
+            );
+            want.sort_unstable();
+            got.sort_unstable();
+            got.dedup();
+            reached += want.len();
+            assert!(want.iter().all(|w| got.binary_search(w).is_ok()), "{n} {k}");
+            let leaf = |first: usize| {
+                bvh.nodes
+                    .iter()
+                    .find(|m| m.count > 0 && m.start as usize == first)
+            };
+            assert!(got
+                .iter()
+                .all(|&f| Bvh::entry_of(leaf(f).unwrap(), &rb, f64::INFINITY).is_some()));
+        }
+        assert!(reached > 0, "{n}");
     }
 }
 

@@ -513,9 +513,23 @@ impl FastTracer<f32, Listing> {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
         if self.all.accelerated() {
+            #[cfg(target_arch = "x86_64")]
+            let avx2 =
+                isa::chosen() != Isa::Portable && std::arch::is_x86_feature_detected!("avx2");
+            #[cfg(not(target_arch = "x86_64"))]
+            let avx2 = false;
             for k in 0..LANES {
                 if active[k] {
-                    let (t, h) = self.reflection_closest(from[k] as usize, &v.lane(k));
+                    let (from, lane) = (from[k] as usize, &v.lane(k));
+                    #[cfg(target_arch = "x86_64")]
+                    let (t, h) = if avx2 {
+                        // SAFETY: the CPU has AVX2 (tested above).
+                        unsafe { self.reflection_closest_avx2(from, lane) }
+                    } else {
+                        self.reflection_closest(from, lane)
+                    };
+                    #[cfg(not(target_arch = "x86_64"))]
+                    let (t, h) = self.reflection_closest(from, lane);
                     if let Some(h) = h {
                         tmin[k] = t;
                         hit[k] = h as u32;

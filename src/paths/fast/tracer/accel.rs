@@ -87,11 +87,71 @@ impl<R: FastReal> LeafSpheres<R> {
     }
 }
 
+/// The closest-hit test of whole leaves, `better` of each sphere into
+/// `best`.
+struct ClosestLeaves<'a, R> {
+    leaves: &'a LeafSpheres<R>,
+    v: &'a Vector<R>,
+    best: &'a mut (R, u32),
+}
+
+impl<R: FastReal> LeafVisitor for ClosestLeaves<'_, R> {
+    #[inline(always)]
+    fn leaf(&mut self, first: usize, count: usize) -> Visit {
+        let t = self.leaves.leaf_t(first, self.v);
+        // Most leaves hold no hit: one vectorised test first.
+        let mut any = false;
+        for &t in &t {
+            any |= t < R::NO_INTERSECTION;
+        }
+        if !any {
+            return Visit::Continue;
+        }
+        let mut changed = false;
+        for (&t, &i) in t.iter().zip(&self.leaves.index[first..first + count]) {
+            changed |= better(self.best, t, i);
+        }
+        if changed {
+            Visit::Limit(self.best.0.to_f64())
+        } else {
+            Visit::Continue
+        }
+    }
+}
+
+/// The shadow test of whole leaves: stops at the first sphere that
+/// `blocks`.
+struct BlockingLeaves<'a, R, B> {
+    leaves: &'a LeafSpheres<R>,
+    v: &'a Vector<R>,
+    blocks: B,
+    found: bool,
+}
+
+impl<R: FastReal, B: Fn(R) -> bool> LeafVisitor for BlockingLeaves<'_, R, B> {
+    #[inline(always)]
+    fn leaf(&mut self, first: usize, count: usize) -> Visit {
+        let t = self.leaves.leaf_t(first, self.v);
+        let mut any = false;
+        for &t in &t[..count] {
+            any |= (self.blocks)(t);
+        }
+        if any {
+            self.found = true;
+            Visit::Stop
+        } else {
+            Visit::Continue
+        }
+    }
+}
+
 impl<R: FastReal> Group<R> {
     /// `better` of every sphere of this tree with a valid `t` for ray `v`
-    /// (origin `o`, direction `d` in `f64`) at most `limit`, into `best`.
-    #[inline]
-    fn closest<K: Kernel<R>>(
+    /// (origin `o`, direction `d` in `f64`) at most `limit`, into `best`;
+    /// `AVX`: through [`Bvh::traverse_leaves_avx`] (only on a CPU with
+    /// AVX).
+    #[inline(always)]
+    fn closest<K: Kernel<R>, const AVX: bool>(
         &self,
         v: &Vector<R>,
         (o, d): ([f64; 3], [f64; 3]),
@@ -105,27 +165,17 @@ impl<R: FastReal> Group<R> {
             return;
         };
         if K::LISTING_SPHERE {
-            let leaves = &self.leaves;
-            self.bvh.traverse_leaves(&rb, limit, |first, count| {
-                let t = leaves.leaf_t(first, v);
-                // Most leaves hold no hit: one vectorised test first.
-                let mut any = false;
-                for &t in &t {
-                    any |= t < R::NO_INTERSECTION;
-                }
-                if !any {
-                    return Visit::Continue;
-                }
-                let mut changed = false;
-                for (&t, &i) in t.iter().zip(&leaves.index[first..first + count]) {
-                    changed |= better(best, t, i);
-                }
-                if changed {
-                    Visit::Limit(best.0.to_f64())
-                } else {
-                    Visit::Continue
-                }
-            });
+            let mut visitor = ClosestLeaves {
+                leaves: &self.leaves,
+                v,
+                best,
+            };
+            if AVX {
+                // SAFETY: `AVX` only on CPUs with AVX (see above).
+                unsafe { self.bvh.traverse_leaves_avx(&rb, limit, &mut visitor) };
+            } else {
+                self.bvh.traverse_leaves(&rb, limit, &mut visitor);
+            }
         } else {
             self.bvh.traverse(&rb, limit, |k| {
                 let (i, c, r) = self.spheres[k as usize];
@@ -154,24 +204,17 @@ impl<R: FastReal> Group<R> {
                 .iter()
                 .any(|&(_, c, r)| blocks(K::sphere(c, r, v)));
         };
-        let mut found = false;
         if K::LISTING_SPHERE {
-            let leaves = &self.leaves;
-            self.bvh.traverse_leaves(&rb, dist, |first, count| {
-                let t = leaves.leaf_t(first, v);
-                let mut any = false;
-                for &t in &t[..count] {
-                    any |= blocks(t);
-                }
-                if any {
-                    found = true;
-                    Visit::Stop
-                } else {
-                    Visit::Continue
-                }
-            });
-            return found;
+            let mut visitor = BlockingLeaves {
+                leaves: &self.leaves,
+                v,
+                blocks,
+                found: false,
+            };
+            self.bvh.traverse_leaves(&rb, dist, &mut visitor);
+            return visitor.found;
         }
+        let mut found = false;
         self.bvh.traverse(&rb, dist, |k| {
             let (_, c, r) = self.spheres[k as usize];
             if blocks(K::sphere(c, r, v)) {
@@ -276,6 +319,17 @@ impl<R: FastReal> Accel<R> {
         &self,
         v: &Vector<R>,
     ) -> (R, Option<usize>) {
+        self.closest_with::<K, false>(v)
+    }
+
+    /// [`Accel::closest`]; `AVX`: the trees' box tests in 256-bit
+    /// registers (the same results), for callers compiled with AVX, into
+    /// which this is inlined; only on a CPU with AVX.
+    #[inline(always)]
+    pub(in crate::paths::fast) fn closest_with<K: Kernel<R>, const AVX: bool>(
+        &self,
+        v: &Vector<R>,
+    ) -> (R, Option<usize>) {
         if self.groups.is_empty() {
             // The listing's loop.
             let mut tmin = R::NO_INTERSECTION;
@@ -307,7 +361,7 @@ impl<R: FastReal> Accel<R> {
             } else {
                 best.0.to_f64()
             };
-            g.closest::<K>(v, ray, limit, &mut best);
+            g.closest::<K, AVX>(v, ray, limit, &mut best);
         }
         if best.1 == u32::MAX {
             (R::NO_INTERSECTION, None)

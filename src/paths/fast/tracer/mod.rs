@@ -5,7 +5,7 @@ use std::marker::PhantomData;
 
 use super::analysis::Plan;
 use super::budget::MemoryBudget;
-use super::bvh::{Ball, Bvh, Visit};
+use super::bvh::{Ball, Bvh, LeafVisitor, Visit};
 use super::outliers::split;
 use super::pencil::Pencil;
 use super::tiles::{Tiles, SCALAR_WIDTH};
@@ -308,13 +308,40 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// through the object's mirror [`Pencil`] when it serves the ray.
     #[inline]
     pub(super) fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
+        self.reflection_closest_with::<false>(from, v)
+    }
+
+    /// [`FastTracer::reflection_closest`] compiled with AVX2, the trees'
+    /// box tests in 256-bit registers and the leaves' sphere tests in
+    /// 8-lane `f32` ones (the same operations lane by lane: the same
+    /// results).
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn reflection_closest_avx2(
+        &self,
+        from: usize,
+        v: &Vector<R>,
+    ) -> (R, Option<usize>) {
+        self.reflection_closest_with::<true>(from, v)
+    }
+
+    #[inline(always)]
+    fn reflection_closest_with<const AVX: bool>(
+        &self,
+        from: usize,
+        v: &Vector<R>,
+    ) -> (R, Option<usize>) {
         if let Some(Some(pencil)) = self.mirrors.get(from) {
             let (o, d) = origin_direction(v);
             if let Some(c) = pencil.candidates(o, d) {
                 return self.all.closest_in::<K>(v, c);
             }
         }
-        self.all.closest::<K>(v)
+        self.all.closest_with::<K, AVX>(v)
     }
 
     /// `ClosestIntersect` for a ray from the camera, from hoisted values,

@@ -38,8 +38,8 @@ fn a_ray_through_a_centre_reaches_its_leaf() {
     assert!(seen.len() <= 2 * LEAF, "{seen:?}");
 }
 
-/// The four-lane test gives bit for bit what the scalar one gives, on
-/// every child, for rays in all directions (tiny components whose
+/// The four-lane test (and its AVX form) gives bit for bit what the
+/// scalar one gives, on every child, for rays in all directions (tiny components whose
 /// inverse overflows included), origins inside, on and outside the
 /// boxes, and limits below, inside and above them; absent children are
 /// never accepted.
@@ -85,6 +85,13 @@ fn four_lane_test_is_the_scalar_test() {
         };
         let limit = [f64::INFINITY, next() * 100.0, -1.0, 0.0][k % 4];
         let (lowers, accept) = entry4(&quad, &rb, limit);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX.
+            let (l, a) = unsafe { entry4_avx(&quad, &rb, limit) };
+            assert_eq!(a, accept, "{k}");
+            assert_eq!(l.map(f64::to_bits), lowers.map(f64::to_bits), "{k}");
+        }
         for c in 0..4 {
             let got = (accept & (1 << c) != 0).then_some(lowers[c]);
             let want = if c < used {

@@ -48,11 +48,15 @@ pub struct Pencil {
     point: [f64; 3],
     /// Largest distance from `point` of the origin of a ray served.
     reach: f64,
-    /// Largest distance from `point` of the line of a ray served.
-    delta: f64,
     /// Largest `||v|² - 1|` of a ray served.
     eta: f64,
     side: usize,
+    /// `reach² (1 - 1e-9)`, `delta²` (`delta` the largest distance from
+    /// `point` of the line of a ray served) and `side / 2` (for
+    /// [`Pencil::candidates`]).
+    reach2: f64,
+    delta2: f64,
+    half_side: f64,
     /// Per cell `(m * side + i) * side + j`, positions in the caller's
     /// sphere list, ascending.
     lists: CellLists,
@@ -154,9 +158,11 @@ impl Pencil {
         Some(Pencil {
             point,
             reach,
-            delta,
             eta,
             side,
+            reach2: reach * reach * (1.0 - 1e-9),
+            delta2: delta * delta,
+            half_side: 0.5 * side as f64,
             lists,
             wide,
         })
@@ -222,8 +228,8 @@ impl Pencil {
         // with a margin for this f64 arithmetic.
         let x2 = (x[0] * x[0] + x[1] * x[1]) + x[2] * x[2];
         let served = (d2 - 1.0).abs() <= self.eta
-            && w2 <= self.reach * self.reach * (1.0 - 1e-9)
-            && x2 * (1.0 + 1e-9) + 1e-18 * w2 <= self.delta * self.delta * d2;
+            && w2 <= self.reach2
+            && x2 * (1.0 + 1e-9) + 1e-18 * w2 <= self.delta2 * d2;
         if !served {
             return None;
         }
@@ -240,7 +246,8 @@ impl Pencil {
         if !(a.abs() <= 1.0 && b.abs() <= 1.0) {
             return None;
         }
-        let c = (m * self.side + cell(a, self.side)) * self.side + cell(b, self.side);
+        let cell = |a: f64| cell_of(a, self.half_side, self.side);
+        let c = (m * self.side + cell(a)) * self.side + cell(b);
         Some([self.lists.get(c), &self.wide])
     }
 }
@@ -291,7 +298,17 @@ fn others(m: usize) -> (usize, usize) {
 /// The cell of face coordinate `a` in `[-1, 1]`.
 #[inline]
 fn cell(a: f64, side: usize) -> usize {
-    (((a + 1.0) * 0.5 * side as f64) as usize).min(side - 1)
+    cell_of(a, 0.5 * side as f64, side)
+}
+
+/// [`cell`] with `half_side = side / 2` given: `(a + 1) * 0.5` is exact
+/// (a halving), so `(a + 1) * half_side` is the same single rounding of
+/// the same product as `(a + 1) * 0.5 * side`. The conversion to `u32`
+/// saturates as the one to `usize` does (negative and NaN to 0), and
+/// `side` (at most 256) is far below `u32::MAX`.
+#[inline(always)]
+fn cell_of(a: f64, half_side: f64, side: usize) -> usize {
+    (((a + 1.0) * half_side) as u32 as usize).min(side - 1)
 }
 
 /// The number of cells of the per-face rectangles `faces`.

@@ -550,9 +550,22 @@ impl FastTracer<f32, Listing> {
     fn any_hit_lanes(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
         let mut blocked = [false; LANES];
         if self.casters.accelerated() {
+            #[cfg(target_arch = "x86_64")]
+            let avx2 =
+                isa::chosen() != Isa::Portable && std::arch::is_x86_feature_detected!("avx2");
             for k in 0..LANES {
                 if need[k] {
-                    blocked[k] = self.shadowed_towards(light, &v.lane(k), dist[k]);
+                    let (lane, dist) = (&v.lane(k), dist[k]);
+                    #[cfg(target_arch = "x86_64")]
+                    let b = if avx2 {
+                        // SAFETY: the CPU has AVX2 (tested above).
+                        unsafe { self.shadowed_towards_avx2(light, lane, dist) }
+                    } else {
+                        self.shadowed_towards(light, lane, dist)
+                    };
+                    #[cfg(not(target_arch = "x86_64"))]
+                    let b = self.shadowed_towards(light, lane, dist);
+                    blocked[k] = b;
                 }
             }
             return blocked;

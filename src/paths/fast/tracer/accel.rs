@@ -189,9 +189,9 @@ impl<R: FastReal> Group<R> {
     }
 
     /// Some sphere of this tree blocks ray `v` (`blocks(t)`), found by a
-    /// traversal up to `dist`.
-    #[inline]
-    pub(in crate::paths::fast) fn any_hit<K: Kernel<R>>(
+    /// traversal up to `dist`; `AVX` as for [`Group::closest`].
+    #[inline(always)]
+    pub(in crate::paths::fast) fn any_hit<K: Kernel<R>, const AVX: bool>(
         &self,
         v: &Vector<R>,
         (o, d): ([f64; 3], [f64; 3]),
@@ -211,7 +211,12 @@ impl<R: FastReal> Group<R> {
                 blocks,
                 found: false,
             };
-            self.bvh.traverse_leaves(&rb, dist, &mut visitor);
+            if AVX {
+                // SAFETY: `AVX` only on CPUs with AVX (see above).
+                unsafe { self.bvh.traverse_leaves_avx(&rb, dist, &mut visitor) };
+            } else {
+                self.bvh.traverse_leaves(&rb, dist, &mut visitor);
+            }
             return visitor.found;
         }
         let mut found = false;
@@ -375,6 +380,16 @@ impl<R: FastReal> Accel<R> {
     /// `!(t > dist)` (then the closest one has too).
     #[inline]
     pub(in crate::paths::fast) fn any_hit<K: Kernel<R>>(&self, v: &Vector<R>, dist: R) -> bool {
+        self.any_hit_with::<K, false>(v, dist)
+    }
+
+    /// [`Accel::any_hit`]; `AVX` as for [`Accel::closest_with`].
+    #[inline(always)]
+    pub(in crate::paths::fast) fn any_hit_with<K: Kernel<R>, const AVX: bool>(
+        &self,
+        v: &Vector<R>,
+        dist: R,
+    ) -> bool {
         let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && not_greater(t, dist);
         if self.groups.is_empty() {
             return self
@@ -396,7 +411,7 @@ impl<R: FastReal> Accel<R> {
         let ray = origin_direction(v);
         self.groups
             .iter()
-            .any(|g| g.any_hit::<K>(v, ray, dist.to_f64(), blocks))
+            .any(|g| g.any_hit::<K, AVX>(v, ray, dist.to_f64(), blocks))
     }
 }
 

@@ -295,13 +295,35 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// light's [`Pencil`] when it serves the ray.
     #[inline]
     pub(super) fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
+        self.shadowed_towards_with::<false>(light, v, dist)
+    }
+
+    /// [`FastTracer::shadowed_towards`] compiled with AVX2 (as
+    /// [`FastTracer::reflection_closest_avx2`]: the same results).
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn shadowed_towards_avx2(
+        &self,
+        light: usize,
+        v: &Vector<R>,
+        dist: R,
+    ) -> bool {
+        self.shadowed_towards_with::<true>(light, v, dist)
+    }
+
+    #[inline(always)]
+    fn shadowed_towards_with<const AVX: bool>(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
         if let Some(Some(pencil)) = self.pencils.get(light) {
             let (o, d) = origin_direction(v);
             if let Some(c) = pencil.candidates(o, d) {
                 return self.casters.any_hit_in::<K>(v, dist, c);
             }
         }
-        self.casters.any_hit::<K>(v, dist)
+        self.casters.any_hit_with::<K, AVX>(v, dist)
     }
 
     /// `ClosestIntersect` of the reflection ray `v` off object `from`,

@@ -333,7 +333,7 @@ impl Bvh {
     /// The traversal values for the ray with origin `o` and direction `d`,
     /// or `None` when no safe bound exists (non-finite values, a direction
     /// far from unit length): then every sphere must be tested.
-    #[inline]
+    #[inline(always)]
     pub fn bounds(&self, o: [f64; 3], d: [f64; 3]) -> Option<RayBounds> {
         let nv2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
         let eta = (nv2 - 1.0).abs();
@@ -455,21 +455,25 @@ impl Bvh {
             limit = f64::INFINITY;
         }
         let root = &self.nodes[0];
-        let Some(root_lower) = Self::entry_of(root, rb, limit) else {
-            return;
-        };
         // Entries `(start, count, lower)`: a leaf (`count > 0`) or a quad
         // (`count == 0`, `start` its index), with a lower bound of its
         // valid `t`. Left uninitialised: only `stack[..top]` is read, all
         // of it written before.
         const DEPTH: usize = 64;
         let mut stack = [MaybeUninit::<(u32, u32, f64)>::uninit(); DEPTH];
-        // A root leaf is visited as a leaf entry; an inner root is quad 0.
-        stack[0].write(if root.count > 0 {
-            (root.start, u32::from(root.count), root_lower)
+        if root.count > 0 {
+            // A root leaf: its box test, then its visit as a leaf entry.
+            let Some(lower) = Self::entry_of(root, rb, limit) else {
+                return;
+            };
+            stack[0].write((root.start, u32::from(root.count), lower));
         } else {
-            (0, 0, root_lower)
-        });
+            // An inner root is quad 0, entered without a test of the
+            // root's box: the rays traced from among the spheres start
+            // inside it, and the quad's tests of the root's children are
+            // the ones that skip (testing less never skips a leaf).
+            stack[0].write((0, 0, f64::NEG_INFINITY));
+        }
         let mut top = 1usize;
         // Items of a subtree visited without tests, a leaf's worth at a
         // time (when the stack is full: deeper than any tree built here,

@@ -557,14 +557,14 @@ impl Bvh {
         // is on top and visited first (NaN bounds sort anywhere).
         let mut near = [(0u32, 0u32, 0.0f64); 4];
         let mut n = 0;
-        for c in 0..4 {
+        for (c, &lower) in lowers.iter().enumerate() {
             if accept & (1 << c) != 0 {
                 let mut j = n;
-                while j > 0 && near[j - 1].2 < lowers[c] {
+                while j > 0 && near[j - 1].2 < lower {
                     near[j] = near[j - 1];
                     j -= 1;
                 }
-                near[j] = (quad.start[c], quad.count[c], lowers[c]);
+                near[j] = (quad.start[c], quad.count[c], lower);
                 n += 1;
             }
         }

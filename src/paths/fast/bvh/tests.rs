@@ -92,8 +92,8 @@ fn four_lane_test_is_the_scalar_test() {
             assert_eq!(a, accept, "{k}");
             assert_eq!(l.map(f64::to_bits), lowers.map(f64::to_bits), "{k}");
         }
-        for c in 0..4 {
-            let got = (accept & (1 << c) != 0).then_some(lowers[c]);
+        for (c, &lower) in lowers.iter().enumerate() {
+            let got = (accept & (1 << c) != 0).then_some(lower);
             let want = if c < used {
                 Bvh::entry_of(&quad.node(c), &rb, limit)
             } else {

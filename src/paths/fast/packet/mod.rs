@@ -12,7 +12,7 @@
 // Lane loops `for k in 0..LANES` over several arrays are what vectorises.
 #![allow(clippy::needless_range_loop)]
 
-use super::tracer::{FastTracer, Primary};
+use super::tracer::{FastTracer, Primary, TreeIsa};
 use super::Listing;
 use crate::ray::real::not_greater;
 use crate::ray::trace::{Color, Shape, Vector};
@@ -513,30 +513,7 @@ impl FastTracer<f32, Listing> {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
         if self.all.accelerated() {
-            #[cfg(target_arch = "x86_64")]
-            let avx2 =
-                isa::chosen() != Isa::Portable && std::arch::is_x86_feature_detected!("avx2");
-            #[cfg(not(target_arch = "x86_64"))]
-            let avx2 = false;
-            for k in 0..LANES {
-                if active[k] {
-                    let (from, lane) = (from[k] as usize, &v.lane(k));
-                    #[cfg(target_arch = "x86_64")]
-                    let (t, h) = if avx2 {
-                        // SAFETY: the CPU has AVX2 (tested above).
-                        unsafe { self.reflection_closest_avx2(from, lane) }
-                    } else {
-                        self.reflection_closest(from, lane)
-                    };
-                    #[cfg(not(target_arch = "x86_64"))]
-                    let (t, h) = self.reflection_closest(from, lane);
-                    if let Some(h) = h {
-                        tmin[k] = t;
-                        hit[k] = h as u32;
-                    }
-                }
-            }
-            return (tmin, hit);
+            return self.closest_lanes_trees(v, active, from);
         }
         for (i, shape) in &self.all.linear {
             let t = shape_t(shape, v);
@@ -550,25 +527,7 @@ impl FastTracer<f32, Listing> {
     fn any_hit_lanes(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
         let mut blocked = [false; LANES];
         if self.casters.accelerated() {
-            #[cfg(target_arch = "x86_64")]
-            let avx2 =
-                isa::chosen() != Isa::Portable && std::arch::is_x86_feature_detected!("avx2");
-            for k in 0..LANES {
-                if need[k] {
-                    let (lane, dist) = (&v.lane(k), dist[k]);
-                    #[cfg(target_arch = "x86_64")]
-                    let b = if avx2 {
-                        // SAFETY: the CPU has AVX2 (tested above).
-                        unsafe { self.shadowed_towards_avx2(light, lane, dist) }
-                    } else {
-                        self.shadowed_towards(light, lane, dist)
-                    };
-                    #[cfg(not(target_arch = "x86_64"))]
-                    let b = self.shadowed_towards(light, lane, dist);
-                    blocked[k] = b;
-                }
-            }
-            return blocked;
+            return self.any_hit_lanes_trees(light, v, dist, need);
         }
         for (_, shape) in &self.casters.linear {
             let t = shape_t(shape, v);
@@ -581,6 +540,42 @@ impl FastTracer<f32, Listing> {
             }
             if all {
                 break;
+            }
+        }
+        blocked
+    }
+}
+
+impl FastTracer<f32, Listing> {
+    /// [`FastTracer::closest_lanes`] over objects with trees, lane by
+    /// lane; out of line, so that it leaves the packet code of scenes
+    /// without trees as it is.
+    #[inline(never)]
+    fn closest_lanes_trees(&self, v: &Rays, active: &M, from: &[u32; LANES]) -> (L, [u32; LANES]) {
+        let mut tmin = splat(f32::INFINITY);
+        let mut hit = [u32::MAX; LANES];
+        let isa = TreeIsa::detect();
+        for k in 0..LANES {
+            if active[k] {
+                let (t, h) = self.reflection_closest_on(isa, from[k] as usize, &v.lane(k));
+                if let Some(h) = h {
+                    tmin[k] = t;
+                    hit[k] = h as u32;
+                }
+            }
+        }
+        (tmin, hit)
+    }
+
+    /// [`FastTracer::any_hit_lanes`] over casters with trees, lane by lane
+    /// (out of line as [`FastTracer::closest_lanes_trees`]).
+    #[inline(never)]
+    fn any_hit_lanes_trees(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
+        let mut blocked = [false; LANES];
+        let isa = TreeIsa::detect();
+        for k in 0..LANES {
+            if need[k] {
+                blocked[k] = self.shadowed_towards_on(isa, light, &v.lane(k), dist[k]);
             }
         }
         blocked

@@ -333,6 +333,41 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         self.reflection_closest_with::<false>(from, v)
     }
 
+    /// [`FastTracer::reflection_closest`] with the code `isa` selects
+    /// (the same results).
+    #[inline(always)]
+    pub(super) fn reflection_closest_on(
+        &self,
+        isa: TreeIsa,
+        from: usize,
+        v: &Vector<R>,
+    ) -> (R, Option<usize>) {
+        #[cfg(target_arch = "x86_64")]
+        if isa.avx2 {
+            // SAFETY: `avx2` is set only on CPUs with AVX2 (`TreeIsa::detect`).
+            return unsafe { self.reflection_closest_avx2(from, v) };
+        }
+        self.reflection_closest(from, v)
+    }
+
+    /// [`FastTracer::shadowed_towards`] with the code `isa` selects (the
+    /// same results).
+    #[inline(always)]
+    pub(super) fn shadowed_towards_on(
+        &self,
+        isa: TreeIsa,
+        light: usize,
+        v: &Vector<R>,
+        dist: R,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if isa.avx2 {
+            // SAFETY: `avx2` is set only on CPUs with AVX2 (`TreeIsa::detect`).
+            return unsafe { self.shadowed_towards_avx2(light, v, dist) };
+        }
+        self.shadowed_towards(light, v, dist)
+    }
+
     /// [`FastTracer::reflection_closest`] compiled with AVX2, the trees'
     /// box tests in 256-bit registers and the leaves' sphere tests in
     /// 8-lane `f32` ones (the same operations lane by lane: the same
@@ -489,6 +524,30 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             self.shade(0, v, R::ONE, &mut i, t, hit);
         }
         i
+    }
+}
+
+/// Which code the traversals of the trees run: AVX2 (box tests in
+/// 256-bit registers, leaves' sphere tests in 8-lane ones) where the CPU
+/// has it, unless the portable code is asked for (`VESARAY_ISA=portable`,
+/// [`super::packet::isa`]); both give the same results. Made only by
+/// [`TreeIsa::detect`], so `avx2` is set only on a CPU with AVX2.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct TreeIsa {
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    avx2: bool,
+}
+
+impl TreeIsa {
+    /// The choice for this CPU and environment.
+    #[inline]
+    pub(super) fn detect() -> TreeIsa {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = super::packet::isa::chosen() != super::packet::isa::Isa::Portable
+            && std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        TreeIsa { avx2 }
     }
 }
 

@@ -151,6 +151,65 @@ fn quad_of(nodes: &[Node], b: usize, quads: &mut Vec<Quad>) -> u32 {
     me as u32
 }
 
+/// A traversal's stack: entries `(start, count, lower)`, a leaf
+/// (`count > 0`) or a quad (`count == 0`, `start` its index) with a lower
+/// bound of its valid `t`, held as two arrays of 8-byte words (the
+/// entries are written and read a word at a time, so each read is served
+/// from the write before it; a 16-byte read of two narrower writes stalls
+/// the CPU). Left uninitialised: the traversal reads only entries below
+/// its top, all written before; each access checks its index.
+struct Stack {
+    /// `start << 32 | count`.
+    code: [MaybeUninit<u64>; Stack::DEPTH],
+    lower: [MaybeUninit<f64>; Stack::DEPTH],
+    /// Entries `0 .. written` have been written.
+    written: usize,
+}
+
+impl Stack {
+    const DEPTH: usize = 64;
+
+    #[inline(always)]
+    fn new() -> Stack {
+        Stack {
+            code: [MaybeUninit::uninit(); Stack::DEPTH],
+            lower: [MaybeUninit::uninit(); Stack::DEPTH],
+            written: 0,
+        }
+    }
+
+    /// Writes entry `k` (at most one past the last written).
+    #[inline(always)]
+    fn set(&mut self, k: usize, start: u32, count: u32, lower: f64) {
+        assert!(k <= self.written, "stack entry {k} above the written ones");
+        self.code[k].write((u64::from(start) << 32) | u64::from(count));
+        self.lower[k].write(lower);
+        self.written = self.written.max(k + 1);
+    }
+
+    /// Entry `k` (written before).
+    #[inline(always)]
+    fn get(&self, k: usize) -> (u32, u32, f64) {
+        assert!(k < self.written, "stack entry {k} not written");
+        // SAFETY: entries below `written` have been written.
+        let (code, lower) = unsafe { (self.code[k].assume_init(), self.lower[k].assume_init()) };
+        ((code >> 32) as u32, code as u32, lower)
+    }
+
+    /// The lower bound of entry `k` (written before).
+    #[inline(always)]
+    fn lower(&self, k: usize) -> f64 {
+        self.get(k).2
+    }
+
+    /// Copies entry `k` (written before) to `k + 1`.
+    #[inline(always)]
+    fn lift(&mut self, k: usize) {
+        let (start, count, lower) = self.get(k);
+        self.set(k + 1, start, count, lower);
+    }
+}
+
 /// What a traversal callback tells the tree.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Visit {
@@ -455,24 +514,19 @@ impl Bvh {
             limit = f64::INFINITY;
         }
         let root = &self.nodes[0];
-        // Entries `(start, count, lower)`: a leaf (`count > 0`) or a quad
-        // (`count == 0`, `start` its index), with a lower bound of its
-        // valid `t`. Left uninitialised: only `stack[..top]` is read, all
-        // of it written before.
-        const DEPTH: usize = 64;
-        let mut stack = [MaybeUninit::<(u32, u32, f64)>::uninit(); DEPTH];
+        let mut stack = Stack::new();
         if root.count > 0 {
             // A root leaf: its box test, then its visit as a leaf entry.
             let Some(lower) = Self::entry_of(root, rb, limit) else {
                 return;
             };
-            stack[0].write((root.start, u32::from(root.count), lower));
+            stack.set(0, root.start, u32::from(root.count), lower);
         } else {
             // An inner root is quad 0, entered without a test of the
             // root's box: the rays traced from among the spheres start
             // inside it, and the quad's tests of the root's children are
             // the ones that skip (testing less never skips a leaf).
-            stack[0].write((0, 0, f64::NEG_INFINITY));
+            stack.set(0, 0, 0, f64::NEG_INFINITY);
         }
         let mut top = 1usize;
         // Items of a subtree visited without tests, a leaf's worth at a
@@ -489,8 +543,7 @@ impl Bvh {
                     return;
                 }
                 top -= 1;
-                // SAFETY: `top` < the number of entries written (see above).
-                let (start, count, lower) = unsafe { stack[top].assume_init() };
+                let (start, count, lower) = stack.get(top);
                 if lower > limit {
                     continue;
                 }
@@ -498,7 +551,7 @@ impl Bvh {
                     (start, count)
                 } else {
                     let quad = &self.quads[start as usize];
-                    if top + 4 > DEPTH {
+                    if top + 4 > Stack::DEPTH {
                         untested = quad.first..quad.end;
                     } else {
                         top = Self::push_children::<AVX>(quad, rb, limit, &mut stack, top);
@@ -526,7 +579,7 @@ impl Bvh {
         quad: &Quad,
         rb: &RayBounds,
         limit: f64,
-        stack: &mut [MaybeUninit<(u32, u32, f64)>],
+        stack: &mut Stack,
         mut top: usize,
     ) -> usize {
         let (lowers, accept) = if rb.any_zero {
@@ -554,23 +607,19 @@ impl Bvh {
             entry4(quad, rb, limit)
         };
         // The accepted children, farthest first, so that the nearest
-        // is on top and visited first (NaN bounds sort anywhere).
-        let mut near = [(0u32, 0u32, 0.0f64); 4];
-        let mut n = 0;
+        // is on top and visited first (NaN bounds sort anywhere): an
+        // insertion sort in place, on the stack itself.
+        let base = top;
         for (c, &lower) in lowers.iter().enumerate() {
             if accept & (1 << c) != 0 {
-                let mut j = n;
-                while j > 0 && near[j - 1].2 < lower {
-                    near[j] = near[j - 1];
+                let mut j = top;
+                while j > base && stack.lower(j - 1) < lower {
+                    stack.lift(j - 1);
                     j -= 1;
                 }
-                near[j] = (quad.start[c], quad.count[c], lower);
-                n += 1;
+                stack.set(j, quad.start[c], quad.count[c], lower);
+                top += 1;
             }
-        }
-        for &entry in &near[..n] {
-            stack[top].write(entry);
-            top += 1;
         }
         top
     }

@@ -548,16 +548,56 @@ impl FastTracer<f32, Listing> {
 
 impl FastTracer<f32, Listing> {
     /// [`FastTracer::closest_lanes`] over objects with trees, lane by
-    /// lane; out of line, so that it leaves the packet code of scenes
-    /// without trees as it is.
+    /// lane, with the code [`TreeIsa`] chooses; out of line, so that it
+    /// leaves the packet code of scenes without trees as it is.
     #[inline(never)]
     fn closest_lanes_trees(&self, v: &Rays, active: &M, from: &[u32; LANES]) -> (L, [u32; LANES]) {
+        #[cfg(target_arch = "x86_64")]
+        if TreeIsa::detect().avx2() {
+            // SAFETY: the CPU has AVX2 (`TreeIsa::avx2`).
+            return unsafe { self.closest_lanes_trees_avx2(v, active, from) };
+        }
+        // SAFETY: without AVX.
+        unsafe { self.closest_lanes_trees_with::<false>(v, active, from) }
+    }
+
+    /// [`FastTracer::closest_lanes_trees`] compiled with AVX2 (the lanes'
+    /// values stay in registers: passed through memory to a per-ray
+    /// function, they were stored 4 bytes and loaded 8 at a time, which
+    /// stalls on store forwarding).
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_lanes_trees_avx2(
+        &self,
+        v: &Rays,
+        active: &M,
+        from: &[u32; LANES],
+    ) -> (L, [u32; LANES]) {
+        // SAFETY: the CPU has AVX2 (this function's contract).
+        unsafe { self.closest_lanes_trees_with::<true>(v, active, from) }
+    }
+
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    unsafe fn closest_lanes_trees_with<const AVX: bool>(
+        &self,
+        v: &Rays,
+        active: &M,
+        from: &[u32; LANES],
+    ) -> (L, [u32; LANES]) {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
-        let isa = TreeIsa::detect();
         for k in 0..LANES {
             if active[k] {
-                let (t, h) = self.reflection_closest_on(isa, from[k] as usize, &v.lane(k));
+                // SAFETY: passed on from this function's contract.
+                let (t, h) =
+                    unsafe { self.reflection_closest_with::<AVX>(from[k] as usize, &v.lane(k)) };
                 if let Some(h) = h {
                     tmin[k] = t;
                     hit[k] = h as u32;
@@ -568,14 +608,47 @@ impl FastTracer<f32, Listing> {
     }
 
     /// [`FastTracer::any_hit_lanes`] over casters with trees, lane by lane
-    /// (out of line as [`FastTracer::closest_lanes_trees`]).
+    /// (as [`FastTracer::closest_lanes_trees`]).
     #[inline(never)]
     fn any_hit_lanes_trees(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
+        #[cfg(target_arch = "x86_64")]
+        if TreeIsa::detect().avx2() {
+            // SAFETY: the CPU has AVX2 (`TreeIsa::avx2`).
+            return unsafe { self.any_hit_lanes_trees_avx2(light, v, dist, need) };
+        }
+        // SAFETY: without AVX.
+        unsafe { self.any_hit_lanes_trees_with::<false>(light, v, dist, need) }
+    }
+
+    /// [`FastTracer::any_hit_lanes_trees`] compiled with AVX2.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn any_hit_lanes_trees_avx2(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
+        // SAFETY: the CPU has AVX2 (this function's contract).
+        unsafe { self.any_hit_lanes_trees_with::<true>(light, v, dist, need) }
+    }
+
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    unsafe fn any_hit_lanes_trees_with<const AVX: bool>(
+        &self,
+        light: usize,
+        v: &Rays,
+        dist: &L,
+        need: &M,
+    ) -> M {
         let mut blocked = [false; LANES];
-        let isa = TreeIsa::detect();
         for k in 0..LANES {
             if need[k] {
-                blocked[k] = self.shadowed_towards_on(isa, light, &v.lane(k), dist[k]);
+                // SAFETY: passed on from this function's contract.
+                blocked[k] =
+                    unsafe { self.shadowed_towards_with::<AVX>(light, &v.lane(k), dist[k]) };
             }
         }
         blocked

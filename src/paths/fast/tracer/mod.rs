@@ -295,28 +295,24 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// light's [`Pencil`] when it serves the ray.
     #[inline]
     pub(super) fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
-        self.shadowed_towards_with::<false>(light, v, dist)
+        // SAFETY: without AVX.
+        unsafe { self.shadowed_towards_with::<false>(light, v, dist) }
     }
 
-    /// [`FastTracer::shadowed_towards`] compiled with AVX2 (as
-    /// [`FastTracer::reflection_closest_avx2`]: the same results).
+    /// [`FastTracer::shadowed_towards`]; `AVX`: the trees' box tests in
+    /// 256-bit registers (the same results), for callers compiled with
+    /// AVX2, into which this is inlined.
     ///
     /// # Safety
     ///
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn shadowed_towards_avx2(
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    pub(super) unsafe fn shadowed_towards_with<const AVX: bool>(
         &self,
         light: usize,
         v: &Vector<R>,
         dist: R,
     ) -> bool {
-        self.shadowed_towards_with::<true>(light, v, dist)
-    }
-
-    #[inline(always)]
-    fn shadowed_towards_with<const AVX: bool>(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
         if let Some(Some(pencil)) = self.pencils.get(light) {
             let (o, d) = origin_direction(v);
             if let Some(c) = pencil.candidates(o, d) {
@@ -330,64 +326,18 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// through the object's mirror [`Pencil`] when it serves the ray.
     #[inline]
     pub(super) fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
-        self.reflection_closest_with::<false>(from, v)
+        // SAFETY: without AVX.
+        unsafe { self.reflection_closest_with::<false>(from, v) }
     }
 
-    /// [`FastTracer::reflection_closest`] with the code `isa` selects
-    /// (the same results).
-    #[inline(always)]
-    pub(super) fn reflection_closest_on(
-        &self,
-        isa: TreeIsa,
-        from: usize,
-        v: &Vector<R>,
-    ) -> (R, Option<usize>) {
-        #[cfg(target_arch = "x86_64")]
-        if isa.avx2 {
-            // SAFETY: `avx2` is set only on CPUs with AVX2 (`TreeIsa::detect`).
-            return unsafe { self.reflection_closest_avx2(from, v) };
-        }
-        self.reflection_closest(from, v)
-    }
-
-    /// [`FastTracer::shadowed_towards`] with the code `isa` selects (the
-    /// same results).
-    #[inline(always)]
-    pub(super) fn shadowed_towards_on(
-        &self,
-        isa: TreeIsa,
-        light: usize,
-        v: &Vector<R>,
-        dist: R,
-    ) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if isa.avx2 {
-            // SAFETY: `avx2` is set only on CPUs with AVX2 (`TreeIsa::detect`).
-            return unsafe { self.shadowed_towards_avx2(light, v, dist) };
-        }
-        self.shadowed_towards(light, v, dist)
-    }
-
-    /// [`FastTracer::reflection_closest`] compiled with AVX2, the trees'
-    /// box tests in 256-bit registers and the leaves' sphere tests in
-    /// 8-lane `f32` ones (the same operations lane by lane: the same
-    /// results).
+    /// [`FastTracer::reflection_closest`]; `AVX` as for
+    /// [`FastTracer::shadowed_towards_with`].
     ///
     /// # Safety
     ///
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn reflection_closest_avx2(
-        &self,
-        from: usize,
-        v: &Vector<R>,
-    ) -> (R, Option<usize>) {
-        self.reflection_closest_with::<true>(from, v)
-    }
-
+    /// With `AVX`, the CPU must support AVX.
     #[inline(always)]
-    fn reflection_closest_with<const AVX: bool>(
+    pub(super) unsafe fn reflection_closest_with<const AVX: bool>(
         &self,
         from: usize,
         v: &Vector<R>,
@@ -534,7 +484,6 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
 /// [`TreeIsa::detect`], so `avx2` is set only on a CPU with AVX2.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct TreeIsa {
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     avx2: bool,
 }
 
@@ -548,6 +497,12 @@ impl TreeIsa {
         #[cfg(not(target_arch = "x86_64"))]
         let avx2 = false;
         TreeIsa { avx2 }
+    }
+
+    /// Whether the traversals run the AVX2 code (then the CPU has AVX2).
+    #[inline]
+    pub(super) fn avx2(self) -> bool {
+        self.avx2
     }
 }
 

@@ -12,7 +12,7 @@
 // Lane loops `for k in 0..LANES` over several arrays are what vectorises.
 #![allow(clippy::needless_range_loop)]
 
-use super::tracer::{FastTracer, Primary};
+use super::tracer::{FastTracer, Primary, TreeIsa};
 use super::Listing;
 use crate::ray::real::not_greater;
 use crate::ray::trace::{Color, Shape, Vector};
@@ -548,16 +548,7 @@ impl FastTracer<f32, Listing> {
         let mut tmin = splat(f32::INFINITY);
         let mut hit = [u32::MAX; LANES];
         if self.all.accelerated() {
-            for k in 0..LANES {
-                if active[k] {
-                    let (t, h) = self.reflection_closest(from[k] as usize, &v.lane(k));
-                    if let Some(h) = h {
-                        tmin[k] = t;
-                        hit[k] = h as u32;
-                    }
-                }
-            }
-            return (tmin, hit);
+            return self.closest_lanes_trees(v, active, from);
         }
         for (i, shape) in &self.all.linear {
             // Inactive lanes' hits are not used.
@@ -573,12 +564,7 @@ impl FastTracer<f32, Listing> {
     fn any_hit_lanes(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
         let mut blocked = [false; LANES];
         if self.casters.accelerated() {
-            for k in 0..LANES {
-                if need[k] {
-                    blocked[k] = self.shadowed_towards(light, &v.lane(k), dist[k]);
-                }
-            }
-            return blocked;
+            return self.any_hit_lanes_trees(light, v, dist, need);
         }
         for (_, shape) in &self.casters.linear {
             // Lanes not in `need` are not used.
@@ -594,6 +580,115 @@ impl FastTracer<f32, Listing> {
             }
             if all {
                 break;
+            }
+        }
+        blocked
+    }
+}
+
+impl FastTracer<f32, Listing> {
+    /// [`FastTracer::closest_lanes`] over objects with trees, lane by
+    /// lane, with the code [`TreeIsa`] chooses; out of line, so that it
+    /// leaves the packet code of scenes without trees as it is.
+    #[inline(never)]
+    fn closest_lanes_trees(&self, v: &Rays, active: &M, from: &[u32; LANES]) -> (L, [u32; LANES]) {
+        #[cfg(target_arch = "x86_64")]
+        if TreeIsa::detect().avx2() {
+            // SAFETY: the CPU has AVX2 (`TreeIsa::avx2`).
+            return unsafe { self.closest_lanes_trees_avx2(v, active, from) };
+        }
+        // SAFETY: without AVX.
+        unsafe { self.closest_lanes_trees_with::<false>(v, active, from) }
+    }
+
+    /// [`FastTracer::closest_lanes_trees`] compiled with AVX2 (the lanes'
+    /// values stay in registers: passed through memory to a per-ray
+    /// function, they were stored 4 bytes and loaded 8 at a time, which
+    /// stalls on store forwarding).
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_lanes_trees_avx2(
+        &self,
+        v: &Rays,
+        active: &M,
+        from: &[u32; LANES],
+    ) -> (L, [u32; LANES]) {
+        // SAFETY: the CPU has AVX2 (this function's contract).
+        unsafe { self.closest_lanes_trees_with::<true>(v, active, from) }
+    }
+
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    unsafe fn closest_lanes_trees_with<const AVX: bool>(
+        &self,
+        v: &Rays,
+        active: &M,
+        from: &[u32; LANES],
+    ) -> (L, [u32; LANES]) {
+        let mut tmin = splat(f32::INFINITY);
+        let mut hit = [u32::MAX; LANES];
+        for k in 0..LANES {
+            if active[k] {
+                // SAFETY: passed on from this function's contract.
+                let (t, h) =
+                    unsafe { self.reflection_closest_with::<AVX>(from[k] as usize, &v.lane(k)) };
+                if let Some(h) = h {
+                    tmin[k] = t;
+                    hit[k] = h as u32;
+                }
+            }
+        }
+        (tmin, hit)
+    }
+
+    /// [`FastTracer::any_hit_lanes`] over casters with trees, lane by lane
+    /// (as [`FastTracer::closest_lanes_trees`]).
+    #[inline(never)]
+    fn any_hit_lanes_trees(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
+        #[cfg(target_arch = "x86_64")]
+        if TreeIsa::detect().avx2() {
+            // SAFETY: the CPU has AVX2 (`TreeIsa::avx2`).
+            return unsafe { self.any_hit_lanes_trees_avx2(light, v, dist, need) };
+        }
+        // SAFETY: without AVX.
+        unsafe { self.any_hit_lanes_trees_with::<false>(light, v, dist, need) }
+    }
+
+    /// [`FastTracer::any_hit_lanes_trees`] compiled with AVX2.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn any_hit_lanes_trees_avx2(&self, light: usize, v: &Rays, dist: &L, need: &M) -> M {
+        // SAFETY: the CPU has AVX2 (this function's contract).
+        unsafe { self.any_hit_lanes_trees_with::<true>(light, v, dist, need) }
+    }
+
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    unsafe fn any_hit_lanes_trees_with<const AVX: bool>(
+        &self,
+        light: usize,
+        v: &Rays,
+        dist: &L,
+        need: &M,
+    ) -> M {
+        let mut blocked = [false; LANES];
+        for k in 0..LANES {
+            if need[k] {
+                // SAFETY: passed on from this function's contract.
+                blocked[k] =
+                    unsafe { self.shadowed_towards_with::<AVX>(light, &v.lane(k), dist[k]) };
             }
         }
         blocked

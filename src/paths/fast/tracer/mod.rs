@@ -5,7 +5,7 @@ use std::marker::PhantomData;
 
 use super::analysis::Plan;
 use super::budget::MemoryBudget;
-use super::bvh::{Ball, Bvh, Visit};
+use super::bvh::{Ball, Bvh, LeafVisitor, Visit};
 use super::outliers::split;
 use super::pencil::Pencil;
 use super::tiles::{Tiles, SCALAR_WIDTH};
@@ -295,26 +295,60 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// light's [`Pencil`] when it serves the ray.
     #[inline]
     pub(super) fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
+        // SAFETY: without AVX.
+        unsafe { self.shadowed_towards_with::<false>(light, v, dist) }
+    }
+
+    /// [`FastTracer::shadowed_towards`]; `AVX`: the trees' box tests in
+    /// 256-bit registers (the same results), for callers compiled with
+    /// AVX2, into which this is inlined.
+    ///
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    pub(super) unsafe fn shadowed_towards_with<const AVX: bool>(
+        &self,
+        light: usize,
+        v: &Vector<R>,
+        dist: R,
+    ) -> bool {
         if let Some(Some(pencil)) = self.pencils.get(light) {
             let (o, d) = origin_direction(v);
             if let Some(c) = pencil.candidates(o, d) {
                 return self.casters.any_hit_in::<K>(v, dist, c);
             }
         }
-        self.casters.any_hit::<K>(v, dist)
+        self.casters.any_hit_with::<K, AVX>(v, dist)
     }
 
     /// `ClosestIntersect` of the reflection ray `v` off object `from`,
     /// through the object's mirror [`Pencil`] when it serves the ray.
     #[inline]
     pub(super) fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
+        // SAFETY: without AVX.
+        unsafe { self.reflection_closest_with::<false>(from, v) }
+    }
+
+    /// [`FastTracer::reflection_closest`]; `AVX` as for
+    /// [`FastTracer::shadowed_towards_with`].
+    ///
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    pub(super) unsafe fn reflection_closest_with<const AVX: bool>(
+        &self,
+        from: usize,
+        v: &Vector<R>,
+    ) -> (R, Option<usize>) {
         if let Some(Some(pencil)) = self.mirrors.get(from) {
             let (o, d) = origin_direction(v);
             if let Some(c) = pencil.candidates(o, d) {
                 return self.all.closest_in::<K>(v, c);
             }
         }
-        self.all.closest::<K>(v)
+        self.all.closest_with::<K, AVX>(v)
     }
 
     /// `ClosestIntersect` for a ray from the camera, from hoisted values,
@@ -440,6 +474,35 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             self.shade(0, v, R::ONE, &mut i, t, hit);
         }
         i
+    }
+}
+
+/// Which code the traversals of the trees run: AVX2 (box tests in
+/// 256-bit registers, leaves' sphere tests in 8-lane ones) where the CPU
+/// has it, unless the portable code is asked for (`VESARAY_ISA=portable`,
+/// [`super::packet::isa`]); both give the same results. Made only by
+/// [`TreeIsa::detect`], so `avx2` is set only on a CPU with AVX2.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct TreeIsa {
+    avx2: bool,
+}
+
+impl TreeIsa {
+    /// The choice for this CPU and environment.
+    #[inline]
+    pub(super) fn detect() -> TreeIsa {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = super::packet::isa::chosen() != super::packet::isa::Isa::Portable
+            && std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        TreeIsa { avx2 }
+    }
+
+    /// Whether the traversals run the AVX2 code (then the CPU has AVX2).
+    #[inline]
+    pub(super) fn avx2(self) -> bool {
+        self.avx2
     }
 }
 

@@ -112,20 +112,29 @@ fn inclusive(lo: i64, hi: i64) -> Range<usize> {
     }
 }
 
-/// `len` zero bytes, written rather than allocated zeroed: the table is
+/// `len` zero bytes whose pages are present and writable. The table is
 /// read before it is written, and a page of a zeroed allocation that is
 /// read first maps the shared zero page, so that the first write then
 /// costs a copy-on-write fault and a TLB flush on every core running the
-/// process, instead of one plain fault per page here.
-#[allow(
-    clippy::slow_vector_initialization,
-    reason = "the pages are to be written now, not allocated zeroed"
-)]
-fn written_zeros(len: usize) -> Vec<u8> {
-    let mut v = Vec::with_capacity(len);
-    v.resize(len, 0);
+/// process. So the pages are made present at once, in one system call
+/// (`crate::vesa::card::prefault_for_writing`), instead of by a fault
+/// on each (what writing the zeros did: 64 faults at `A` = 63); one
+/// zero written into each page then makes any page the call left out
+/// present too (a write to a present page costs no fault).
+fn present_zeros(len: usize) -> Vec<u8> {
+    let mut v = vec![0u8; len];
+    crate::vesa::card::prefault_for_writing(&mut v);
+    for byte in v.iter_mut().step_by(PAGE_STRIDE) {
+        // SAFETY: `byte` is a valid, exclusive reference; the volatile
+        // write (of the zero it holds) is not optimised away.
+        unsafe { std::ptr::write_volatile(byte, 0) };
+    }
     v
 }
+
+/// The distance between the bytes [`present_zeros`] writes: the smallest
+/// page size of the systems the crate runs on.
+const PAGE_STRIDE: usize = 4096;
 
 /// The full palette's answers per cell ([`AssociativePalette::associate`]),
 /// `index + 1` or 0, kept by table row (`[R][G]`): a row's `side` bytes
@@ -210,7 +219,7 @@ impl AssociativePalette {
             a,
             a0,
             side,
-            table: written_zeros(side * side * side),
+            table: present_zeros(side * side * side),
             allocated: 1,
             memo: Memo::default(),
             memo_search: 0,
@@ -339,6 +348,21 @@ impl AssociativePalette {
     /// that holds an index keeps it, so only the pixels given 0 here need
     /// [`associate_at`](Self::associate_at), in order.
     pub fn look_up(&self, cells: &[u32], out: &mut [u8]) {
+        let n = cells.len().min(out.len());
+        let (cells, out) = (&cells[..n], &mut out[..n]);
+        // One pass or-ing the offsets (an instruction per four) bounds
+        // them all, and lets the gather go without a test per pixel when
+        // the bound is inside the table (always when its length is a
+        // power of two, as at `A` = 63).
+        let bound = cells.iter().fold(0, |acc, &at| acc | at);
+        if (bound as usize) < self.table.len() {
+            for (o, &at) in out.iter_mut().zip(cells) {
+                // SAFETY: every offset is at most `bound` (its bits are a
+                // subset of the or's), which is inside the table.
+                *o = unsafe { *self.table.get_unchecked(at as usize) };
+            }
+            return;
+        }
         for (o, &at) in out.iter_mut().zip(cells) {
             *o = self.table.get(at as usize).copied().unwrap_or(0);
         }
@@ -469,6 +493,35 @@ mod tests {
 
     fn c(r: f32, g: f32, b: f32) -> Color<f32> {
         Color::new(r, g, b)
+    }
+
+    /// `look_up` gives each cell's index, and 0 for an offset outside the
+    /// table, whether the or of the offsets bounds them inside the table
+    /// (`A` = 63: 64³ cells) or not (`A` = 62, or an offset outside), and
+    /// fills only as many bytes as there are cells; the table starts zero.
+    #[test]
+    fn look_up_gives_the_cells_with_and_without_the_bound() {
+        for a in [63usize, 62] {
+            let mut p = AssociativePalette::new(a, 10).unwrap();
+            let len = p.table.len();
+            assert!(p.table.iter().all(|&b| b == 0));
+            for (k, cell) in p.table.iter_mut().enumerate() {
+                *cell = (k % 251) as u8;
+            }
+            let inside: Vec<u32> = (0..1000u32).map(|k| (k * 7919) % len as u32).collect();
+            let mut outside = inside.clone();
+            outside[500] = len as u32;
+            outside[501] = u32::MAX;
+            for cells in [&inside, &outside] {
+                let mut out = vec![0xAAu8; cells.len() + 3];
+                p.look_up(cells, &mut out);
+                for (k, &at) in cells.iter().enumerate() {
+                    let want = p.table.get(at as usize).copied().unwrap_or(0);
+                    assert_eq!(out[k], want, "A {a}, cell {k} at {at}");
+                }
+                assert_eq!(&out[cells.len()..], &[0xAA; 3]);
+            }
+        }
     }
 
     /// The memo of [`AssociativePalette::associate`] for a full palette

@@ -484,7 +484,7 @@ impl Card {
 /// page fault on each first write; the contents stay as they are (zero
 /// for a fresh allocation). Where the call is refused (an older kernel,
 /// another system) nothing happens and the pages fault in as usual.
-fn prefault_for_writing(bytes: &mut [u8]) {
+pub(crate) fn prefault_for_writing(bytes: &mut [u8]) {
     #[cfg(target_os = "linux")]
     {
         // SAFETY: `sysconf` reads a constant of the process.

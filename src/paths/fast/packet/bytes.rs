@@ -61,6 +61,21 @@ pub(super) fn prepare_lanes(lanes: &[L; 3], out: PacketBytes<'_>) {
         b
     };
     let (r, g, b) = (byte(0), byte(1), byte(2));
+    // A whole packet (all but a row's last, short one): fixed lengths,
+    // so that the stores need no count, no overlap test and no `memcpy`.
+    if let (Ok(colors), Ok(tga), Ok(cells)) = (
+        <&mut [Color<f32>; LANES]>::try_from(&mut *out.colors),
+        <&mut [u8; 3 * LANES]>::try_from(&mut *out.tga),
+        <&mut [u32; LANES]>::try_from(&mut *out.cells),
+    ) {
+        let (tga, _) = tga.as_chunks_mut::<3>();
+        for i in 0..LANES {
+            colors[i] = Color::new(lanes[0][i], lanes[1][i], lanes[2][i]);
+            tga[i] = [b[i], g[i], r[i]];
+        }
+        *cells = at;
+        return;
+    }
     let n = out.colors.len().min(LANES);
     let (tga, _) = out.tga.as_chunks_mut::<3>();
     for i in 0..n {

@@ -105,12 +105,27 @@ fn packet_bytes_are_prepare_rows_bytes() {
     use crate::ray::raytrace::{prepare_row, Prepare};
     let world: World<f32> = Scene::figure1().world();
     let fast = FastTracer::<f32, Listing>::new(&world);
+    let mut short = Vec::new();
     for (a, a0) in [(63, 10), (1, 0), (255, 255), (17, 3)] {
         let indexer = CellIndexer::new(a, a0);
         for z in (1..=480).step_by(7) {
             for x0 in (0..640).step_by(LANES) {
                 let (mut colors, mut tga, mut cells) =
                     ([Color::default(); LANES], [0u8; 3 * LANES], [0u32; LANES]);
+                // A short packet (a row's last) gives the first lanes of
+                // the whole one, and leaves the rest alone.
+                for n in [1, 13, LANES - 1] {
+                    let (mut c, mut t, mut k) =
+                        ([Color::default(); LANES], [7u8; 3 * LANES], [7u32; LANES]);
+                    let out = bytes::PacketBytes {
+                        indexer: &indexer,
+                        colors: &mut c[..n],
+                        tga: &mut t[..3 * n],
+                        cells: &mut k[..n],
+                    };
+                    fast.packet_prepared(x0, z, out);
+                    short.push((n, c, t, k));
+                }
                 let out = bytes::PacketBytes {
                     indexer: &indexer,
                     colors: &mut colors,
@@ -118,6 +133,16 @@ fn packet_bytes_are_prepare_rows_bytes() {
                     cells: &mut cells,
                 };
                 fast.packet_prepared(x0, z, out);
+                for (n, c, t, k) in short.drain(..) {
+                    let bits = |c: &[Color<f32>]| -> Vec<u32> {
+                        c.iter()
+                            .flat_map(|c| [c.r, c.g, c.b].map(f32::to_bits))
+                            .collect()
+                    };
+                    assert!(bits(&c[..n]) == bits(&colors[..n]), "({x0},{z}) n {n}");
+                    assert!(t[..3 * n] == tga[..3 * n] && t[3 * n..].iter().all(|&b| b == 7));
+                    assert!(k[..n] == cells[..n] && k[n..].iter().all(|&b| b == 7));
+                }
                 let want = fast.packet(x0, z);
                 let (mut want_tga, mut want_cells) = ([0u8; 3 * LANES], [0u32; LANES]);
                 prepare_row(

@@ -178,21 +178,13 @@ impl FastReal for f32 {
             bytes.fill(row);
             return;
         };
-        let n = packet::LANES;
-        for (k, ((colors, tga), cells)) in row
-            .chunks_mut(n)
-            .zip(tga.chunks_mut(3 * n))
-            .zip(cells.chunks_mut(n))
-            .enumerate()
-        {
-            let out = packet::bytes::PacketBytes {
-                indexer,
-                colors,
-                tga,
-                cells,
-            };
-            tracer.packet_prepared((k * n) as i32, z, out);
-        }
+        let out = packet::bytes::PacketBytes {
+            indexer,
+            colors: row,
+            tga,
+            cells,
+        };
+        tracer.run_prepared(0, z, out);
     }
 }
 

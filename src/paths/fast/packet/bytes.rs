@@ -5,8 +5,9 @@
 use super::{Color, L, LANES};
 use crate::ray::palette::CellIndexer;
 
-/// Where a packet's colours and bytes go: `colors.len()` pixels (at most
-/// [`LANES`]), `3 * colors.len()` TGA bytes and as many cells.
+/// Where the colours and bytes of a packet (or of a run of packets) go:
+/// `colors.len()` pixels (at most [`LANES`] for a packet),
+/// `3 * colors.len()` TGA bytes and as many cells.
 pub struct PacketBytes<'a> {
     /// Where each colour's cell is in the palette table.
     pub indexer: &'a CellIndexer,

@@ -182,27 +182,58 @@ impl FastTracer<f32, Listing> {
     /// cells made from the lanes ([`crate::ray::raytrace::prepare_row`]'s
     /// bytes, in the same instruction set as the packet).
     pub fn packet_prepared(&self, x0: i32, z: i32, out: bytes::PacketBytes<'_>) {
+        self.run_prepared(x0, z, out)
+    }
+
+    /// [`packet_prepared`](Self::packet_prepared) of the packets of a run
+    /// of `out.colors.len()` pixels from column `x0` (a row: `x0` = 0),
+    /// [`LANES`] at a time, the instruction set chosen once for the run.
+    pub fn run_prepared(&self, x0: i32, z: i32, out: bytes::PacketBytes<'_>) {
         match isa::chosen() {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: chosen only if the CPU supports AVX-512F.
-            Isa::Avx512 => unsafe { self.packet_prepared_avx512(x0, z, out) },
+            Isa::Avx512 => unsafe { self.run_prepared_avx512(x0, z, out) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: chosen only if the CPU supports AVX2.
-            Isa::Avx2 => unsafe { self.packet_prepared_avx2(x0, z, out) },
-            _ => bytes::prepare_lanes(&self.packet_lanes(x0, z), out),
+            Isa::Avx2 => unsafe { self.run_prepared_avx2(x0, z, out) },
+            _ => self.run_prepared_generic(x0, z, out),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn packet_prepared_avx512(&self, x0: i32, z: i32, out: bytes::PacketBytes<'_>) {
-        bytes::prepare_lanes(&self.packet_lanes(x0, z), out)
+    unsafe fn run_prepared_avx512(&self, x0: i32, z: i32, out: bytes::PacketBytes<'_>) {
+        self.run_prepared_generic(x0, z, out)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn packet_prepared_avx2(&self, x0: i32, z: i32, out: bytes::PacketBytes<'_>) {
-        bytes::prepare_lanes(&self.packet_lanes(x0, z), out)
+    unsafe fn run_prepared_avx2(&self, x0: i32, z: i32, out: bytes::PacketBytes<'_>) {
+        self.run_prepared_generic(x0, z, out)
+    }
+
+    #[inline(always)]
+    fn run_prepared_generic(&self, x0: i32, z: i32, out: bytes::PacketBytes<'_>) {
+        let bytes::PacketBytes {
+            indexer,
+            colors,
+            tga,
+            cells,
+        } = out;
+        for (k, ((colors, tga), cells)) in colors
+            .chunks_mut(LANES)
+            .zip(tga.chunks_mut(3 * LANES))
+            .zip(cells.chunks_mut(LANES))
+            .enumerate()
+        {
+            let out = bytes::PacketBytes {
+                indexer,
+                colors,
+                tga,
+                cells,
+            };
+            bytes::prepare_lanes(&self.packet_lanes(x0 + (k * LANES) as i32, z), out);
+        }
     }
 
     #[cfg(target_arch = "x86_64")]

@@ -136,6 +136,50 @@ fn present_zeros(len: usize) -> Vec<u8> {
 /// page size of the systems the crate runs on.
 const PAGE_STRIDE: usize = 4096;
 
+/// `out[k] = table[cells[k]]` for the `out.len()` (= `cells.len()`)
+/// cells, eight at a time: each byte is taken out of the aligned four
+/// bytes that hold it (one `vpgatherdd` for eight), so that no read goes
+/// past the table.
+///
+/// # Safety
+///
+/// The CPU supports AVX2, `cells.len() == out.len()`, every cell is below
+/// `table.len()`, and `table.len()` is a multiple of four.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gather_avx2(table: &[u8], cells: &[u32], out: &mut [u8]) {
+    use std::arch::x86_64::*;
+    let whole = cells.len() / 8 * 8;
+    let base = table.as_ptr().cast::<i32>();
+    let low = _mm256_set1_epi32(3);
+    // The low byte of each 32-bit lane to the first four bytes of its half.
+    let pick = _mm256_setr_epi8(
+        0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 4, 8, 12, -1, -1, -1, -1,
+        -1, -1, -1, -1, -1, -1, -1, -1,
+    );
+    for k in (0..whole).step_by(8) {
+        // SAFETY (all the block): `k + 8 <= cells.len() == out.len()`;
+        // the cells are below the table's length, a multiple of four, so
+        // that the aligned four bytes of each are inside the table.
+        unsafe {
+            let at = _mm256_loadu_si256(cells.as_ptr().add(k).cast());
+            let word = _mm256_andnot_si256(low, at);
+            let shift = _mm256_slli_epi32::<3>(_mm256_and_si256(at, low));
+            let words = _mm256_i32gather_epi32::<1>(base, word);
+            let bytes = _mm256_shuffle_epi8(_mm256_srlv_epi32(words, shift), pick);
+            let eight = _mm_unpacklo_epi32(
+                _mm256_castsi256_si128(bytes),
+                _mm256_extracti128_si256::<1>(bytes),
+            );
+            _mm_storel_epi64(out.as_mut_ptr().add(k).cast(), eight);
+        }
+    }
+    for (o, &at) in out[whole..].iter_mut().zip(&cells[whole..]) {
+        // SAFETY: the cell is inside the table.
+        *o = unsafe { *table.get_unchecked(at as usize) };
+    }
+}
+
 /// The full palette's answers per cell ([`AssociativePalette::associate`]),
 /// `index + 1` or 0, kept by table row (`[R][G]`): a row's `side` bytes
 /// exist once one of its cells has an answer. A full palette answers
@@ -356,6 +400,13 @@ impl AssociativePalette {
         // power of two, as at `A` = 63).
         let bound = cells.iter().fold(0, |acc, &at| acc | at);
         if (bound as usize) < self.table.len() {
+            #[cfg(target_arch = "x86_64")]
+            if self.table.len().is_multiple_of(4) && std::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 is there; every offset is inside the table,
+                // whose length is a multiple of four.
+                unsafe { gather_avx2(&self.table, cells, out) };
+                return;
+            }
             for (o, &at) in out.iter_mut().zip(cells) {
                 // SAFETY: every offset is at most `bound` (its bits are a
                 // subset of the or's), which is inside the table.
@@ -497,18 +548,20 @@ mod tests {
 
     /// `look_up` gives each cell's index, and 0 for an offset outside the
     /// table, whether the or of the offsets bounds them inside the table
-    /// (`A` = 63: 64³ cells) or not (`A` = 62, or an offset outside), and
-    /// fills only as many bytes as there are cells; the table starts zero.
+    /// (`A` = 63: 64³ cells, gathered eight at a time where AVX2 is) or
+    /// not (`A` = 62, or an offset outside), in tables of 8 and 64 cells
+    /// too, and fills only as many bytes as there are cells (1003: a
+    /// tail); the table starts zero.
     #[test]
     fn look_up_gives_the_cells_with_and_without_the_bound() {
-        for a in [63usize, 62] {
-            let mut p = AssociativePalette::new(a, 10).unwrap();
+        for (a, a0) in [(63usize, 10), (62, 10), (1, 0), (3, 0)] {
+            let mut p = AssociativePalette::new(a, a0).unwrap();
             let len = p.table.len();
             assert!(p.table.iter().all(|&b| b == 0));
             for (k, cell) in p.table.iter_mut().enumerate() {
                 *cell = (k % 251) as u8;
             }
-            let inside: Vec<u32> = (0..1000u32).map(|k| (k * 7919) % len as u32).collect();
+            let inside: Vec<u32> = (0..1003u32).map(|k| (k * 7919) % len as u32).collect();
             let mut outside = inside.clone();
             outside[500] = len as u32;
             outside[501] = u32::MAX;

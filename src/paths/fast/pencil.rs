@@ -210,7 +210,7 @@ impl Pencil {
     /// The spheres that the ray with origin `o` and direction `d` can
     /// meet, as two lists (its cell's and the wide list, each ascending,
     /// disjoint), or `None` when the ray is not one this pencil serves.
-    #[inline]
+    #[inline(always)]
     pub fn candidates(&self, o: [f64; 3], d: [f64; 3]) -> Option<[&[u32]; 2]> {
         let w = [
             o[0] - self.point[0],

@@ -419,7 +419,7 @@ impl<R: FastReal> Accel<R> {
     /// [`Accel::any_hit`] over the planes and the spheres at positions
     /// `candidates` (two lists) of `spheres` (holding every sphere that
     /// can block).
-    #[inline]
+    #[inline(always)]
     pub(in crate::paths::fast) fn any_hit_in<K: Kernel<R>>(
         &self,
         v: &Vector<R>,
@@ -442,7 +442,7 @@ impl<R: FastReal> Accel<R> {
     /// `candidates` (two lists) of `spheres` (holding every sphere that
     /// can give a valid `t`): the smallest valid `t`, the first declared on
     /// ties.
-    #[inline]
+    #[inline(always)]
     pub(in crate::paths::fast) fn closest_in<K: Kernel<R>>(
         &self,
         v: &Vector<R>,

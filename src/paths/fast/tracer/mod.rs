@@ -20,10 +20,24 @@ mod accel;
 use accel::*;
 
 /// Scenes with at least this many spheres (in a set: all objects, or the
-/// shadow casters) get a BVH; below it, the linear loop over packets of
-/// rays is faster, the BVH's traversal costing more than the tests it
-/// saves (docs/measurements.md).
+/// shadow casters) get a BVH in an `f64` tracer; below it, the linear
+/// loop over packets of rays is faster, the BVH's traversal costing more
+/// than the tests it saves (docs/measurements.md).
 pub const DEFAULT_BVH_THRESHOLD: usize = 64;
+
+/// [`DEFAULT_BVH_THRESHOLD`] for `f32` tracers, whose linear loop tests
+/// twice the lanes per instruction: with the four-wide tree it is still
+/// the faster below about 104 spheres (docs/measurements.md).
+pub const F32_BVH_THRESHOLD: usize = 104;
+
+/// The BVH threshold of [`FastTracer::new`] for float type `R`.
+pub fn default_bvh_threshold<R>() -> usize {
+    if std::mem::size_of::<R>() == 4 {
+        F32_BVH_THRESHOLD
+    } else {
+        DEFAULT_BVH_THRESHOLD
+    }
+}
 
 /// At most this many trees per set of objects: the bulk of the spheres,
 /// the bulk of the outliers, and so on ([`super::outliers`]); the last
@@ -72,7 +86,7 @@ pub struct FastTracer<R, K> {
 impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// Prepares `world` (analysis, BVH, hoisting).
     pub fn new(world: &World<R>) -> Self {
-        Self::with_bvh_threshold(world, DEFAULT_BVH_THRESHOLD)
+        Self::with_bvh_threshold(world, default_bvh_threshold::<R>())
     }
 
     /// As [`FastTracer::new`], with a BVH from `threshold` spheres on

@@ -11,13 +11,53 @@ fn same(a: Color<f32>, b: Color<f32>) -> bool {
 #[test]
 fn figure1_rows_match_the_listing() {
     let world: World<f32> = Scene::figure1().world();
-    for threshold in [DEFAULT_BVH_THRESHOLD, 1] {
+    for threshold in [default_bvh_threshold::<f32>(), 1] {
         let fast = FastTracer::<f32, Listing>::with_bvh_threshold(&world, threshold);
         for z in (1..=480).step_by(7) {
             for x in (0..640).step_by(3) {
                 let (a, b) = (world.pixel(x, z), fast.pixel(x, z));
                 assert!(same(a, b), "({x},{z}) {a:?} {b:?} bvh {threshold}");
             }
+        }
+    }
+}
+
+/// A scene of `n` spheres on a grid over a floor plane.
+fn spheres(n: usize) -> Scene {
+    let mut src = String::from("camera = [320.0, -150.0, 240.0]\nambient = [40, 40, 40]\n");
+    src += "[[light]]\nposition = [700, -400, 800]\ncolor = [200, 200, 200]\n";
+    src += "[[object]]\nkind = \"plane\"\nnormal = [0.0, 0.0, 1.0]\nd = 0.0\n";
+    src += "color = [90.0, 90.0, 90.0]\n";
+    for k in 0..n {
+        let (x, y) = ((k % 10) as f64 * 150.0, 500.0 + (k / 10) as f64 * 150.0);
+        src += &format!(
+            "[[object]]\nkind = \"sphere\"\ncenter = [{x}, {y}, 60.0]\nradius = 50.0\n\
+             color = [200.0, 40.0, 40.0]\n"
+        );
+    }
+    Scene::parse(&src, "t.toml").unwrap()
+}
+
+/// The measured crossover: an `f32` tracer keeps the linear loop below
+/// [`F32_BVH_THRESHOLD`] spheres, an `f64` one gets trees from
+/// [`DEFAULT_BVH_THRESHOLD`] on; the linear loop traces what the listing
+/// traces.
+#[test]
+fn bvh_threshold_depends_on_the_float_type() {
+    let world: World<f32> = spheres(96).world();
+    let fast = FastTracer::<f32, Listing>::new(&world);
+    assert!(fast.trees().0.is_empty(), "96 spheres in f32: linear");
+    let big: World<f32> = spheres(F32_BVH_THRESHOLD).world();
+    assert!(!FastTracer::<f32, Listing>::new(&big).trees().0.is_empty());
+    let world64: World<f64> = spheres(96).world();
+    assert!(!FastTracer::<f64, Listing>::new(&world64)
+        .trees()
+        .0
+        .is_empty());
+    for z in (1..=480).step_by(23) {
+        for x in (0..640).step_by(17) {
+            let (a, b) = (world.pixel(x, z), fast.pixel(x, z));
+            assert!(same(a, b), "({x},{z}) {a:?} {b:?}");
         }
     }
 }

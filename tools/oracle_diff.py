@@ -137,7 +137,7 @@ def main():
     ap.add_argument('--keep', help='directory to keep failing scenes in')
     ap.add_argument('--extra', default='', help='extra arguments for vesaray render, one string (e.g. "--granularity 4")')
     ap.add_argument('--objects', type=int, default=7,
-                    help='most objects per random scene (from 64 spheres on, the BVH, pencils and their fallbacks are used)')
+                    help='most objects per random scene (from 104 spheres on, 64 with --f64, the BVH, pencils and their fallbacks are used)')
     ap.add_argument('scenes', nargs='*')
     args = ap.parse_args()
     cache = {}

@@ -24,6 +24,8 @@ use std::io::{self, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
+use vesaray::run::output::swap_names;
+
 /// The TGA file of a `width` x `height` picture of one colour (`bgr`).
 fn uniform_tga(width: u16, height: u16, bgr: [u8; 3]) -> Vec<u8> {
     let pixels = usize::from(width) * usize::from(height);
@@ -40,37 +42,6 @@ fn uniform_tga(width: u16, height: u16, bgr: [u8; 3]) -> Vec<u8> {
         }
     }
     file
-}
-
-/// Swaps the names `a` and `b` (both existing) in one step.
-#[cfg(target_os = "linux")]
-fn swap_names(a: &Path, b: &Path) -> io::Result<()> {
-    use std::ffi::CString;
-    use std::os::unix::ffi::OsStrExt;
-    let c = |p: &Path| CString::new(p.as_os_str().as_bytes()).map_err(io::Error::other);
-    let (a, b) = (c(a)?, c(b)?);
-    // SAFETY: two NUL-terminated strings that outlive the call.
-    let r = unsafe {
-        libc::syscall(
-            libc::SYS_renameat2,
-            libc::AT_FDCWD,
-            a.as_ptr(),
-            libc::AT_FDCWD,
-            b.as_ptr(),
-            libc::RENAME_EXCHANGE,
-        )
-    };
-    if r == 0 {
-        Ok(())
-    } else {
-        Err(io::Error::last_os_error())
-    }
-}
-
-/// Not Linux: no swap, the caller renames.
-#[cfg(not(target_os = "linux"))]
-fn swap_names(_a: &Path, _b: &Path) -> io::Result<()> {
-    Err(io::ErrorKind::Unsupported.into())
 }
 
 /// Writes `bytes` to `out` all or nothing.

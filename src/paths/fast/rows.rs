@@ -842,7 +842,6 @@ mod tests {
     /// (negative too), colours the bytes and cells find hard.
     #[test]
     fn a_uniform_picture_is_not_traced_and_gives_the_same_bytes() {
-        use crate::scene::RenderSettings;
         let colours = [
             Color::new(40.0, 40.0, 40.0),
             Color::new(0.0, 0.0, 0.0),
@@ -850,23 +849,9 @@ mod tests {
             Color::new(f32::NAN, 300.0, -5.0),
             Color::new(1e12, -1e12, f32::INFINITY),
         ];
-        let cases = [
-            (false, 63, 10, 0, 1),
-            (false, 1, 0, 2, 3),
-            (false, 255, 255, 0, 0),
-            (false, 7, 3, -1, 2),
-            (true, 63, 10, 0, 1),
-        ];
         for colour in colours {
-            for (bw, a, a0, spread, search) in cases {
-                let settings = RenderSettings {
-                    bw,
-                    palette_size: a,
-                    visibility: a0,
-                    spread,
-                    search,
-                    ..RenderSettings::default()
-                };
+            for settings in palette_cases() {
+                let (bw, a, spread) = (settings.bw, settings.palette_size, settings.spread);
                 let (width, height) = settings.resolution();
                 let (width, height) = (width as usize, height as usize);
                 let want = run_over(&settings, &mut OnTheSpot(&OneColour::new(colour, false)));
@@ -907,6 +892,29 @@ mod tests {
         }
     }
 
+    /// Render settings for the byte tests: colour and grey mode, palette
+    /// sizes `A` and visibilities `A0`, spreads (negative too) and
+    /// searches.
+    fn palette_cases() -> impl Iterator<Item = crate::scene::RenderSettings> {
+        [
+            (false, 63, 10, 0, 1),
+            (false, 1, 0, 2, 3),
+            (false, 255, 255, 0, 0),
+            (false, 7, 3, -1, 2),
+            (false, 31, 0, 5, 9),
+            (true, 63, 10, 0, 1),
+        ]
+        .into_iter()
+        .map(|(bw, a, a0, spread, search)| crate::scene::RenderSettings {
+            bw,
+            palette_size: a,
+            visibility: a0,
+            spread,
+            search,
+            ..crate::scene::RenderSettings::default()
+        })
+    }
+
     /// Rows whose TGA bytes and palette cells the workers made give the
     /// bytes the driver makes from the colours: colour and grey mode,
     /// palette sizes and visibilities, spreads (negative too) and
@@ -915,24 +923,13 @@ mod tests {
     #[test]
     fn prepared_rows_give_the_drivers_bytes() {
         use crate::ray::palette::CellIndexer;
-        use crate::scene::RenderSettings;
-        let cases = [
-            (false, 63, 10, 0, 1),
-            (false, 1, 0, 2, 3),
-            (false, 255, 255, 0, 0),
-            (false, 7, 3, -1, 2),
-            (false, 31, 0, 5, 9),
-            (true, 63, 10, 0, 1),
-        ];
-        for (bw, a, a0, spread, search) in cases {
-            let settings = RenderSettings {
-                bw,
-                palette_size: a,
-                visibility: a0,
-                spread,
-                search,
-                ..RenderSettings::default()
-            };
+        for settings in palette_cases() {
+            let (bw, a, a0, spread) = (
+                settings.bw,
+                settings.palette_size,
+                settings.visibility,
+                settings.spread,
+            );
             let (width, height) = settings.resolution();
             let (width, height) = (width as usize, height as usize);
             let want = run_over(&settings, &mut OnTheSpot(&Odd));

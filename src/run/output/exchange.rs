@@ -23,9 +23,11 @@ use std::path::Path;
 use tempfile::{PathPersistError, TempPath};
 
 /// Swaps the files named `a` and `b` (both must exist, in one file
-/// system) in one step.
+/// system) in one step: `renameat2(RENAME_EXCHANGE)`. An error leaves
+/// both names as they were (and is all there is off Linux), so the caller
+/// can fall back to a rename. Also used by `examples/tga_floor.rs`.
 #[cfg(target_os = "linux")]
-pub(super) fn swap_names(a: &Path, b: &Path) -> io::Result<()> {
+pub fn swap_names(a: &Path, b: &Path) -> io::Result<()> {
     use std::ffi::CString;
     use std::os::unix::ffi::OsStrExt;
     let c = |p: &Path| {
@@ -54,7 +56,7 @@ pub(super) fn swap_names(a: &Path, b: &Path) -> io::Result<()> {
 
 /// Not Linux: there is no swap, the caller renames.
 #[cfg(not(target_os = "linux"))]
-pub(super) fn swap_names(_a: &Path, _b: &Path) -> io::Result<()> {
+pub fn swap_names(_a: &Path, _b: &Path) -> io::Result<()> {
     Err(io::Error::from(io::ErrorKind::Unsupported))
 }
 

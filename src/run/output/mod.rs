@@ -597,5 +597,6 @@ impl Drop for PendingFile {
 }
 
 mod exchange;
+pub use exchange::swap_names;
 #[cfg(test)]
 mod tests;

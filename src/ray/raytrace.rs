@@ -92,14 +92,14 @@ pub struct PreparedRow<'r> {
 #[inline(always)]
 fn bytes_and_key<R: Real>(c: &Color<R>) -> ([u8; 3], [i32; 3]) {
     let k = [c.r.to_c_int(), c.g.to_c_int(), c.b.to_c_int()];
-    (
-        [
-            k[2].min(255) as u8,
-            k[1].min(255) as u8,
-            k[0].min(255) as u8,
-        ],
-        k,
-    )
+    (tga_bytes(k[0], k[1], k[2]), k)
+}
+
+/// The TGA bytes (B,G,R: `min(255,(int)I.B)`, ...) of a pixel whose
+/// `(int)` channels are `r, g, b`.
+#[inline(always)]
+fn tga_bytes(r: i32, g: i32, b: i32) -> [u8; 3] {
+    [b.min(255) as u8, g.min(255) as u8, r.min(255) as u8]
 }
 
 /// Where the thread that traces a row puts its bytes: what to make
@@ -189,11 +189,7 @@ fn prepare_color<R: Real>(
         }
         let at = indexer.offsets(&k);
         for (i, (t, a)) in ts.iter_mut().zip(ats).enumerate() {
-            *t = [
-                k[2][i].min(255) as u8,
-                k[1][i].min(255) as u8,
-                k[0][i].min(255) as u8,
-            ];
+            *t = tga_bytes(k[0][i], k[1][i], k[2][i]);
             *a = at[i];
         }
     }
@@ -360,28 +356,26 @@ pub fn ray_trace<R: Real>(
                         screen,
                     );
                     screen_line.fill(index);
-                    last = None;
-                    screen.write_pixel(0, y, &screen_line);
-                    tga.write_row(p.tga)?;
-                    continue;
-                }
-                // The cells that hold an index give it (no call, no
-                // change to the table); the others are associated in
-                // order, each after the calls before it.
-                // The empty ones are few once the palette has filled up:
-                // they are found with `memchr`, not a test per pixel.
-                palette.look_up(p.cells, &mut screen_line);
-                let mut x = 0;
-                while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
-                    x += k;
-                    screen_line[x] = palette.associate_at(
-                        p.cells[x] as usize,
-                        &colors[x],
-                        settings.spread,
-                        settings.search,
-                        screen,
-                    );
-                    x += 1;
+                } else {
+                    // The cells that hold an index give it (no call, no
+                    // change to the table); the others are associated in
+                    // order, each after the calls before it.
+                    // The empty ones are few once the palette has filled
+                    // up: they are found with `memchr`, not a test per
+                    // pixel.
+                    palette.look_up(p.cells, &mut screen_line);
+                    let mut x = 0;
+                    while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
+                        x += k;
+                        screen_line[x] = palette.associate_at(
+                            p.cells[x] as usize,
+                            &colors[x],
+                            settings.spread,
+                            settings.search,
+                            screen,
+                        );
+                        x += 1;
+                    }
                 }
                 // The next row that comes without its bytes starts afresh.
                 last = None;

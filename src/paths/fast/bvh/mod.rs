@@ -583,17 +583,7 @@ impl Bvh {
         mut top: usize,
     ) -> usize {
         let (lowers, accept) = if rb.any_zero {
-            let mut lowers = [0.0; 4];
-            let mut accept = 0;
-            for (c, l) in lowers.iter_mut().enumerate() {
-                if quad.used & (1 << c) != 0 {
-                    if let Some(e) = Self::entry_of(&quad.node(c), rb, limit) {
-                        *l = e;
-                        accept |= 1 << c;
-                    }
-                }
-            }
-            (lowers, accept)
+            entry4_each(quad, rb, limit)
         } else if AVX {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `walk::<true>` runs only on CPUs with AVX (the
@@ -818,11 +808,17 @@ unsafe fn entry4_avx(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
     (out, !(_mm256_movemask_pd(reject) as u32) & q.used)
 }
 
-/// [`Bvh::entry_of`] of a quad's four children (the portable form of the
-/// four-lane test).
+/// The portable form of the four-lane test.
 #[cfg(not(target_arch = "x86_64"))]
 #[inline(always)]
 fn entry4(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
+    entry4_each(q, rb, limit)
+}
+
+/// [`Bvh::entry_of`] of a quad's four children one by one (for rays with
+/// a zero direction component, and where there are no lanes).
+#[inline(always)]
+fn entry4_each(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
     let mut lowers = [0.0; 4];
     let mut accept = 0;
     for (c, l) in lowers.iter_mut().enumerate() {

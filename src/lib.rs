@@ -37,6 +37,7 @@
 
 pub mod input;
 pub mod live;
+mod pages;
 pub mod paths;
 pub mod ray;
 pub mod run;

@@ -117,13 +117,14 @@ fn inclusive(lo: i64, hi: i64) -> Range<usize> {
 /// read first maps the shared zero page, so that the first write then
 /// costs a copy-on-write fault and a TLB flush on every core running the
 /// process. So the pages are made present at once, in one system call
-/// (`crate::vesa::card::prefault_for_writing`), instead of by a fault
-/// on each (what writing the zeros did: 64 faults at `A` = 63); one
-/// zero written into each page then makes any page the call left out
-/// present too (a write to a present page costs no fault).
+/// ([`crate::pages::prefault_for_writing`]), instead of by a fault on
+/// each (what writing the zeros did: 64 faults at `A` = 63); where the
+/// call is refused, one zero written into each page makes it present.
 fn present_zeros(len: usize) -> Vec<u8> {
     let mut v = vec![0u8; len];
-    crate::vesa::card::prefault_for_writing(&mut v);
+    if crate::pages::prefault_for_writing(&mut v) {
+        return v;
+    }
     for byte in v.iter_mut().step_by(PAGE_STRIDE) {
         // SAFETY: `byte` is a valid, exclusive reference; the volatile
         // write (of the zero it holds) is not optimised away.

@@ -243,7 +243,7 @@ impl Card {
                 // call rather than by a fault each.
                 let page = mode.bytes_per_scan_line() as usize * mode.height as usize;
                 let len = self.vram.len();
-                prefault_for_writing(&mut self.vram[..page.min(len)]);
+                crate::pages::prefault_for_writing(&mut self.vram[..page.min(len)]);
             }
         }
         self.window = [0, 0];
@@ -479,60 +479,16 @@ impl Card {
     }
 }
 
-/// Makes the memory pages of `bytes` present and writable now, in one
-/// system call (`MADV_POPULATE_WRITE`, Linux 5.14 on), instead of by a
-/// page fault on each first write; the contents stay as they are (zero
-/// for a fresh allocation). Where the call is refused (an older kernel,
-/// another system) nothing happens and the pages fault in as usual.
-pub(crate) fn prefault_for_writing(bytes: &mut [u8]) {
-    #[cfg(target_os = "linux")]
-    {
-        // SAFETY: `sysconf` reads a constant of the process.
-        let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) };
-        let Ok(page) = usize::try_from(page) else {
-            return;
-        };
-        if bytes.is_empty() || !page.is_power_of_two() {
-            return;
-        }
-        let start = bytes.as_mut_ptr() as usize;
-        let begin = start & !(page - 1);
-        let end = start + bytes.len();
-        // SAFETY: the range covers `bytes` (and at most the start of the
-        // page it begins in, which is mapped memory of this process);
-        // MADV_POPULATE_WRITE only makes pages present, never changes
-        // what they hold, and its errors are harmless.
-        unsafe {
-            libc::madvise(
-                begin as *mut libc::c_void,
-                end - begin,
-                libc::MADV_POPULATE_WRITE,
-            );
-        }
-    }
-    #[cfg(not(target_os = "linux"))]
-    let _ = bytes;
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::vesa::attribute::reg as ac;
     use crate::vesa::graphics::reg as gc;
 
-    /// Making pages present keeps what they hold: fresh zeros, written
-    /// bytes, slices that start and end inside a page, an empty slice;
-    /// a mode set leaves its memory zero.
+    /// A mode set leaves its memory zero (its displayed page is made
+    /// present by [`crate::pages::prefault_for_writing`]).
     #[test]
-    fn prefaulting_keeps_the_bytes() {
-        let mut fresh = vec![0u8; 1 << 20];
-        prefault_for_writing(&mut fresh[3..700_001]);
-        assert!(fresh.iter().all(|&b| b == 0));
-        let mut written: Vec<u8> = (0..300_000u32).map(|i| (i * 7 + 1) as u8).collect();
-        let want = written.clone();
-        prefault_for_writing(&mut written[4097..250_000]);
-        prefault_for_writing(&mut written[..0]);
-        assert!(written == want);
+    fn a_mode_set_leaves_its_memory_zero() {
         let mut card = Card::new(CardConfig::default());
         card.vram[5] = 9;
         card.set_vesa_mode(VesaMode::find(0x101).unwrap(), false);

@@ -33,6 +33,7 @@ use toml_parser::decoder::{Encoding, ScalarKind};
 use toml_parser::parser::EventReceiver;
 use toml_parser::{ErrorSink, ParseError, Raw, Source, Span};
 
+use super::pieces::header_line_from;
 use super::*;
 
 /// Which part of a scene file a text is.
@@ -57,18 +58,48 @@ pub(super) struct DirectRead {
 /// when the text is not plain (see the module's comment) or not a
 /// scene's part: a head without `camera` or `ambient`, objects after
 /// anything but an `[[object]]` header.
+///
+/// The text is lexed and parsed in chunks of about [`CHUNK`] bytes, each
+/// ending before a line `[[object]]` ([`header_line_from`]), through one
+/// token buffer: a whole part's tokens take about 7 bytes per byte of
+/// text, and a buffer that size costs a page fault for every 4 KiB it
+/// touches, where the chunk's buffer stays in the cache. The chunks mean
+/// what the whole text means, as the pieces of [`super::pieces`] do: a
+/// chunk read without an error ends between two expressions, so the
+/// line after it is a real `[[object]]` header in the whole text too
+/// (its tokens are the whole text's: no token crosses the end of a
+/// chunk that lexes and parses cleanly), and the events of the chunks
+/// one after the other are the whole text's events.
 pub(super) fn read_direct(src: &str, base: usize, part: Part) -> Option<DirectRead> {
-    let source = Source::new(src);
-    let tokens = source.lex().into_vec();
-    let mut reader = Reader::new(source, base, part);
-    let mut reported = false;
-    let mut errors = |_: ParseError| reported = true;
-    toml_parser::parser::parse_document(&tokens, &mut reader, &mut errors);
-    if reported {
-        return None;
+    let mut reader = Reader::new(Source::new(""), base, part);
+    let mut tokens = Vec::with_capacity(CHUNK_TOKENS);
+    let mut start = 0;
+    loop {
+        let end = header_line_from(src, start + CHUNK).unwrap_or(src.len());
+        let source = Source::new(&src[start..end]);
+        tokens.clear();
+        tokens.extend(source.lex());
+        reader.source = source;
+        reader.base = base + start;
+        let mut reported = false;
+        let mut errors = |_: ParseError| reported = true;
+        toml_parser::parser::parse_document(&tokens, &mut reader, &mut errors);
+        if reported || !reader.between_expressions() {
+            return None;
+        }
+        if end == src.len() {
+            return reader.finish();
+        }
+        start = end;
     }
-    reader.finish()
 }
+
+/// The length of text [`read_direct`] lexes at a time, at least.
+pub(super) const CHUNK: usize = 8 * 1024;
+
+/// The token buffer's first capacity: a chunk's tokens, with room for a
+/// long object after [`CHUNK`] (about one token per 3.5 bytes of a scene).
+const CHUNK_TOKENS: usize = 2 * CHUNK / 3;
 
 /// The table the keys being read go to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -502,10 +533,16 @@ impl<'s> Reader<'s> {
         }
     }
 
+    /// Whether everything so far was plain and nothing (a header, a
+    /// key-value pair, an array) is left open.
+    fn between_expressions(&self) -> bool {
+        self.plain && self.header.is_none() && self.key.is_none() && self.array.is_none()
+    }
+
     /// The parts read, if everything was plain and the text is the part
     /// it should be.
     fn finish(mut self) -> Option<DirectRead> {
-        if !self.plain || self.header.is_some() || self.key.is_some() || self.array.is_some() {
+        if !self.between_expressions() {
             return None;
         }
         self.end_table();

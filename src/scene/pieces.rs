@@ -49,10 +49,17 @@ pub(super) fn read_plain(src: &str) -> Option<FileScene> {
 /// The offset of the first line that is exactly `[[object]]` in the
 /// second half of `src`, if `src` is long enough to be read in pieces.
 pub(super) fn second_half_header(src: &str) -> Option<usize> {
-    const HEADER: &str = "[[object]]";
     if src.len() < PIECES_FROM {
         return None;
     }
+    header_line_from(src, src.len() / 2)
+}
+
+/// The offset of the first line that is exactly `[[object]]` at or after
+/// byte `from` of `src` (`from` need not be a character boundary); `None`
+/// when there is none.
+pub(super) fn header_line_from(src: &str, from: usize) -> Option<usize> {
+    const HEADER: &str = "[[object]]";
     let is_header = |at: usize| {
         (at == 0 || src.as_bytes()[at - 1] == b'\n')
             && matches!(
@@ -60,11 +67,11 @@ pub(super) fn second_half_header(src: &str) -> Option<usize> {
                 [] | [b'\n', ..] | [b'\r', b'\n', ..]
             )
     };
-    // The middle, or the first character boundary after it.
-    let middle = (src.len() / 2..=src.len()).find(|&m| src.is_char_boundary(m))?;
-    src[middle..]
+    // `from`, or the first character boundary after it.
+    let from = (from..=src.len()).find(|&m| src.is_char_boundary(m))?;
+    src[from..]
         .match_indices(HEADER)
-        .map(|(at, _)| middle + at)
+        .map(|(at, _)| from + at)
         .find(|&at| is_header(at))
 }
 

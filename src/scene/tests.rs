@@ -61,6 +61,55 @@ fn a_long_file_read_in_pieces_is_the_whole_file() {
 }
 
 #[test]
+fn a_file_read_in_chunks_is_the_whole_file() {
+    // One piece of several chunks, LF and CRLF, and a long file whose
+    // pieces have several chunks each.
+    for (n, header) in [
+        (400, "[[object]]"),
+        (400, "[[object]]\r"),
+        (3000, "[[object]]"),
+    ] {
+        let src = long_scene("", n, header);
+        assert!(src.len() > 3 * direct::CHUNK);
+        assert_eq!(parses_as_whole(&src, true).unwrap().objects.len(), n);
+        checks_as_whole(&src).unwrap();
+        // An error in the last chunk keeps the whole file's position.
+        let bad = src.replace("center = [399, 500, 0]", "center = [399, 500, \"x\"]");
+        let error = parses_as_whole(&bad, false).map(|_| ()).unwrap_err();
+        let (line, column) = pieces::line_column(&bad, bad.find("\"x\"").unwrap());
+        let at = format!("t.toml:{line}:{column}:");
+        assert!(error.to_string().starts_with(&at), "{error}");
+        let late = format!("{src}[[object]]\nkind = \"cube\"\ncolor = [1, 2, 3]\n");
+        let direct = read_plain(&late).expect("a plain file");
+        assert_eq!(Scene::check(&direct, &late, "t.toml"), whole(&late));
+    }
+}
+
+#[test]
+fn a_string_across_the_end_of_a_chunk_is_not_cut() {
+    // A multi-line string of header lines over the end of the first
+    // chunk: the chunk that ends in it does not lex cleanly, and the
+    // file is read by `toml`, with its own error.
+    let lines = "[[object]]\n".repeat(2 * direct::CHUNK / 11);
+    let src = long_scene(
+        &format!("[render]\nfeatures = [\"\"\"\n{lines}\"\"\"]\n"),
+        100,
+        "[[object]]",
+    );
+    let cut = pieces::header_line_from(&src, direct::CHUNK).unwrap();
+    assert!(cut < src.find("\"\"\"]").unwrap());
+    let error = parses_as_whole(&src, false).unwrap_err().to_string();
+    assert!(error.contains("feature"), "{error}");
+    // The same string closed before the end of the chunk is read directly.
+    let short = long_scene(
+        "[render]\nfeatures = [\"\"\"\n[[object]]\n\"\"\"]\n",
+        300,
+        "[[object]]",
+    );
+    assert!(parses_as_whole(&short, true).is_err());
+}
+
+#[test]
 fn a_long_file_is_cut_at_a_character_boundary() {
     // A comment of two-byte characters across the middle of the file.
     let objects = long_scene("", 1000, "[[object]]");

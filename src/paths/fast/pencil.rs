@@ -143,11 +143,7 @@ impl Pencil {
         if 4 * (cells + 1 + entries + wide.len()) > budget {
             return None;
         }
-        let lists = CellLists::new(cells, |push| {
-            for (k, faces) in rects.iter().enumerate() {
-                for_cells(faces, side, |c| push(c, k as u32));
-            }
-        });
+        let lists = cell_lists(&rects, side)?;
         // A pencil whose rays may meet most spheres anyway (around a point
         // far from all of them, each sphere's rectangle widened by the
         // rounding there, they share a few cells) is slower than the BVH.
@@ -320,6 +316,42 @@ fn area(faces: &[Option<CellRect>; 3]) -> usize {
         .sum()
 }
 
+/// The cells' lists of sphere indices: sphere `k` in every cell of its
+/// rectangles `rects[k]`, in index order. Each list's length comes from
+/// the rectangles' rows (a +1 where a row of a rectangle starts, a -1
+/// after it ends, summed along each row of cells), then the entries are
+/// filled in one pass; `None` if they do not match (not expected).
+fn cell_lists(rects: &[[Option<CellRect>; 3]], side: usize) -> Option<CellLists> {
+    let lengths = |lengths: &mut [u32]| {
+        for faces in rects {
+            for (m, face) in faces.iter().enumerate() {
+                let Some(((i0, i1), (j0, j1))) = *face else {
+                    continue;
+                };
+                for i in i0..=i1 {
+                    let row = &mut lengths[(m * side + i) * side..][..side];
+                    row[j0] = row[j0].wrapping_add(1);
+                    if let Some(after) = row.get_mut(j1 + 1) {
+                        *after = after.wrapping_sub(1);
+                    }
+                }
+            }
+        }
+        for row in lengths.chunks_mut(side) {
+            let mut sum = 0u32;
+            for l in row {
+                sum = sum.wrapping_add(*l);
+                *l = sum;
+            }
+        }
+    };
+    CellLists::with_lengths(3 * side * side, lengths, |fill| {
+        for (k, faces) in rects.iter().enumerate() {
+            for_cells(faces, side, |c| fill.push(c, k as u32));
+        }
+    })
+}
+
 /// Calls `f` with every cell of the per-face rectangles `faces`.
 fn for_cells(faces: &[Option<CellRect>; 3], side: usize, mut f: impl FnMut(usize)) {
     for (m, face) in faces.iter().enumerate() {
@@ -343,6 +375,46 @@ mod tests {
     use super::*;
     use crate::ray::trace::{sphere_intersect, Vector};
     use crate::test_rng::XorShift;
+
+    /// The one-pass lists are the lists of the two passes of
+    /// [`CellLists::new`], on random rectangles (some faces empty, some
+    /// rectangles whole faces or single cells).
+    #[test]
+    fn cell_lists_are_the_two_pass_lists() {
+        let mut rng = XorShift(0x5eed_0015);
+        let range = |rng: &mut XorShift, side: usize| {
+            let a = (rng.unit() * side as f64) as usize % side;
+            let b = (rng.unit() * side as f64) as usize % side;
+            match (rng.unit() * 8.0) as u32 {
+                0 => (0, side - 1),
+                1 => (a, a),
+                _ => (a.min(b), a.max(b)),
+            }
+        };
+        for side in [1, 2, 16, 37] {
+            for n in [0, 1, 5, 200] {
+                let rects: Vec<[Option<CellRect>; 3]> = (0..n)
+                    .map(|_| {
+                        [0; 3].map(|_| {
+                            (rng.unit() < 0.7)
+                                .then(|| (range(&mut rng, side), range(&mut rng, side)))
+                        })
+                    })
+                    .collect();
+                let one = cell_lists(&rects, side).unwrap();
+                let two = CellLists::new(3 * side * side, |push| {
+                    for (k, faces) in rects.iter().enumerate() {
+                        for_cells(faces, side, |c| push(c, k as u32));
+                    }
+                });
+                assert_eq!(one.cells(), two.cells());
+                assert_eq!(one.entries(), two.entries());
+                for c in 0..one.cells() {
+                    assert_eq!(one.get(c), two.get(c), "side {side}, {n} rects, cell {c}");
+                }
+            }
+        }
+    }
 
     fn point(rng: &mut XorShift, lo: f64, hi: f64) -> [f64; 3] {
         [0; 3].map(|_| lo + (hi - lo) * rng.unit())

@@ -70,8 +70,17 @@ pub(super) struct DirectRead {
 /// (its tokens are the whole text's: no token crosses the end of a
 /// chunk that lexes and parses cleanly), and the events of the chunks
 /// one after the other are the whole text's events.
-pub(super) fn read_direct(src: &str, base: usize, part: Part) -> Option<DirectRead> {
+///
+/// `objects`: room for this many objects in the list made (the caller's
+/// count of headers, so that the list does not grow by copies).
+pub(super) fn read_direct(
+    src: &str,
+    base: usize,
+    part: Part,
+    objects: usize,
+) -> Option<DirectRead> {
     let mut reader = Reader::new(Source::new(""), base, part);
+    reader.objects_room = objects;
     let mut tokens = Vec::with_capacity(CHUNK_TOKENS);
     let mut start = 0;
     loop {
@@ -178,6 +187,8 @@ struct Reader<'s> {
     render: Option<FileRender>,
     lights: Vec<Spanned<FileLight>>,
     objects: Option<Vec<Spanned<FileObject>>>,
+    /// The capacity `objects` is made with.
+    objects_room: usize,
     /// The `[[light]]` or `[[object]]` table being read, with its header's span.
     light: Option<(Range<usize>, LightFields)>,
     object: Option<(Range<usize>, ObjectFields)>,
@@ -347,6 +358,7 @@ impl<'s> Reader<'s> {
             render: None,
             lights: Vec::new(),
             objects: None,
+            objects_room: 0,
             light: None,
             object: None,
         }
@@ -424,8 +436,9 @@ impl<'s> Reader<'s> {
                 max_ref: o.max_ref,
                 make_shadow: o.make_shadow,
             };
+            let room = self.objects_room;
             self.objects
-                .get_or_insert_with(Vec::new)
+                .get_or_insert_with(|| Vec::with_capacity(room))
                 .push(Spanned::new(span, object));
         }
     }

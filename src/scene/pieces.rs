@@ -21,17 +21,19 @@ const PIECES_FROM: usize = 32 * 1024;
 /// is what they mean in the whole file. Its spans are the whole file's.
 pub(super) fn read_plain(src: &str) -> Option<FileScene> {
     let Some(second) = second_half_header(src) else {
-        let read = read_direct(src, 0, Part::Head)?;
+        let read = read_direct(src, 0, Part::Head, headers(src))?;
         let mut head = read.head?;
         head.object = read.objects;
         return Some(head);
     };
     let (one, two) = src.split_at(second);
-    let read_two = || read_direct(two, second, Part::Objects);
+    let read_two = || read_direct(two, second, Part::Objects, headers(two));
     let (one, two) = std::thread::scope(|s| {
         // Without a thread (a limit on threads or memory), on this one.
         let thread = std::thread::Builder::new().spawn_scoped(s, read_two);
-        let one = read_direct(one, 0, Part::Head);
+        // Room for all the file's objects: the second piece's are
+        // appended.
+        let one = read_direct(one, 0, Part::Head, headers(src));
         let two = match thread {
             Ok(thread) => thread.join().ok().flatten(),
             Err(_) => read_two(),
@@ -44,6 +46,16 @@ pub(super) fn read_plain(src: &str) -> Option<FileScene> {
     objects.extend(two.objects?);
     head.object = Some(objects);
     Some(head)
+}
+
+/// How many times `[[object]]` occurs in `src` (at least as many as its
+/// `[[object]]` tables), at most one per 64 bytes: a list of that many
+/// objects holds about 5 bytes per byte of text, where the text of a
+/// real object is longer (about 200 bytes) and one of many headers in a
+/// comment does not reserve more.
+fn headers(src: &str) -> usize {
+    let count = memchr::memmem::find_iter(src.as_bytes(), b"[[object]]").count();
+    count.min(src.len() / 64)
 }
 
 /// The offset of the first line that is exactly `[[object]]` in the

@@ -224,7 +224,7 @@ fn pieces_that_do_not_mean_the_whole_file_are_not_used() {
     quoted.insert_str(at + "[[object]]\n".len(), "\"\"\"\n");
     let kind = quoted[..at].rfind("kind = \"sphere\"").unwrap() + "kind = ".len();
     quoted.insert_str(kind, "\"\"");
-    assert!(read_direct(&quoted[..at + 2], 0, direct::Part::Head).is_none());
+    assert!(read_direct(&quoted[..at + 2], 0, direct::Part::Head, 0).is_none());
     assert!(parses_as_whole(&quoted, false).is_err());
 }
 

@@ -72,6 +72,15 @@ impl CellLists {
         self.start.len().saturating_sub(1)
     }
 
+    /// The length of the longest list (0 without cells).
+    pub fn longest(&self) -> usize {
+        self.start
+            .windows(2)
+            .map(|w| w[1].saturating_sub(w[0]))
+            .max()
+            .unwrap_or(0) as usize
+    }
+
     /// Number of entries over all cells.
     pub fn entries(&self) -> usize {
         self.items.len()
@@ -133,6 +142,8 @@ mod tests {
         let lists = CellLists::with_lengths(5, count, fill).unwrap();
         let old = CellLists::new(5, add);
         assert_eq!((&lists.start, &lists.items), (&old.start, &old.items));
+        assert_eq!(lists.longest(), 3);
+        assert_eq!(CellLists::new(0, |_| {}).longest(), 0);
         // Pushes that do not match the lengths give no lists.
         let short = |lengths: &mut [u32]| lengths[2] = 2;
         assert!(CellLists::with_lengths(5, short, fill).is_none());

@@ -147,7 +147,7 @@ impl Pencil {
         // A pencil whose rays may meet most spheres anyway (around a point
         // far from all of them, each sphere's rectangle widened by the
         // rounding there, they share a few cells) is slower than the BVH.
-        let longest = (0..cells).map(|c| lists.get(c).len()).max().unwrap_or(0);
+        let longest = lists.longest();
         if longest + wide.len() > MAX_CANDIDATES_BASE + spheres.len() / 8 {
             return None;
         }

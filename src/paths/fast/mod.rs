@@ -123,33 +123,14 @@ impl FastReal for f32 {
     fn bits(self) -> u64 {
         self.to_bits() as u64
     }
-    /// `(Col)pow((double)x, 20.0)` without the call where that is safe:
-    /// `y = ((x²)²·x)²)²` in `double` is `x^20` within a relative `19.1u`
-    /// (`u = 2^-53`, one rounding per multiplication, 19 in all counted
-    /// with their powers), glibc's `pow` within 0.52 ulp, so the two are
-    /// less than `2^-47` apart relatively. When no rounding boundary of
-    /// `float` (a midpoint between neighbours, exact in `double`) lies
-    /// within `2^-40·y` of `y`, and `y` is a normal `float`, both round to
-    /// the same `float`; otherwise (and for NaN, 0, overflow) `pow` itself
-    /// is called.
+    /// `(Col)pow((double)x, 20.0)` without the call where that is safe
+    /// ([`pow20_call_free`]).
     #[inline(always)]
     fn pow20_fast(self) -> Self {
-        let x = self as f64;
-        let x2 = x * x;
-        let x4 = x2 * x2;
-        let x5 = x4 * x;
-        let x10 = x5 * x5;
-        let y = x10 * x10;
-        if y >= f32::MIN_POSITIVE as f64 && y < f32::MAX as f64 {
-            let r = y as f32;
-            let below = (r as f64 + f32::from_bits(r.to_bits() - 1) as f64) * 0.5;
-            let above = (r as f64 + f32::from_bits(r.to_bits() + 1) as f64) * 0.5;
-            let margin = y * (1.0 / 1_099_511_627_776.0);
-            if y - margin > below && y + margin < above {
-                return r;
-            }
+        match pow20_call_free(self) {
+            (r, true) => r,
+            _ => self.pow20(),
         }
-        self.pow20()
     }
     /// With a BVH too: its hits are found lane by lane, but the light
     /// model in lanes costs less CPU than pixel by pixel
@@ -186,6 +167,52 @@ impl FastReal for f32 {
         };
         tracer.run_prepared(0, z, out);
     }
+}
+
+/// `(Col)pow((double)x, 20.0)` without the call where that is safe:
+/// `y = ((x²)²·x)²)²` in `double` is `x^20` within a relative `19.1u`
+/// (`u = 2^-53`, one rounding per multiplication, 19 in all counted
+/// with their powers), glibc's `pow` within 0.52 ulp, so the two are
+/// less than `2^-47` apart relatively. When no rounding boundary of
+/// `float` (a midpoint between neighbours, exact in `double`) lies
+/// within `2^-40·y` of `y`, and `2^-150 <= y < FLT_MAX`, both round to
+/// the same `float`; otherwise (and for NaN, 0, overflow) `pow` itself
+/// must be called.
+///
+/// Returns `(float)y` and whether it is `pow`'s, without branches, so
+/// that a packet's lanes compute it in vector registers.
+///
+/// The results may be subnormal `float`s (`0.005 <= x < 0.0127`, the
+/// dimmest highlights): `y >= 2^-150`, half the least `float`, keeps `y`, the
+/// products before it and the true `x^20` far above `double`'s
+/// subnormals, so the relative bounds above hold; rounding to a
+/// subnormal `float` is still to the nearer of two neighbours, the
+/// midpoint between them the boundary (exact in `double`: both are
+/// multiples of `2^-149`). Where `(float)y` is 0 its lower neighbour's
+/// bit pattern wraps to a NaN, which fails that comparison; instead
+/// `y + 2^-40·y < 2^-150` (half the least `float`) gives +0: had the true
+/// `x^20` been at least `2^-150`, every product would be a normal
+/// `double` and `y` within `2^-47` of it, so it is under `2^-150` by
+/// more than `pow`'s error, and `pow`'s result rounds to +0 as `y` does
+/// (`x^20` is never negative; NaN fails every comparison).
+#[inline(always)]
+pub(crate) fn pow20_call_free(x: f32) -> (f32, bool) {
+    let x = x as f64;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x5 = x4 * x;
+    let x10 = x5 * x5;
+    let y = x10 * x10;
+    let r = y as f32;
+    let bits = r.to_bits();
+    let below = (r as f64 + f32::from_bits(bits.wrapping_sub(1)) as f64) * 0.5;
+    let above = (r as f64 + f32::from_bits(bits.wrapping_add(1)) as f64) * 0.5;
+    let margin = y * (1.0 / 1_099_511_627_776.0);
+    let least = f32::from_bits(1) as f64;
+    let rounded =
+        (y >= 0.5 * least) & (y < f32::MAX as f64) & (y - margin > below) & (y + margin < above);
+    let zero = y + margin < 0.5 * least;
+    (r, rounded | zero)
 }
 
 impl FastReal for f64 {
@@ -301,5 +328,26 @@ mod tests {
         ] {
             check(v);
         }
+    }
+    /// The dimmest highlights (`0.005 <= max(0,Spec) < 0.0127`, whose
+    /// powers are subnormal `float`s or +0) are powered without calling
+    /// `pow` too (nearly all: only arguments whose power lies next to a
+    /// rounding boundary call it), with `pow`'s bits (also
+    /// `pow20_fast_is_pow20`).
+    #[test]
+    fn subnormal_powers_are_call_free() {
+        let (mut free, mut all) = (0u32, 0u32);
+        let mut x = 0.005f32;
+        while x < 0.01269 {
+            let (r, safe) = pow20_call_free(x);
+            assert!(r < f32::MIN_POSITIVE, "{x:e}");
+            if safe {
+                assert_eq!(r.to_bits(), x.pow20().to_bits(), "{x:e}");
+                free += 1;
+            }
+            all += 1;
+            x = f32::from_bits(x.to_bits() + 1);
+        }
+        assert!(free as f64 >= 0.99 * all as f64, "{free} of {all}");
     }
 }

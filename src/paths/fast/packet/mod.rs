@@ -133,7 +133,7 @@ impl ObjLanes {
         };
         ObjLanes {
             sphere: [sphere; LANES],
-            a: a.map(splat),
+            a: [splat(a[0]), splat(a[1]), splat(a[2])],
             color: [splat(obj.color.r), splat(obj.color.g), splat(obj.color.b)],
             rd: splat(obj.rd),
             rs: splat(obj.rs),
@@ -410,7 +410,10 @@ impl FastTracer<f32, Listing> {
             };
             let mut specular = [false; LANES];
             for k in 0..LANES {
-                specular[k] = plan.specular & (n == 0) & (o.rs[k] > 0.0);
+                // Not in lanes that hit nothing: their colours are not
+                // used, and their values (NaN) would defeat `dark_lanes`
+                // and call `pow`.
+                specular[k] = plan.specular & (n == 0) & (o.rs[k] > 0.0) & active[k];
             }
             let fr = [mul(f, o.color[0]), mul(f, o.color[1]), mul(f, o.color[2])];
             // Spelled out: `fr.map(..)` was sometimes left a call.
@@ -460,11 +463,7 @@ impl FastTracer<f32, Listing> {
                                 & not_greater(<f32 as super::FastReal>::POW20_ZERO_BELOW, ms[k]);
                         }
                         if lit.iter().any(|&l| l) {
-                            for k in 0..LANES {
-                                if lit[k] {
-                                    pw[k] = super::FastReal::pow20_fast(ms[k]);
-                                }
-                            }
+                            pw = pow20_lanes(&ms, &lit);
                         }
                     }
                     let lc = [light.color.r, light.color.g, light.color.b];
@@ -833,6 +832,40 @@ fn shape_t(shape: &Shape<f32>, v: &Rays, care: &M) -> Option<L> {
                 splat(d),
             );
             plane_t(map1(num, |x| -x), denom, care)
+        }
+    }
+}
+
+/// `(Col)pow((double)x, 20.0)` of the lanes of `x` in `lit`, 0 in the
+/// others: the call-free power ([`super::pow20_call_free`]) of every lane
+/// at once, in vector registers, and `pow` called only for the lanes of
+/// `lit` where that power is not safe (the same bits as
+/// [`super::FastReal::pow20_fast`] lane by lane, which ran the products
+/// in scalar registers and branched per lane).
+#[inline(always)]
+fn pow20_lanes(x: &L, lit: &M) -> L {
+    let mut pw = [0.0f32; LANES];
+    let mut call = [false; LANES];
+    for k in 0..LANES {
+        let (r, safe) = super::pow20_call_free(x[k]);
+        pw[k] = if lit[k] & safe { r } else { 0.0 };
+        call[k] = lit[k] & !safe;
+    }
+    if call.iter().any(|&c| c) {
+        pow20_called(x, &call, &mut pw);
+    }
+    pw
+}
+
+/// `pw[k] = (Col)pow((double)x[k], 20.0)` for the lanes in `call`: rare
+/// (powers next to a rounding boundary), so out of line, which keeps the
+/// packet code small enough for the compiler to inline what it calls.
+#[cold]
+#[inline(never)]
+fn pow20_called(x: &L, call: &M, pw: &mut L) {
+    for k in 0..LANES {
+        if call[k] {
+            pw[k] = crate::ray::real::Real::pow20(x[k]);
         }
     }
 }

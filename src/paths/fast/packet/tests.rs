@@ -405,3 +405,52 @@ fn packets_equal_the_listing_on_edge_scenes() {
         }
     }
 }
+
+/// `pow20_lanes` is `(Col)pow(x, 20)` in the lanes of the mask and 0 in
+/// the others, bit for bit: arguments from the highlight threshold to past
+/// 1 (normal and subnormal powers), next to rounding boundaries, edge
+/// values, and masks of every density.
+#[test]
+fn pow20_lanes_is_pow20_lane_by_lane() {
+    let mut rng = crate::test_rng::XorShift(0x5851_f42d_4c95_7f2d);
+    let mut x = 0.004f32;
+    let mut round = 0u64;
+    let edges = [
+        0.0f32,
+        -0.0,
+        1.0,
+        f32::NAN,
+        f32::INFINITY,
+        1e10,
+        88.0,
+        0.005,
+        0.0127,
+    ];
+    while x < 1.5 {
+        let mut xs = [0.0f32; LANES];
+        let mut lit = [false; LANES];
+        for k in 0..LANES {
+            xs[k] = x;
+            x = f32::from_bits(x.to_bits() + 11);
+            lit[k] = match round % 3 {
+                0 => true,
+                1 => rng.next_u64() % 2 == 0,
+                _ => rng.next_u64() % 16 == 0,
+            };
+        }
+        if round % 50 == 0 {
+            xs[(rng.next_u64() % LANES as u64) as usize] =
+                edges[(round / 50) as usize % edges.len()];
+        }
+        let pw = pow20_lanes(&xs, &lit);
+        for k in 0..LANES {
+            let want = if lit[k] {
+                crate::ray::real::Real::pow20(xs[k])
+            } else {
+                0.0
+            };
+            assert_eq!(pw[k].to_bits(), want.to_bits(), "{:e} {}", xs[k], lit[k]);
+        }
+        round += 1;
+    }
+}

@@ -70,11 +70,14 @@ pub(super) fn prepare_lanes(lanes: &[L; 3], out: PacketBytes<'_>) {
         <&mut [u32; LANES]>::try_from(&mut *out.cells),
     ) {
         let (tga, _) = tga.as_chunks_mut::<3>();
+        // The cells in the same loop: alone, their copy became a call of
+        // `memcpy`, which costs more than the copy (the call's setup, and
+        // the vector registers saved and restored around it).
         for i in 0..LANES {
             colors[i] = Color::new(lanes[0][i], lanes[1][i], lanes[2][i]);
             tga[i] = [b[i], g[i], r[i]];
+            cells[i] = at[i];
         }
-        *cells = at;
         return;
     }
     let n = out.colors.len().min(LANES);

@@ -434,11 +434,11 @@ fn pow20_lanes_is_pow20_lane_by_lane() {
             x = f32::from_bits(x.to_bits() + 11);
             lit[k] = match round % 3 {
                 0 => true,
-                1 => rng.next_u64() % 2 == 0,
-                _ => rng.next_u64() % 16 == 0,
+                1 => rng.next_u64().is_multiple_of(2),
+                _ => rng.next_u64().is_multiple_of(16),
             };
         }
-        if round % 50 == 0 {
+        if round.is_multiple_of(50) {
             xs[(rng.next_u64() % LANES as u64) as usize] =
                 edges[(round / 50) as usize % edges.len()];
         }

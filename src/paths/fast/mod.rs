@@ -196,7 +196,7 @@ impl FastReal for f32 {
 /// more than `pow`'s error, and `pow`'s result rounds to +0 as `y` does
 /// (`x^20` is never negative; NaN fails every comparison).
 #[inline(always)]
-pub(crate) fn pow20_call_free(x: f32) -> (f32, bool) {
+pub fn pow20_call_free(x: f32) -> (f32, bool) {
     let x = x as f64;
     let x2 = x * x;
     let x4 = x2 * x2;

@@ -26,7 +26,6 @@
 //! bounds at all ([`Bvh::bounds`] returns `None`) and the caller tests
 //! every sphere.
 
-use std::mem::MaybeUninit;
 use std::ops::Range;
 
 use super::outliers::OUTLIER_FACTOR;
@@ -156,14 +155,14 @@ fn quad_of(nodes: &[Node], b: usize, quads: &mut Vec<Quad>) -> u32 {
 /// bound of its valid `t`, held as two arrays of 8-byte words (the
 /// entries are written and read a word at a time, so each read is served
 /// from the write before it; a 16-byte read of two narrower writes stalls
-/// the CPU). Left uninitialised: the traversal reads only entries below
-/// its top, all written before; each access checks its index.
+/// the CPU). Initialised (to zeros) when made, so that an access needs
+/// no bookkeeping of which entries were written: the traversal reads
+/// only entries below its top, all written before, and each access is
+/// within the arrays (the traversal pushes only with four free entries).
 struct Stack {
     /// `start << 32 | count`.
-    code: [MaybeUninit<u64>; Stack::DEPTH],
-    lower: [MaybeUninit<f64>; Stack::DEPTH],
-    /// Entries `0 .. written` have been written.
-    written: usize,
+    code: [u64; Stack::DEPTH],
+    lower: [f64; Stack::DEPTH],
 }
 
 impl Stack {
@@ -172,41 +171,36 @@ impl Stack {
     #[inline(always)]
     fn new() -> Stack {
         Stack {
-            code: [MaybeUninit::uninit(); Stack::DEPTH],
-            lower: [MaybeUninit::uninit(); Stack::DEPTH],
-            written: 0,
+            code: [0; Stack::DEPTH],
+            lower: [0.0; Stack::DEPTH],
         }
     }
 
-    /// Writes entry `k` (at most one past the last written).
+    /// Writes entry `k`.
     #[inline(always)]
     fn set(&mut self, k: usize, start: u32, count: u32, lower: f64) {
-        assert!(k <= self.written, "stack entry {k} above the written ones");
-        self.code[k].write((u64::from(start) << 32) | u64::from(count));
-        self.lower[k].write(lower);
-        self.written = self.written.max(k + 1);
+        self.code[k] = (u64::from(start) << 32) | u64::from(count);
+        self.lower[k] = lower;
     }
 
-    /// Entry `k` (written before).
+    /// Entry `k`.
     #[inline(always)]
     fn get(&self, k: usize) -> (u32, u32, f64) {
-        assert!(k < self.written, "stack entry {k} not written");
-        // SAFETY: entries below `written` have been written.
-        let (code, lower) = unsafe { (self.code[k].assume_init(), self.lower[k].assume_init()) };
-        ((code >> 32) as u32, code as u32, lower)
+        let code = self.code[k];
+        ((code >> 32) as u32, code as u32, self.lower[k])
     }
 
-    /// The lower bound of entry `k` (written before).
+    /// The lower bound of entry `k`.
     #[inline(always)]
     fn lower(&self, k: usize) -> f64 {
-        self.get(k).2
+        self.lower[k]
     }
 
-    /// Copies entry `k` (written before) to `k + 1`.
+    /// Copies entry `k` to `k + 1`.
     #[inline(always)]
     fn lift(&mut self, k: usize) {
-        let (start, count, lower) = self.get(k);
-        self.set(k + 1, start, count, lower);
+        self.code[k + 1] = self.code[k];
+        self.lower[k + 1] = self.lower[k];
     }
 }
 

@@ -306,3 +306,73 @@ fn no_bounds_for_non_finite_or_long_directions() {
     assert!(bvh.bounds([0.0; 3], [2.0, 0.0, 0.0]).is_none());
     assert!(bvh.bounds([0.0; 3], [f64::NAN, 0.0, 0.0]).is_none());
 }
+
+/// A tree deeper than the traversal stack holds (spheres along a line at
+/// exponentially growing distances: the splits peel off the farthest
+/// ones): the traversal still visits every leaf the binary tree's walk
+/// reaches (each once), through its visits without tests once the stack
+/// is full, and never indexes past the stack.
+#[test]
+fn a_tree_deeper_than_the_stack_is_walked_whole() {
+    let balls: Vec<Ball> = (0..300)
+        .map(|k| Ball {
+            center: [2f64.powi(k), 0.0, 0.0],
+            radius: 1.0,
+        })
+        .collect();
+    let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
+    fn depth(bvh: &Bvh, q: usize) -> usize {
+        let quad = &bvh.quads[q];
+        1 + (0..4)
+            .filter(|&c| quad.used & (1 << c) != 0 && quad.count[c] == 0)
+            .map(|c| depth(bvh, quad.start[c] as usize))
+            .max()
+            .unwrap_or(0)
+    }
+    let d = depth(&bvh, 0);
+    assert!(3 * d + 1 > Stack::DEPTH, "quad depth {d}");
+    for dir in [[1.0, 1e-3, -2e-3], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]] {
+        let len = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]) as f64;
+        let dir = dir.map(|x: f64| x / len.sqrt());
+        let o = if dir[0] > 0.0 {
+            [0.5, 0.0, 0.0]
+        } else {
+            [2f64.powi(299) * 1.5, 0.0, 0.0]
+        };
+        let rb = bvh.bounds(o, dir).expect("bounds");
+        fn walk(bvh: &Bvh, k: usize, rb: &RayBounds, out: &mut Vec<usize>) {
+            let node = &bvh.nodes[k];
+            if Bvh::entry_of(node, rb, f64::INFINITY).is_none() {
+                return;
+            }
+            if node.count > 0 {
+                out.push(node.start as usize);
+            } else {
+                walk(bvh, k + 1, rb, out);
+                walk(bvh, node.start as usize, rb, out);
+            }
+        }
+        let mut want = Vec::new();
+        walk(&bvh, 0, &rb, &mut want);
+        let mut got = Vec::new();
+        bvh.traverse_leaves(
+            &rb,
+            f64::INFINITY,
+            &mut LeafFn(|first: usize, _| {
+                got.push(first);
+                Visit::Continue
+            }),
+        );
+        got.sort_unstable();
+        let visits = got.len();
+        got.dedup();
+        assert_eq!(visits, got.len(), "{dir:?}: a leaf visited twice");
+        let leaves = bvh.nodes.iter().filter(|m| m.count > 0).count();
+        assert!(
+            2 * want.len() > leaves,
+            "{dir:?}: {} of {leaves}",
+            want.len()
+        );
+        assert!(want.iter().all(|w| got.binary_search(w).is_ok()), "{dir:?}");
+    }
+}

@@ -331,9 +331,9 @@ fn a_tree_deeper_than_the_stack_is_walked_whole() {
     }
     let d = depth(&bvh, 0);
     assert!(3 * d + 1 > Stack::DEPTH, "quad depth {d}");
-    for dir in [[1.0, 1e-3, -2e-3], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]] {
-        let len = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]) as f64;
-        let dir = dir.map(|x: f64| x / len.sqrt());
+    for dir in [[1.0f64, 1e-3, -2e-3], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]] {
+        let len = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+        let dir = dir.map(|x| x / len);
         let o = if dir[0] > 0.0 {
             [0.5, 0.0, 0.0]
         } else {

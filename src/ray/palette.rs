@@ -83,6 +83,11 @@ pub struct AssociativePalette {
     table: Vec<u8>,
     /// `AssociativeAllocated`.
     allocated: u32,
+    /// Per table row (`[R][G]`), bit `B` set where the cell holds an
+    /// index, kept along with the table (only the allocation writes it)
+    /// for tables of at most 64 cells a row (`A` <= 63; empty for larger
+    /// ones): a full palette's `Search` tests a row of its box at once.
+    row_bits: Vec<u64>,
     /// Once the palette is full the table never changes, so what
     /// `Associate` answers for an empty cell depends on the cell (and
     /// `Search`) only: [`associate`](Self::associate) keeps it here, per
@@ -102,6 +107,25 @@ const LUT_LO: i32 = -512;
 /// How many values [`AssociativePalette::lut`] holds: colours of up to
 /// 1535 per channel (far above 255: highlights add up) take the table.
 const LUT_LEN: usize = 2048;
+
+/// The top bit of each byte of `x` that is zero (and no other bit).
+fn zero_bytes(x: u64) -> u64 {
+    const LOW7: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+    // The top bit of `(b & 0x7F) + 0x7F` is set when `b & 0x7F` is not
+    // zero (no carry crosses bytes); or-ed with `b`: when `b` is not.
+    let nonzero = ((x & LOW7) + LOW7) | x;
+    !nonzero & !LOW7
+}
+
+/// The bits `bs` of a row of [`AssociativePalette::row_bits`] (a range
+/// inside `0..64`).
+fn bits_of(bs: Range<usize>) -> u64 {
+    if bs.is_empty() {
+        return 0;
+    }
+    let len = (bs.end - bs.start) as u32;
+    (u64::MAX >> (64 - len)) << bs.start
+}
 
 /// The C loop `for(i=lo;i<=hi;i++)` as a range (empty when `hi < lo`).
 fn inclusive(lo: i64, hi: i64) -> Range<usize> {
@@ -182,56 +206,62 @@ unsafe fn gather_avx2(table: &[u8], cells: &[u32], out: &mut [u8]) {
 }
 
 /// The full palette's answers per cell ([`AssociativePalette::associate`]),
-/// `index + 1` or 0, kept by table row (`[R][G]`): a row's `side` bytes
-/// exist once one of its cells has an answer. A full palette answers
-/// for few rows of the table, so this touches a few pages where a dense
-/// copy of the table (256 KiB at `A` = 63) faulted in every one.
+/// `index + 1` or 0, kept by block of [`MEMO_BLOCK`] consecutive cells of
+/// the table: a block's bytes exist once one of its cells has an answer.
+/// A full palette answers for few blocks of the table, so this touches a
+/// few pages where a dense copy of the table (256 KiB at `A` = 63)
+/// faulted in every one; the block of a cell is a shift of its offset
+/// (a division by `A + 1` per look-up cost tens of cycles).
 #[derive(Debug, Clone, Default)]
 struct Memo {
-    /// Cells per row (`A + 1`); 0 before [`Memo::new`].
-    side: usize,
-    /// Per row, its chunk in `chunks` plus one (0: no answers yet).
-    rows: Vec<u32>,
-    /// The rows that have answers, `side` bytes each.
+    /// Per block, its chunk in `chunks` plus one (0: no answers yet);
+    /// empty before [`Memo::new`].
+    blocks: Vec<u32>,
+    /// The blocks that have answers, [`MEMO_BLOCK`] bytes each.
     chunks: Vec<u8>,
 }
 
+/// log2 of [`MEMO_BLOCK`].
+const MEMO_SHIFT: u32 = 8;
+/// Cells per block of the [`Memo`] (four table rows at `A` = 63).
+const MEMO_BLOCK: usize = 1 << MEMO_SHIFT;
+
 impl Memo {
-    /// An empty memo for a table of `side³` cells.
-    fn new(side: usize) -> Memo {
+    /// An empty memo for a table of `cells` cells.
+    fn new(cells: usize) -> Memo {
         Memo {
-            side,
-            rows: vec![0; side * side],
+            blocks: vec![0; cells.div_ceil(MEMO_BLOCK)],
             chunks: Vec::new(),
         }
     }
 
     /// Whether it has not been made yet.
     fn is_empty(&self) -> bool {
-        self.side == 0
+        self.blocks.is_empty()
     }
 
     /// The answer kept for cell `at` (0: none).
+    #[inline(always)]
     fn get(&self, at: usize) -> u8 {
-        match self.rows[at / self.side] {
+        match self.blocks[at >> MEMO_SHIFT] {
             0 => 0,
-            k => self.chunks[(k as usize - 1) * self.side + at % self.side],
+            k => self.chunks[(k as usize - 1) << MEMO_SHIFT | (at & (MEMO_BLOCK - 1))],
         }
     }
 
     /// Keeps `answer` for cell `at`.
     fn set(&mut self, at: usize, answer: u8) {
-        let row = at / self.side;
-        if self.rows[row] == 0 {
-            self.chunks.resize(self.chunks.len() + self.side, 0);
-            // At most side² ≤ 65,536 rows: the count fits.
-            self.rows[row] = (self.chunks.len() / self.side) as u32;
+        let block = at >> MEMO_SHIFT;
+        if self.blocks[block] == 0 {
+            self.chunks.resize(self.chunks.len() + MEMO_BLOCK, 0);
+            // At most 256³ / 256 = 65,536 blocks: the count fits.
+            self.blocks[block] = (self.chunks.len() >> MEMO_SHIFT) as u32;
         }
-        let k = self.rows[row] as usize - 1;
-        self.chunks[k * self.side + at % self.side] = answer;
+        let k = self.blocks[block] as usize - 1;
+        self.chunks[k << MEMO_SHIFT | (at & (MEMO_BLOCK - 1))] = answer;
     }
 
-    /// Bytes of answers held (rows with answers times `side`).
+    /// Bytes of answers held (blocks with answers times [`MEMO_BLOCK`]).
     #[cfg(test)]
     fn held(&self) -> usize {
         self.chunks.len()
@@ -266,6 +296,11 @@ impl AssociativePalette {
             side,
             table: present_zeros(side * side * side),
             allocated: 1,
+            row_bits: if side <= 64 {
+                vec![0; side * side]
+            } else {
+                Vec::new()
+            },
             memo: Memo::default(),
             memo_search: 0,
             lut: Vec::new(),
@@ -305,6 +340,21 @@ impl AssociativePalette {
         gs: Range<usize>,
         bs: Range<usize>,
     ) -> Option<([usize; 3], u8)> {
+        if !self.row_bits.is_empty() {
+            // A test per row of the box, not per cell.
+            let want = bits_of(bs.clone());
+            for r1 in rs {
+                for g1 in gs.clone() {
+                    let row = r1 * self.side + g1;
+                    let set = self.row_bits[row] & want;
+                    if set != 0 {
+                        let b1 = set.trailing_zeros() as usize;
+                        return Some(([r1, g1, b1], self.table[row * self.side + b1]));
+                    }
+                }
+            }
+            return None;
+        }
         for r1 in rs {
             for g1 in gs.clone() {
                 let row = (r1 * self.side + g1) * self.side;
@@ -436,19 +486,104 @@ impl AssociativePalette {
         }
         // Full: a `Search` (or black), the same for every colour of the
         // cell.
+        self.memo_for(search);
+        self.full_answer(at, search)
+    }
+
+    /// Makes the memo hold answers for `Search` = `search` (made, or made
+    /// afresh if it held another's).
+    #[inline(always)]
+    fn memo_for(&mut self, search: i32) {
         if self.memo.is_empty() || self.memo_search != search {
-            self.memo = Memo::new(self.side);
+            self.memo = Memo::new(self.table.len());
             self.memo_search = search;
         }
+    }
+
+    /// What a full palette answers for a colour of the empty cell at `at`
+    /// ([`memo_for`](Self::memo_for) `search` made first): kept, or
+    /// searched and kept.
+    #[inline(always)]
+    fn full_answer(&mut self, at: usize, search: i32) -> u8 {
         match self.memo.get(at) {
-            0 => {
-                let index = self.associate_explained(color, spread, search, sink).index;
-                // Indices are 0..=254: `index + 1` fits.
-                self.memo.set(at, index + 1);
-                index
-            }
+            0 => self.full_search(at, search),
             known => known - 1,
         }
+    }
+
+    /// [`full_answer`](Self::full_answer) of a cell without an answer
+    /// yet: the port's search, kept.
+    #[inline(never)]
+    fn full_search(&mut self, at: usize, search: i32) -> u8 {
+        let side = self.side;
+        let cell = [at / (side * side), at / side % side, at % side];
+        let (index, _) = self.search_full(cell, search);
+        // Indices are 0..=254: `index + 1` fits.
+        self.memo.set(at, index + 1);
+        index
+    }
+
+    /// Whether the palette is full (`AssociativeAllocated` = 255): the
+    /// table never changes again, and `Associate` calls nothing.
+    pub fn is_full(&self) -> bool {
+        self.allocated == FULL
+    }
+
+    /// For a full palette ([`is_full`](Self::is_full)): completes what
+    /// [`look_up`](Self::look_up) gave in `out` for `cells`, the
+    /// `Search` answer (or black) of each empty cell, i.e. each pixel's
+    /// [`associate_at`](Self::associate_at) with `search` (order does not
+    /// matter: nothing changes). Returns whether every pixel is done;
+    /// `false` (the palette not full, some offset outside the table, or
+    /// fewer cells than bytes) leaves those pixels at 0 for
+    /// [`associate_at`](Self::associate_at).
+    pub fn answer_full(&mut self, cells: &[u32], search: i32, out: &mut [u8]) -> bool {
+        if !self.is_full() {
+            return false;
+        }
+        self.memo_for(search);
+        let n = cells.len().min(out.len());
+        let mut all = n == out.len();
+        // Eight bytes at a time: a mask of the zero ones, then a step per
+        // zero byte (a quarter of many-1024's pixels).
+        for base in (0..n).step_by(8) {
+            let end = (base + 8).min(n);
+            let mut word = [0xFFu8; 8];
+            word[..end - base].copy_from_slice(&out[base..end]);
+            let mut zeros = zero_bytes(u64::from_le_bytes(word));
+            while zeros != 0 {
+                let x = base + (zeros.trailing_zeros() / 8) as usize;
+                zeros &= zeros - 1;
+                let at = cells[x] as usize;
+                if at < self.table.len() {
+                    out[x] = self.full_answer(at, search);
+                } else {
+                    all = false;
+                }
+            }
+        }
+        all
+    }
+
+    /// What a full palette answers for a colour of the empty cell `cell`
+    /// (`(R0, G0, B0)`): the first non-zero cell of the `Search` box
+    /// above it, else of the box below it (nested R, G, B order), else
+    /// black.
+    fn search_full(&self, cell: [usize; 3], search: i32) -> (u8, Decision) {
+        let [r0, g0, b0] = cell;
+        let a = self.a as i64;
+        let search = search as i64;
+        let upper = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + search));
+        let lower = |c0: usize| inclusive(c_max(0, c0 as i64 - search), c0 as i64);
+        for (rs, gs, bs) in [
+            (upper(r0), upper(g0), upper(b0)),
+            (lower(r0), lower(g0), lower(b0)),
+        ] {
+            if let Some((found, index)) = self.first_set(rs, gs, bs) {
+                return (index, Decision::Approximate { cell: found });
+            }
+        }
+        (0, Decision::Black)
     }
 
     /// [`associate`](Self::associate), also saying how the index was found.
@@ -469,29 +604,15 @@ impl AssociativePalette {
                 decision: Decision::Hit,
             };
         }
-        let a = self.a as i64;
         if self.allocated == FULL {
-            let search = search as i64;
-            let upper = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + search));
-            let lower = |c0: usize| inclusive(c_max(0, c0 as i64 - search), c0 as i64);
-            for (rs, gs, bs) in [
-                (upper(r0), upper(g0), upper(b0)),
-                (lower(r0), lower(g0), lower(b0)),
-            ] {
-                if let Some((found, index)) = self.first_set(rs, gs, bs) {
-                    return Association {
-                        index,
-                        cell,
-                        decision: Decision::Approximate { cell: found },
-                    };
-                }
-            }
+            let (index, decision) = self.search_full(cell, search);
             return Association {
-                index: 0,
+                index,
                 cell,
-                decision: Decision::Black,
+                decision,
             };
         }
+        let a = self.a as i64;
         // Allocate a new one: min(63,R/4) is a Col, passed as an int.
         let n = self.allocated as u8;
         let four = R::from_f64(4.0);
@@ -509,6 +630,11 @@ impl AssociativePalette {
         let spread = spread as i64;
         let reach = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + spread));
         let (rs, gs, bs) = (reach(r0), reach(g0), reach(b0));
+        let filled = if self.row_bits.is_empty() {
+            0
+        } else {
+            bits_of(bs.clone())
+        };
         for r1 in rs {
             for g1 in gs.clone() {
                 let row = (r1 * self.side + g1) * self.side;
@@ -516,6 +642,10 @@ impl AssociativePalette {
                     if *c == 0 {
                         *c = n;
                     }
+                }
+                // Every cell of the run holds an index now.
+                if let Some(bits) = self.row_bits.get_mut(r1 * self.side + g1) {
+                    *bits |= filled;
                 }
             }
         }
@@ -606,6 +736,168 @@ mod tests {
         assert_eq!(fast.allocated(), FULL);
         assert_eq!(lf.0, lp.0);
         assert_eq!(fast.table, port.table);
+    }
+
+    /// RAYOBJ.CPP's full-palette search, cell by cell over the table (the
+    /// C loops, nothing kept): what a full palette must answer for an
+    /// empty cell.
+    fn naive_search(p: &AssociativePalette, [r0, g0, b0]: [usize; 3], search: i32) -> u8 {
+        let (a, s) = (p.a as i64, search as i64);
+        let (r0, g0, b0) = (r0 as i64, g0 as i64, b0 as i64);
+        let cell = |r: i64, g: i64, b: i64| p.cell(r as usize, g as usize, b as usize);
+        for r1 in r0..=a.min(r0 + s) {
+            for g1 in g0..=a.min(g0 + s) {
+                for b1 in b0..=a.min(b0 + s) {
+                    if cell(r1, g1, b1) != 0 {
+                        return cell(r1, g1, b1);
+                    }
+                }
+            }
+        }
+        for r1 in 0.max(r0 - s)..=r0 {
+            for g1 in 0.max(g0 - s)..=g0 {
+                for b1 in 0.max(b0 - s)..=b0 {
+                    if cell(r1, g1, b1) != 0 {
+                        return cell(r1, g1, b1);
+                    }
+                }
+            }
+        }
+        0
+    }
+
+    /// A palette of size `a`, `a0` filled up with random colours (spread
+    /// `spread`), the colours drawn by `next`.
+    fn filled(
+        a: usize,
+        a0: usize,
+        spread: i32,
+        next: &mut impl FnMut() -> f32,
+    ) -> AssociativePalette {
+        let mut p = AssociativePalette::new(a, a0).unwrap();
+        let mut log = Log::default();
+        while !p.is_full() {
+            let col = c(next() * 256.0, next() * 256.0, next() * 256.0);
+            p.associate(&col, spread, 3, &mut log);
+        }
+        p
+    }
+
+    /// The row bits kept along with the table say which cells hold an
+    /// index, cell by cell, at every step of filling tables of 64 cells
+    /// a row and fewer; a table of more has none.
+    #[test]
+    fn row_bits_follow_the_table() {
+        let mut rng = crate::test_rng::XorShift(0x51_7cc1_b727_220a);
+        let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
+        for (a, a0, spread) in [
+            (63usize, 10, 7),
+            (63, 0, 0),
+            (40, 5, 2),
+            (1, 0, 1),
+            (62, 3, 63),
+        ] {
+            let mut p = AssociativePalette::new(a, a0).unwrap();
+            let mut log = Log::default();
+            let side = a + 1;
+            // (Small tables, or wide spreads, fill before the palette.)
+            for _ in 0..600 {
+                let col = c(next() * 300.0, next() * 256.0, next() * 256.0);
+                p.associate(&col, spread, 3, &mut log);
+                for row in 0..side * side {
+                    for b in 0..side {
+                        let set = p.row_bits[row] >> b & 1 == 1;
+                        assert_eq!(set, p.table[row * side + b] != 0, "A {a}, row {row}, B {b}");
+                    }
+                    assert_eq!(p.row_bits[row] >> side.min(63) >> (side / 64), 0);
+                }
+            }
+        }
+        assert!(AssociativePalette::new(64, 0).unwrap().row_bits.is_empty());
+    }
+
+    /// A full palette answers every empty cell as the C loops do: through
+    /// `associate` (kept answers) and `answer_full` (a row of cells at a
+    /// time), for tables with row bits (`A` <= 63) and without, and for
+    /// `Search` 0, 3, 7 and wider than the table; an offset outside the
+    /// table is left at 0 and said so.
+    #[test]
+    fn full_palette_answers_are_the_c_search() {
+        let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+        let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
+        let mut log = Log::default();
+        let (mut found, mut black) = (0, 0);
+        for (a, a0, spread) in [(63usize, 10, 2), (63, 0, 0), (20, 3, 1), (100, 10, 3)] {
+            let indexer = CellIndexer::new(a, a0);
+            for search in [3, 0, 7, 300] {
+                let mut p = filled(a, a0, spread, &mut next);
+                let mut q = p.clone();
+                for _ in 0..40 {
+                    let colors: Vec<Color<f32>> = (0..203)
+                        .map(|_| c(next() * 300.0, next() * 270.0, next() * 256.0))
+                        .collect();
+                    let mut k = [[0i32; 203]; 3];
+                    for (i, col) in colors.iter().enumerate() {
+                        k[0][i] = col.r as i32;
+                        k[1][i] = col.g as i32;
+                        k[2][i] = col.b as i32;
+                    }
+                    let cells = indexer.offsets(&k);
+                    let mut out = vec![0u8; 203];
+                    p.look_up(&cells, &mut out);
+                    assert!(p.answer_full(&cells, search, &mut out));
+                    for (i, col) in colors.iter().enumerate() {
+                        let cell = p.cell_of(col);
+                        let want = match p.cell(cell[0], cell[1], cell[2]) {
+                            0 => naive_search(&p, cell, search),
+                            hit => hit,
+                        };
+                        match want {
+                            0 => black += 1,
+                            _ => found += 1,
+                        }
+                        assert_eq!(out[i], want, "A {a}, Search {search}, pixel {i}");
+                        assert_eq!(q.associate(col, spread, search, &mut log), want);
+                    }
+                }
+                let mut cells = vec![0u32, p.table.len() as u32, 7];
+                cells[0] = indexer.offsets(&[[0], [0], [0]])[0];
+                let mut out = vec![0u8; 3];
+                p.look_up(&cells, &mut out);
+                assert!(!p.answer_full(&cells, search, &mut out));
+                assert_eq!(out[1], 0);
+            }
+        }
+        assert!(found > 10_000 && black > 1_000, "{found} {black}");
+        // Not full: nothing done.
+        let mut p = AssociativePalette::new(63, 10).unwrap();
+        let mut out = [0u8; 2];
+        assert!(!p.answer_full(&[0, 1], 3, &mut out));
+    }
+
+    /// `zero_bytes` marks exactly the zero bytes of a word.
+    #[test]
+    fn zero_bytes_marks_the_zero_bytes() {
+        let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut words: Vec<u64> = (0..20_000).map(|_| rng.next_u64()).collect();
+        for b in 0..=255u64 {
+            for at in 0..8 {
+                words.push(b << (8 * at));
+                words.push(!(0xFF << (8 * at)) | b << (8 * at));
+            }
+        }
+        for (k, &w) in words.iter().enumerate() {
+            let w = if k % 3 == 0 {
+                w & 0x00FF_00FF_FF00_80FF
+            } else {
+                w
+            };
+            let want = (0..8).fold(0u64, |m, i| match w >> (8 * i) & 0xFF {
+                0 => m | 0x80 << (8 * i),
+                _ => m,
+            });
+            assert_eq!(zero_bytes(w), want, "{w:#x}");
+        }
     }
 
     /// The full palette's memo holds the table rows it has answers for,

@@ -363,8 +363,11 @@ pub fn ray_trace<R: Real>(
                     // The empty ones are few once the palette has filled
                     // up: they are found with `memchr`, not a test per
                     // pixel.
+                    // A full palette answers each empty cell by its cell
+                    // alone (no calls): all of them at once.
                     palette.look_up(p.cells, &mut screen_line);
-                    let mut x = 0;
+                    let done = palette.answer_full(p.cells, settings.search, &mut screen_line);
+                    let mut x = if done { w } else { 0 };
                     while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
                         x += k;
                         screen_line[x] = palette.associate_at(

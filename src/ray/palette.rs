@@ -630,22 +630,31 @@ impl AssociativePalette {
         let spread = spread as i64;
         let reach = |c0: usize| inclusive(c0 as i64, c_min(a, c0 as i64 + spread));
         let (rs, gs, bs) = (reach(r0), reach(g0), reach(b0));
-        let filled = if self.row_bits.is_empty() {
-            0
-        } else {
-            bits_of(bs.clone())
-        };
-        for r1 in rs {
-            for g1 in gs.clone() {
-                let row = (r1 * self.side + g1) * self.side;
-                for c in &mut self.table[row + bs.start..row + bs.end] {
-                    if *c == 0 {
-                        *c = n;
+        if !self.row_bits.is_empty() {
+            // Row by row, the empty cells of the run are the bits of the
+            // run not set yet: only they are written.
+            let filled = bits_of(bs.clone());
+            for r1 in rs {
+                for g1 in gs.clone() {
+                    let row = r1 * self.side + g1;
+                    let mut empty = filled & !self.row_bits[row];
+                    self.row_bits[row] |= filled;
+                    while empty != 0 {
+                        let b1 = empty.trailing_zeros() as usize;
+                        empty &= empty - 1;
+                        self.table[row * self.side + b1] = n;
                     }
                 }
-                // Every cell of the run holds an index now.
-                if let Some(bits) = self.row_bits.get_mut(r1 * self.side + g1) {
-                    *bits |= filled;
+            }
+        } else {
+            for r1 in rs {
+                for g1 in gs.clone() {
+                    let row = (r1 * self.side + g1) * self.side;
+                    for c in &mut self.table[row + bs.start..row + bs.end] {
+                        if *c == 0 {
+                            *c = n;
+                        }
+                    }
                 }
             }
         }
@@ -783,9 +792,10 @@ mod tests {
         p
     }
 
-    /// The row bits kept along with the table say which cells hold an
-    /// index, cell by cell, at every step of filling tables of 64 cells
-    /// a row and fewer; a table of more has none.
+    /// The table is the one RAYOBJ.CPP's spread loop makes, and the row
+    /// bits kept along with it say which cells hold an index, cell by
+    /// cell, at every step of filling tables of 64 cells a row and fewer
+    /// (written through the bits) and of 101 (by the loop, without bits).
     #[test]
     fn row_bits_follow_the_table() {
         let mut rng = crate::test_rng::XorShift(0x51_7cc1_b727_220a);
@@ -801,10 +811,27 @@ mod tests {
             let mut log = Log::default();
             let side = a + 1;
             // (Small tables, or wide spreads, fill before the palette.)
+            let mut reference = p.table.clone();
             for _ in 0..600 {
                 let col = c(next() * 300.0, next() * 256.0, next() * 256.0);
-                p.associate(&col, spread, 3, &mut log);
-                for row in 0..side * side {
+                let got = p.associate_explained(&col, spread, 3, &mut log);
+                if let Decision::Allocated { .. } = got.decision {
+                    // RAYOBJ.CPP's spread loop, cell by cell.
+                    let reach = |c0: usize| c0..=(c0 + spread as usize).min(a);
+                    let [r0, g0, b0] = got.cell;
+                    for r1 in reach(r0) {
+                        for g1 in reach(g0) {
+                            for b1 in reach(b0) {
+                                let at = (r1 * side + g1) * side + b1;
+                                if reference[at] == 0 {
+                                    reference[at] = got.index;
+                                }
+                            }
+                        }
+                    }
+                }
+                assert_eq!(p.table, reference, "A {a}, spread {spread}");
+                for row in 0..p.row_bits.len() {
                     for b in 0..side {
                         let set = p.row_bits[row] >> b & 1 == 1;
                         assert_eq!(set, p.table[row * side + b] != 0, "A {a}, row {row}, B {b}");

@@ -715,13 +715,25 @@ mod tests {
     /// A cheap picture (2 us a row, about 1 ms) is traced by the driver
     /// alone: no worker is started (they were, and took blocks, before
     /// [`SOLO_BUDGET`]).
+    ///
+    /// The decision is made from the time the first blocks took, so a
+    /// run preempted for a time slice (a loaded machine: CI, other jobs)
+    /// rightly finds the picture expensive and starts the workers. The
+    /// test asks for one unhurried run in ten: code that starts workers
+    /// for a cheap picture fails all ten.
     #[test]
     fn a_cheap_picture_starts_no_workers() {
-        let source = Noting {
-            cost: std::time::Duration::from_micros(2),
-            threads: Mutex::default(),
-        };
-        assert_eq!(tracing_threads(&source), 1);
+        let threads: Vec<usize> = (0..10)
+            .map(|_| {
+                let source = Noting {
+                    cost: std::time::Duration::from_micros(2),
+                    threads: Mutex::default(),
+                };
+                tracing_threads(&source)
+            })
+            .take_while(|&n| n != 1)
+            .collect();
+        assert!(threads.len() < 10, "threads of each run: {threads:?}");
     }
 
     /// An expensive picture (20 us a row, about 10 ms) starts them.

@@ -104,6 +104,21 @@ fn four_lane_test_is_the_scalar_test() {
     }
 }
 
+/// The first items of the leaves the binary tree's walk from node `k`
+/// reaches (each box tested with [`Bvh::entry_of`]), in visiting order.
+fn binary_walk(bvh: &Bvh, k: usize, rb: &RayBounds, out: &mut Vec<usize>) {
+    let node = &bvh.nodes[k];
+    if Bvh::entry_of(node, rb, f64::INFINITY).is_none() {
+        return;
+    }
+    if node.count > 0 {
+        out.push(node.start as usize);
+    } else {
+        binary_walk(bvh, k + 1, rb, out);
+        binary_walk(bvh, node.start as usize, rb, out);
+    }
+}
+
 /// The leaves the four-wide traversal visits (no limit, every leaf
 /// continued) include every leaf the binary tree's walk reaches (each
 /// node's [`Bvh::entry_of`] on the way accepting it) and only leaves
@@ -120,18 +135,6 @@ fn quads_visit_the_leaves_the_binary_tree_reaches() {
             })
             .collect();
         let bvh = Bvh::new(&balls, 2f64.powi(-24), &[]);
-        fn walk(bvh: &Bvh, k: usize, rb: &RayBounds, out: &mut Vec<usize>) {
-            let node = &bvh.nodes[k];
-            if Bvh::entry_of(node, rb, f64::INFINITY).is_none() {
-                return;
-            }
-            if node.count > 0 {
-                out.push(node.start as usize);
-            } else {
-                walk(bvh, k + 1, rb, out);
-                walk(bvh, node.start as usize, rb, out);
-            }
-        }
         let mut reached = 0;
         for k in 0..2000 {
             let o = [0.0; 3].map(|_| next() * 1400.0 - 700.0);
@@ -145,7 +148,7 @@ fn quads_visit_the_leaves_the_binary_tree_reaches() {
                 continue;
             };
             let mut want = Vec::new();
-            walk(&bvh, 0, &rb, &mut want);
+            binary_walk(&bvh, 0, &rb, &mut want);
             let mut got = Vec::new();
             bvh.traverse_leaves(
                 &rb,
@@ -340,20 +343,8 @@ fn a_tree_deeper_than_the_stack_is_walked_whole() {
             [2f64.powi(299) * 1.5, 0.0, 0.0]
         };
         let rb = bvh.bounds(o, dir).expect("bounds");
-        fn walk(bvh: &Bvh, k: usize, rb: &RayBounds, out: &mut Vec<usize>) {
-            let node = &bvh.nodes[k];
-            if Bvh::entry_of(node, rb, f64::INFINITY).is_none() {
-                return;
-            }
-            if node.count > 0 {
-                out.push(node.start as usize);
-            } else {
-                walk(bvh, k + 1, rb, out);
-                walk(bvh, node.start as usize, rb, out);
-            }
-        }
         let mut want = Vec::new();
-        walk(&bvh, 0, &rb, &mut want);
+        binary_walk(&bvh, 0, &rb, &mut want);
         let mut got = Vec::new();
         bvh.traverse_leaves(
             &rb,

@@ -220,6 +220,7 @@ impl FastTracer<f32, Listing> {
             tga,
             cells,
         } = out;
+        let no_neg_zero = self.never_negative_zero();
         for (k, ((colors, tga), cells)) in colors
             .chunks_mut(LANES)
             .zip(tga.chunks_mut(3 * LANES))
@@ -232,7 +233,10 @@ impl FastTracer<f32, Listing> {
                 tga,
                 cells,
             };
-            bytes::prepare_lanes(&self.packet_lanes(x0 + (k * LANES) as i32, z), out);
+            bytes::prepare_lanes(
+                &self.packet_lanes(x0 + (k * LANES) as i32, z, no_neg_zero),
+                out,
+            );
         }
     }
 
@@ -250,7 +254,7 @@ impl FastTracer<f32, Listing> {
 
     #[inline(always)]
     fn packet_generic(&self, x0: i32, z: i32) -> [Color<f32>; LANES] {
-        let out = self.packet_lanes(x0, z);
+        let out = self.packet_lanes(x0, z, self.never_negative_zero());
         let mut colors = [Color::default(); LANES];
         for (k, c) in colors.iter_mut().enumerate() {
             *c = Color::new(out[0][k], out[1][k], out[2][k]);
@@ -258,9 +262,21 @@ impl FastTracer<f32, Listing> {
         colors
     }
 
-    /// The packet's colours, channel by channel (R, G, B lanes).
+    /// Whether no channel of a pixel is ever `-0`: true when the
+    /// ambient's channels are not, for a sum is `-0` only when both terms
+    /// are, and each channel starts at the ambient's and only ever has
+    /// values added to it.
+    fn never_negative_zero(&self) -> bool {
+        let a = self.world().ambient;
+        [a.r, a.g, a.b]
+            .iter()
+            .all(|c| c.to_bits() != (-0.0f32).to_bits())
+    }
+
+    /// The packet's colours, channel by channel (R, G, B lanes);
+    /// `no_neg_zero`: [`Self::never_negative_zero`].
     #[inline(always)]
-    fn packet_lanes(&self, x0: i32, z: i32) -> [L; 3] {
+    fn packet_lanes(&self, x0: i32, z: i32, no_neg_zero: bool) -> [L; 3] {
         let world = self.world();
         let plan = *self.plan();
         if !plan.diffuse {
@@ -450,6 +466,7 @@ impl FastTracer<f32, Listing> {
                         ..ur
                     };
                     let mut pw = [0.0f32; LANES];
+                    let mut pw_zero = true;
                     // Most packets have no highlight: where no specular
                     // lane can reach `POW20_ZERO_BELOW` (`dark_lanes`,
                     // without dividing), `!Ur` and the power are skipped
@@ -464,10 +481,23 @@ impl FastTracer<f32, Listing> {
                         }
                         if lit.iter().any(|&l| l) {
                             pw = pow20_lanes(&ms, &lit);
+                            pw_zero = false;
                         }
                     }
                     let lc = [light.color.r, light.color.g, light.color.b];
-                    for c in 0..3 {
+                    // A power of 0 in every lane adds nothing: at depth 0
+                    // (the only one with highlights) `f` is 1, so a lane
+                    // adds `0 * (rs * lc)` (`1 * lc = lc` exactly), which
+                    // is `±0` when `rs <= 1e18` and `|lc| <= 1e18` (the
+                    // product is finite), and `j + ±0 = j` when `j` is
+                    // not `-0` (`no_neg_zero`).
+                    let mut adds = !pw_zero || !no_neg_zero || !lc.iter().all(|c| c.abs() <= 1e18);
+                    if !adds {
+                        for k in 0..LANES {
+                            adds |= specular[k] & !(o.rs[k] <= 1e18);
+                        }
+                    }
+                    for c in 0..if adds { 3 } else { 0 } {
                         let s = mul(pw, mul(o.rs, mul(f, splat(lc[c]))));
                         for k in 0..LANES {
                             j[c][k] = if specular[k] { j[c][k] + s[k] } else { j[c][k] };

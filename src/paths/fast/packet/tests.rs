@@ -406,6 +406,44 @@ fn packets_equal_the_listing_on_edge_scenes() {
     }
 }
 
+/// Where no highlight is lit the packet leaves the highlight's `+ 0 *
+/// (rs * lc)` out; these scenes are the ones where that addition changes
+/// bits: an ambient of `-0` with negative colours (`-0 + +0` is `+0`),
+/// and products `rs * lc` that overflow (`0 * inf` is NaN).
+#[test]
+fn dark_highlights_left_out_only_where_they_add_nothing() {
+    let mut worlds = Vec::new();
+    let mut negative = Scene::figure1();
+    negative.ambient = [-0.0, -0.0, 0.0];
+    for o in &mut negative.objects {
+        o.color = [-200.0, -100.0, 50.0];
+    }
+    worlds.push(negative.world::<f32>());
+    let mut big_rs = Scene::figure1();
+    big_rs.objects[3].rs = 3e38;
+    worlds.push(big_rs.world::<f32>());
+    let mut big_light = Scene::figure1();
+    big_light.lights[0].color = [200.0, 3e20, 200.0];
+    worlds.push(big_light.world::<f32>());
+    for world in &worlds {
+        let fast = FastTracer::<f32, Listing>::new(world);
+        for z in (1..=480).step_by(7) {
+            for x0 in (0..640).step_by(LANES) {
+                let got = fast.packet(x0, z);
+                for (k, g) in got.iter().enumerate() {
+                    let want = world.pixel(x0 + k as i32, z);
+                    assert!(
+                        [g.r, g.g, g.b].map(f32::to_bits)
+                            == [want.r, want.g, want.b].map(f32::to_bits),
+                        "({},{z}) {g:?} {want:?}",
+                        x0 + k as i32
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// `pow20_lanes` is `(Col)pow(x, 20)` in the lanes of the mask and 0 in
 /// the others, bit for bit: arguments from the highlight threshold to past
 /// 1 (normal and subnormal powers), next to rounding boundaries, edge

@@ -494,7 +494,8 @@ impl FastTracer<f32, Listing> {
                     let mut adds = !pw_zero || !no_neg_zero || !lc.iter().all(|c| c.abs() <= 1e18);
                     if !adds {
                         for k in 0..LANES {
-                            adds |= specular[k] & !(o.rs[k] <= 1e18);
+                            // `rs > 0` in a specular lane: not NaN.
+                            adds |= specular[k] & (o.rs[k] > 1e18);
                         }
                     }
                     for c in 0..if adds { 3 } else { 0 } {

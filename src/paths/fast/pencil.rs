@@ -36,6 +36,12 @@ use crate::ray::real::not_greater;
 /// plus an eighth of the spheres.
 pub const MAX_CANDIDATES_BASE: usize = 64;
 
+/// A [`Pencil::wider`] pencil has this many times fewer cells per face
+/// side than the pencil it widens: it serves the few rays from far
+/// origins, for which a few more candidates cost less than building the
+/// finer lists.
+pub const WIDER_SIDE_DIVISOR: usize = 4;
+
 /// Cells per face side for `spheres` spheres: about four per sphere
 /// across the three faces' width.
 fn side(spheres: usize) -> usize {
@@ -80,6 +86,18 @@ impl Pencil {
         u: f64,
         budget: usize,
     ) -> Option<Pencil> {
+        Pencil::with_side(point, bounds, spheres, u, budget, side(spheres.len()))
+    }
+
+    /// [`Pencil::new`] with `side` cells per face side (at least 1).
+    fn with_side(
+        point: [f64; 3],
+        bounds: PencilBounds,
+        spheres: &[Ball],
+        u: f64,
+        budget: usize,
+        side: usize,
+    ) -> Option<Pencil> {
         let PencilBounds { reach, delta, eta } = bounds;
         let finite = point.iter().all(|x| x.is_finite())
             && reach.is_finite()
@@ -94,7 +112,7 @@ impl Pencil {
         {
             return None;
         }
-        let side = side(spheres.len());
+        let side = side.max(1);
         let cells = 3 * side * side;
         // The fixed part first: a pencil whose cell starts alone do not
         // fit is not built at all.
@@ -189,6 +207,32 @@ impl Pencil {
             spheres,
             u,
             budget,
+        )
+    }
+
+    /// The pencil around the same point for rays whose origin is up to
+    /// `factor` times as far as this one's `reach` (`delta` as
+    /// [`Pencil::around`] makes it for that reach, the same `eta`), over
+    /// the same `spheres`: shadow rays from hit points beyond the spheres
+    /// (a floor towards its horizon) test its lists instead of a tree.
+    /// `None` as for [`Pencil::new`] (its lists grow with the reach, by
+    /// the rounding of `tdc2` and `delta`: far enough, every cell holds
+    /// too many spheres).
+    pub fn wider(&self, factor: f64, spheres: &[Ball], u: f64, budget: usize) -> Option<Pencil> {
+        let reach = self.reach * factor;
+        let delta = 64.0 * u * (dist(self.point, [0.0; 3]) + reach + 1.0);
+        let bounds = PencilBounds {
+            reach,
+            delta,
+            eta: self.eta,
+        };
+        Pencil::with_side(
+            self.point,
+            bounds,
+            spheres,
+            u,
+            budget,
+            self.side / WIDER_SIDE_DIVISOR,
         )
     }
 
@@ -479,6 +523,73 @@ mod tests {
         assert!(served * 10 > rays * 9, "{served} of {rays} served");
         assert!(hits > 5_000, "{hits} hits");
         assert!(listed < 4 * served, "{listed} candidates for {served} rays");
+    }
+
+    /// Shadow rays from a floor out to 16 times the reach of a light's
+    /// pencil (many-1024's floor towards its horizon), made as the listing
+    /// makes them: the pencil serves none from beyond its reach, the wider
+    /// pencil ([`Pencil::wider`], with fewer cells) serves most of them,
+    /// and every sphere whose listing test gives a valid `t` is among
+    /// their candidates; their lists stay short (here about 20 of the
+    /// 1,024 spheres on average, the spheres denser than many-1024's).
+    #[test]
+    fn the_wider_pencil_serves_far_origins() {
+        let mut rng = XorShift(0x0bad_5eed_f10a_7001);
+        let spheres: Vec<Ball> = (0..1024)
+            .map(|_| Ball {
+                center: [
+                    -1500.0 + 3600.0 * rng.unit(),
+                    900.0 + 5100.0 * rng.unit(),
+                    -1200.0 + 1880.0 * rng.unit(),
+                ],
+                radius: 10.0 + 190.0 * rng.unit(),
+            })
+            .collect();
+        let light = [700.0, -400.0, 800.0];
+        let u = <f32 as crate::paths::fast::FastReal>::UNIT_ROUNDOFF;
+        let near = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        let wide = near.wider(16.0, &spheres, u, usize::MAX).unwrap();
+        assert_eq!(wide.side, near.side / WIDER_SIDE_DIVISOR);
+        assert!(wide.reach() == 16.0 * near.reach());
+        let s32: Vec<([f32; 3], f32)> = spheres
+            .iter()
+            .map(|b| (b.center.map(|x| x as f32), b.radius as f32))
+            .collect();
+        let l = light.map(|x| x as f32);
+        let (mut far, mut served, mut listed, mut hits) = (0usize, 0usize, 0usize, 0usize);
+        while far < 20_000 {
+            // A point of the floor z = -1500 in front of the camera.
+            let q = [-60_000.0 + 120_000.0 * rng.unit(), 120_000.0 * rng.unit()];
+            let p = [q[0] as f32, q[1] as f32, -1500.0f32];
+            let us = Vector::new(p[0], p[1], p[2], l[0] - p[0], l[1] - p[1], l[2] - p[2]);
+            let v = us.unit().advance(0.01);
+            let o = [v.x, v.y, v.z].map(f64::from);
+            let d = [v.dx, v.dy, v.dz].map(f64::from);
+            if dist(o, light) <= near.reach() * 1.001 {
+                continue;
+            }
+            far += 1;
+            assert!(near.candidates(o, d).is_none());
+            let Some(c) = wide.candidates(o, d) else {
+                continue;
+            };
+            served += 1;
+            listed += c[0].len() + c[1].len();
+            for (i, (center, radius)) in s32.iter().enumerate() {
+                let t = sphere_intersect(*center, *radius, &v);
+                if t > 0.0 && t < f32::INFINITY {
+                    hits += 1;
+                    let i = i as u32;
+                    assert!(c[0].contains(&i) || c[1].contains(&i), "sphere {i}");
+                }
+            }
+        }
+        assert!(served * 10 > far * 7, "{served} of {far} served");
+        assert!(hits > 2_000, "{hits} hits");
+        assert!(
+            listed < 32 * served,
+            "{listed} candidates for {served} rays"
+        );
     }
 
     /// Rays whose line misses the point, whose origin is too far or whose

@@ -39,6 +39,14 @@ pub fn default_bvh_threshold<R>() -> usize {
     }
 }
 
+/// At most this many pencils per light besides its first
+/// ([`Pencil::wider`]).
+pub const WIDER_LIGHT_PENCILS: usize = 1;
+
+/// The reach of each light pencil after the first, over the reach of the
+/// one before.
+pub const WIDER_REACH_FACTOR: f64 = 16.0;
+
 /// At most this many trees per set of objects: the bulk of the spheres,
 /// the bulk of the outliers, and so on ([`super::outliers`]); the last
 /// takes all that is left.
@@ -71,8 +79,10 @@ pub struct FastTracer<R, K> {
     /// (from [`FastTracer::for_image`]; needs `primary`).
     pub(super) tiles: Option<Tiles>,
     /// Per light, the casters each shadow-ray direction can meet (with
-    /// the listing's kernel, when the casters have a BVH).
-    pencils: Vec<Option<Pencil>>,
+    /// the listing's kernel, when the casters have a BVH): pencils of
+    /// growing reach ([`FastTracer::light_pencils`]), none when even the
+    /// first is not built.
+    pencils: Vec<Vec<Pencil>>,
     /// Per object, for reflective planes: the objects that reflection
     /// rays through the camera's mirror image can meet (with the
     /// listing's kernel, when the objects have a BVH).
@@ -136,11 +146,11 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             } else {
                 Accel::new(world, is_caster, casters_balls, threshold)
             };
-            let join = |h: Option<std::thread::ScopedJoinHandle<'_, Vec<Option<Pencil>>>>| {
+            fn join<T>(h: Option<std::thread::ScopedJoinHandle<'_, Vec<T>>>) -> Vec<T> {
                 h.map_or_else(Vec::new, |h| {
                     h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
                 })
-            };
+            }
             (all, casters, join(pencils), join(mirrors))
         });
         let [cx, cy, cz] = world.camera;
@@ -190,16 +200,28 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// Per light, the casters each direction of its shadow rays can meet
     /// (`balls`: the casters' spheres), within `budget` bytes for all:
     /// the lights in order while they fit, the others without a pencil.
-    fn light_pencils(world: &World<R>, balls: &[Ball], mut budget: usize) -> Vec<Option<Pencil>> {
+    /// A light's first pencil serves origins among the spheres
+    /// ([`Pencil::around`]); then up to [`WIDER_LIGHT_PENCILS`] more,
+    /// each for origins [`WIDER_REACH_FACTOR`] times as far as the one
+    /// before ([`Pencil::wider`]), while they are built.
+    fn light_pencils(world: &World<R>, balls: &[Ball], mut budget: usize) -> Vec<Vec<Pencil>> {
         let u = R::UNIT_ROUNDOFF;
         world
             .lights
             .iter()
             .map(|l| {
+                let mut chain = Vec::new();
                 // `!us` is a unit vector within 6u: allow 8u.
-                let p = Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u, budget);
-                budget -= p.as_ref().map_or(0, Pencil::bytes);
-                p
+                let mut next =
+                    Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u, budget);
+                while let Some(p) = next {
+                    budget -= p.bytes();
+                    next = (chain.len() < WIDER_LIGHT_PENCILS)
+                        .then(|| p.wider(WIDER_REACH_FACTOR, balls, u, budget))
+                        .flatten();
+                    chain.push(p);
+                }
+                chain
             })
             .collect()
     }
@@ -255,10 +277,9 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
 
     /// Bytes held by the pencils' candidate lists (lights and mirrors).
     pub fn pencil_bytes(&self) -> usize {
-        self.pencils
-            .iter()
-            .chain(&self.mirrors)
-            .flatten()
+        let lights = self.pencils.iter().flatten();
+        lights
+            .chain(self.mirrors.iter().flatten())
             .map(Pencil::bytes)
             .sum()
     }
@@ -271,7 +292,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
 
     /// Per light, whether its shadow rays have a pencil.
     pub fn light_pencils_built(&self) -> Vec<bool> {
-        self.pencils.iter().map(Option::is_some).collect()
+        self.pencils.iter().map(|chain| !chain.is_empty()).collect()
     }
 
     /// The candidate lists of the pixel blocks, if any.
@@ -327,9 +348,12 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         v: &Vector<R>,
         dist: R,
     ) -> bool {
-        if let Some(Some(pencil)) = self.pencils.get(light) {
+        if let Some([first, wider @ ..]) = self.pencils.get(light).map(Vec::as_slice) {
             let (o, d) = origin_direction(v);
-            if let Some(c) = pencil.candidates(o, d) {
+            if let Some(c) = first.candidates(o, d) {
+                return self.casters.any_hit_in::<K>(v, dist, c);
+            }
+            if let Some(c) = serving(wider, o, d) {
                 return self.casters.any_hit_in::<K>(v, dist, c);
             }
         }
@@ -535,6 +559,14 @@ fn better<R: Real>(best: &mut (R, u32), t: R, i: u32) -> bool {
 /// A reflective plane: one whose reflection rays a mirror pencil serves.
 fn is_mirror<R: Real>(o: &Object<R>) -> bool {
     matches!(o.shape, Shape::Plane { .. }) && o.max_ref > 0 && o.rr > R::ZERO
+}
+
+/// The candidates of the first of `pencils` that serves the ray with
+/// origin `o` and direction `d` (out of line: most rays are served by a
+/// light's first pencil, which is tested inline).
+#[inline(never)]
+fn serving(pencils: &[Pencil], o: [f64; 3], d: [f64; 3]) -> Option<[&[u32]; 2]> {
+    pencils.iter().find_map(|p| p.candidates(o, d))
 }
 
 /// A ray's origin and direction in `f64`.

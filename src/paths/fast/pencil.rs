@@ -40,7 +40,7 @@ pub const MAX_CANDIDATES_BASE: usize = 64;
 /// side than the pencil it widens: it serves the few rays from far
 /// origins, for which a few more candidates cost less than building the
 /// finer lists.
-pub const WIDER_SIDE_DIVISOR: usize = 4;
+pub const WIDER_SIDE_DIVISOR: usize = 8;
 
 /// Cells per face side for `spheres` spheres: about four per sphere
 /// across the three faces' width.
@@ -530,7 +530,7 @@ mod tests {
     /// makes them: the pencil serves none from beyond its reach, the wider
     /// pencil ([`Pencil::wider`], with fewer cells) serves most of them,
     /// and every sphere whose listing test gives a valid `t` is among
-    /// their candidates; their lists stay short (here about 20 of the
+    /// their candidates; their lists stay short (here about 40 of the
     /// 1,024 spheres on average, the spheres denser than many-1024's).
     #[test]
     fn the_wider_pencil_serves_far_origins() {
@@ -587,7 +587,7 @@ mod tests {
         assert!(served * 10 > far * 7, "{served} of {far} served");
         assert!(hits > 2_000, "{hits} hits");
         assert!(
-            listed < 32 * served,
+            listed < 48 * served,
             "{listed} candidates for {served} rays"
         );
     }

@@ -201,29 +201,37 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// (`balls`: the casters' spheres), within `budget` bytes for all:
     /// the lights in order while they fit, the others without a pencil.
     /// A light's first pencil serves origins among the spheres
-    /// ([`Pencil::around`]); then up to [`WIDER_LIGHT_PENCILS`] more,
-    /// each for origins [`WIDER_REACH_FACTOR`] times as far as the one
-    /// before ([`Pencil::wider`]), while they are built.
+    /// ([`Pencil::around`]); once every light has had its first, up to
+    /// [`WIDER_LIGHT_PENCILS`] more each, each for origins
+    /// [`WIDER_REACH_FACTOR`] times as far as the one before
+    /// ([`Pencil::wider`]), while they are built and fit.
     fn light_pencils(world: &World<R>, balls: &[Ball], mut budget: usize) -> Vec<Vec<Pencil>> {
         let u = R::UNIT_ROUNDOFF;
-        world
+        // Every light's first pencil before any wider one: the budget
+        // serves the many rays among the spheres first.
+        let mut chains: Vec<Vec<Pencil>> = world
             .lights
             .iter()
             .map(|l| {
-                let mut chain = Vec::new();
                 // `!us` is a unit vector within 6u: allow 8u.
-                let mut next =
-                    Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u, budget);
-                while let Some(p) = next {
+                let p = Pencil::around(l.position.map(|x| x.to_f64()), balls, u, 8.0 * u, budget);
+                budget -= p.as_ref().map_or(0, Pencil::bytes);
+                p.into_iter().collect()
+            })
+            .collect();
+        for round in 0..WIDER_LIGHT_PENCILS {
+            for chain in &mut chains {
+                // A chain that stopped (or never started) stays so.
+                let Some(last) = chain.last().filter(|_| chain.len() == round + 1) else {
+                    continue;
+                };
+                if let Some(p) = last.wider(WIDER_REACH_FACTOR, balls, u, budget) {
                     budget -= p.bytes();
-                    next = (chain.len() < WIDER_LIGHT_PENCILS)
-                        .then(|| p.wider(WIDER_REACH_FACTOR, balls, u, budget))
-                        .flatten();
                     chain.push(p);
                 }
-                chain
-            })
-            .collect()
+            }
+        }
+        chains
     }
 
     /// Per object, for reflective planes: the objects (`balls`: all the

@@ -296,6 +296,21 @@ impl<R: FastReal> Kernel<R> for Listing {
 mod tests {
     use super::*;
 
+    /// Arguments of the highlight's power at its edges: zeros of both
+    /// signs, 1, NaN, infinity, huge ones, the threshold and the end of
+    /// the subnormal powers.
+    pub(super) const POW20_EDGES: [f32; 9] = [
+        0.0,
+        -0.0,
+        1.0,
+        f32::NAN,
+        f32::INFINITY,
+        1e10,
+        88.0,
+        0.005,
+        0.0127,
+    ];
+
     /// The call-free `pow(x, 20)` of `f32` gives `pow`'s bits: on a dense
     /// grid of the arguments that occur (`max(0,Spec)` from the threshold
     /// up to past 1), every `float` near 1, and random bit patterns.
@@ -316,16 +331,7 @@ mod tests {
         for _ in 0..2_000_000 {
             check(f32::from_bits(rng.next_u64() as u32));
         }
-        for v in [
-            0.0f32,
-            -0.0,
-            1.0,
-            f32::NAN,
-            f32::INFINITY,
-            1e10,
-            88.0,
-            0.005,
-        ] {
+        for v in POW20_EDGES {
             check(v);
         }
     }

@@ -460,6 +460,31 @@ mod tests {
         }
     }
 
+    /// The listing's shadow ray from `p` towards the light `l`,
+    /// `(!Us)^0.01`, and its origin and direction in `f64`.
+    fn shadow_ray(p: [f32; 3], l: [f32; 3]) -> (Vector<f32>, [f64; 3], [f64; 3]) {
+        let us = Vector::new(p[0], p[1], p[2], l[0] - p[0], l[1] - p[1], l[2] - p[2]);
+        let v = us.unit().advance(0.01);
+        let o = [v.x, v.y, v.z].map(f64::from);
+        let d = [v.dx, v.dy, v.dz].map(f64::from);
+        (v, o, d)
+    }
+
+    /// How many of the spheres `s32` ray `v` hits (the listing's test gives
+    /// a valid `t`), each asserted to be in the candidate lists `c`.
+    fn hits_listed(s32: &[([f32; 3], f32)], v: &Vector<f32>, c: [&[u32]; 2]) -> usize {
+        let mut hits = 0;
+        for (i, (center, radius)) in s32.iter().enumerate() {
+            let t = sphere_intersect(*center, *radius, v);
+            if t > 0.0 && t < f32::INFINITY {
+                hits += 1;
+                let i = i as u32;
+                assert!(c[0].contains(&i) || c[1].contains(&i), "sphere {i}");
+            }
+        }
+        hits
+    }
+
     fn point(rng: &mut XorShift, lo: f64, hi: f64) -> [f64; 3] {
         [0; 3].map(|_| lo + (hi - lo) * rng.unit())
     }
@@ -498,27 +523,13 @@ mod tests {
                 let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 [0, 1, 2].map(|a| c[a] + r * (d[a] / n) as f32)
             };
-            let l = light.map(|x| x as f32);
-            let us = Vector::new(p[0], p[1], p[2], l[0] - p[0], l[1] - p[1], l[2] - p[2]);
-            let v = us.unit().advance(0.01);
-            let o = [v.x, v.y, v.z].map(f64::from);
-            let d = [v.dx, v.dy, v.dz].map(f64::from);
+            let (v, o, d) = shadow_ray(p, light.map(|x| x as f32));
             let Some(c) = pencil.candidates(o, d) else {
                 continue;
             };
             served += 1;
             listed += c[0].len() + c[1].len();
-            for (i, (center, radius)) in s32.iter().enumerate() {
-                let t = sphere_intersect(*center, *radius, &v);
-                if t > 0.0 && t < f32::INFINITY {
-                    hits += 1;
-                    let i = i as u32;
-                    assert!(
-                        c[0].contains(&i) || c[1].contains(&i),
-                        "ray {k}: sphere {i}"
-                    );
-                }
-            }
+            hits += hits_listed(&s32, &v, c);
         }
         assert!(served * 10 > rays * 9, "{served} of {rays} served");
         assert!(hits > 5_000, "{hits} hits");
@@ -561,10 +572,7 @@ mod tests {
             // A point of the floor z = -1500 in front of the camera.
             let q = [-60_000.0 + 120_000.0 * rng.unit(), 120_000.0 * rng.unit()];
             let p = [q[0] as f32, q[1] as f32, -1500.0f32];
-            let us = Vector::new(p[0], p[1], p[2], l[0] - p[0], l[1] - p[1], l[2] - p[2]);
-            let v = us.unit().advance(0.01);
-            let o = [v.x, v.y, v.z].map(f64::from);
-            let d = [v.dx, v.dy, v.dz].map(f64::from);
+            let (v, o, d) = shadow_ray(p, l);
             if dist(o, light) <= near.reach() * 1.001 {
                 continue;
             }
@@ -575,14 +583,7 @@ mod tests {
             };
             served += 1;
             listed += c[0].len() + c[1].len();
-            for (i, (center, radius)) in s32.iter().enumerate() {
-                let t = sphere_intersect(*center, *radius, &v);
-                if t > 0.0 && t < f32::INFINITY {
-                    hits += 1;
-                    let i = i as u32;
-                    assert!(c[0].contains(&i) || c[1].contains(&i), "sphere {i}");
-                }
-            }
+            hits += hits_listed(&s32, &v, c);
         }
         assert!(served * 10 > far * 7, "{served} of {far} served");
         assert!(hits > 2_000, "{hits} hits");

@@ -119,6 +119,21 @@ fn binary_walk(bvh: &Bvh, k: usize, rb: &RayBounds, out: &mut Vec<usize>) {
     }
 }
 
+/// The first items of the leaves the four-wide traversal visits (no
+/// limit, every leaf continued), in visiting order.
+fn quad_walk(bvh: &Bvh, rb: &RayBounds) -> Vec<usize> {
+    let mut got = Vec::new();
+    bvh.traverse_leaves(
+        rb,
+        f64::INFINITY,
+        &mut LeafFn(|first: usize, _| {
+            got.push(first);
+            Visit::Continue
+        }),
+    );
+    got
+}
+
 /// The leaves the four-wide traversal visits (no limit, every leaf
 /// continued) include every leaf the binary tree's walk reaches (each
 /// node's [`Bvh::entry_of`] on the way accepting it) and only leaves
@@ -149,15 +164,7 @@ fn quads_visit_the_leaves_the_binary_tree_reaches() {
             };
             let mut want = Vec::new();
             binary_walk(&bvh, 0, &rb, &mut want);
-            let mut got = Vec::new();
-            bvh.traverse_leaves(
-                &rb,
-                f64::INFINITY,
-                &mut LeafFn(|first: usize, _| {
-                    got.push(first);
-                    Visit::Continue
-                }),
-            );
+            let mut got = quad_walk(&bvh, &rb);
             want.sort_unstable();
             got.sort_unstable();
             got.dedup();
@@ -345,15 +352,7 @@ fn a_tree_deeper_than_the_stack_is_walked_whole() {
         let rb = bvh.bounds(o, dir).expect("bounds");
         let mut want = Vec::new();
         binary_walk(&bvh, 0, &rb, &mut want);
-        let mut got = Vec::new();
-        bvh.traverse_leaves(
-            &rb,
-            f64::INFINITY,
-            &mut LeafFn(|first: usize, _| {
-                got.push(first);
-                Visit::Continue
-            }),
-        );
+        let mut got = quad_walk(&bvh, &rb);
         got.sort_unstable();
         let visits = got.len();
         got.dedup();

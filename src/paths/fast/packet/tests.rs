@@ -392,17 +392,22 @@ fn packets_equal_the_listing_on_edge_scenes() {
                     // SAFETY: the CPU supports AVX-512F.
                     assert!(bits(&got) == bits(&unsafe { fast.packet_avx512(x0, z) }));
                 }
-                for (k, g) in got.iter().enumerate() {
-                    let want = world.pixel(x0 + k as i32, z);
-                    assert!(
-                        [g.r, g.g, g.b].map(f32::to_bits)
-                            == [want.r, want.g, want.b].map(f32::to_bits),
-                        "({},{z}) {g:?} {want:?}",
-                        x0 + k as i32
-                    );
-                }
+                assert_packet_is_pixels(&got, world, x0, z);
             }
         }
+    }
+}
+
+/// Each lane of the packet of pixels `x0 ..` of row `z` has the bits of
+/// the listing's pixel (`World::pixel`).
+fn assert_packet_is_pixels(got: &[Color<f32>; LANES], world: &World<f32>, x0: i32, z: i32) {
+    for (k, g) in got.iter().enumerate() {
+        let want = world.pixel(x0 + k as i32, z);
+        assert!(
+            [g.r, g.g, g.b].map(f32::to_bits) == [want.r, want.g, want.b].map(f32::to_bits),
+            "({},{z}) {g:?} {want:?}",
+            x0 + k as i32
+        );
     }
 }
 
@@ -430,15 +435,7 @@ fn dark_highlights_left_out_only_where_they_add_nothing() {
         for z in (1..=480).step_by(7) {
             for x0 in (0..640).step_by(LANES) {
                 let got = fast.packet(x0, z);
-                for (k, g) in got.iter().enumerate() {
-                    let want = world.pixel(x0 + k as i32, z);
-                    assert!(
-                        [g.r, g.g, g.b].map(f32::to_bits)
-                            == [want.r, want.g, want.b].map(f32::to_bits),
-                        "({},{z}) {g:?} {want:?}",
-                        x0 + k as i32
-                    );
-                }
+                assert_packet_is_pixels(&got, world, x0, z);
             }
         }
     }
@@ -453,17 +450,7 @@ fn pow20_lanes_is_pow20_lane_by_lane() {
     let mut rng = crate::test_rng::XorShift(0x5851_f42d_4c95_7f2d);
     let mut x = 0.004f32;
     let mut round = 0u64;
-    let edges = [
-        0.0f32,
-        -0.0,
-        1.0,
-        f32::NAN,
-        f32::INFINITY,
-        1e10,
-        88.0,
-        0.005,
-        0.0127,
-    ];
+    let edges = crate::paths::fast::tests::POW20_EDGES;
     while x < 1.5 {
         let mut xs = [0.0f32; LANES];
         let mut lit = [false; LANES];

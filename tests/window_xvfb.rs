@@ -24,13 +24,52 @@ fn which(tool: &str) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// Kills the X server we started when the test ends.
+/// Stops the X server we started when the test ends: SIGTERM, on which
+/// Xvfb removes its lock file and socket (a killed one leaves both, and
+/// the display numbers they hold run out over many runs), then SIGKILL
+/// if it has not ended within two seconds.
 struct Server(Child);
 
 impl Drop for Server {
     fn drop(&mut self) {
+        if let Ok(pid) = i32::try_from(self.0.id()) {
+            // SAFETY: `kill` on the pid of our own child, not yet reaped.
+            unsafe { libc::kill(pid, libc::SIGTERM) };
+            let began = Instant::now();
+            while began.elapsed() < Duration::from_secs(2) {
+                if let Ok(Some(_)) = self.0.try_wait() {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+        }
         let _ = self.0.kill();
         let _ = self.0.wait();
+    }
+}
+
+/// Whether display `n` is held: its lock file names a process that
+/// exists. A lock left by a server that was killed (its process gone) is
+/// removed, with its socket, so that the number can be used again.
+fn display_held(n: u32) -> bool {
+    let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
+    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+    match std::fs::read_to_string(&lock) {
+        Ok(text) => {
+            let alive = text.trim().parse::<i32>().is_ok_and(|pid| {
+                // SAFETY: signal 0 only asks whether the process exists.
+                pid > 0
+                    && (unsafe { libc::kill(pid, 0) } == 0
+                        || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM))
+            });
+            if alive {
+                return true;
+            }
+            let _ = std::fs::remove_file(&socket);
+            std::fs::remove_file(&lock).is_err()
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => socket.exists(),
+        Err(_) => true,
     }
 }
 
@@ -41,9 +80,7 @@ fn start_xvfb(xvfb: &Path, screen: &str) -> (Server, String) {
     let _one = STARTING.lock().unwrap_or_else(|e| e.into_inner());
     let base = 60 + (std::process::id() % 200);
     for n in base..base + 50 {
-        if Path::new(&format!("/tmp/.X{n}-lock")).exists()
-            || Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-        {
+        if display_held(n) {
             continue;
         }
         let child = Command::new(xvfb)

@@ -506,7 +506,7 @@ impl AssociativePalette {
     #[inline(always)]
     fn full_answer(&mut self, at: usize, search: i32) -> u8 {
         match self.memo.get(at) {
-            0 => self.full_search(at, search),
+            0 => self.search_and_keep(at, search),
             known => known - 1,
         }
     }
@@ -514,7 +514,7 @@ impl AssociativePalette {
     /// [`full_answer`](Self::full_answer) of a cell without an answer
     /// yet: the port's search, kept.
     #[inline(never)]
-    fn full_search(&mut self, at: usize, search: i32) -> u8 {
+    fn search_and_keep(&mut self, at: usize, search: i32) -> u8 {
         let side = self.side;
         let cell = [at / (side * side), at / side % side, at % side];
         let (index, _) = self.search_full(cell, search);

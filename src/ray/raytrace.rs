@@ -360,13 +360,13 @@ pub fn ray_trace<R: Real>(
                     // The cells that hold an index give it (no call, no
                     // change to the table); the others are associated in
                     // order, each after the calls before it.
-                    // The empty ones are few once the palette has filled
-                    // up: they are found with `memchr`, not a test per
-                    // pixel.
+                    palette.look_up(p.cells, &mut screen_line);
                     // A full palette answers each empty cell by its cell
                     // alone (no calls): all of them at once.
-                    palette.look_up(p.cells, &mut screen_line);
                     let done = palette.answer_full(p.cells, settings.search, &mut screen_line);
+                    // Otherwise the empty ones are few once the palette
+                    // has filled up: they are found with `memchr`, not a
+                    // test per pixel.
                     let mut x = if done { w } else { 0 };
                     while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
                         x += k;

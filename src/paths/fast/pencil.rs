@@ -200,7 +200,7 @@ impl Pencil {
     ) -> Option<Pencil> {
         let extents: Vec<f64> = spheres.iter().map(|b| extent(b, point)).collect();
         let reach = bulk_limit(&extents) + 1.0;
-        let delta = 64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0);
+        let delta = line_miss(point, reach, u);
         Pencil::new(
             point,
             PencilBounds { reach, delta, eta },
@@ -220,7 +220,7 @@ impl Pencil {
     /// too many spheres).
     pub fn wider(&self, factor: f64, spheres: &[Ball], u: f64, budget: usize) -> Option<Pencil> {
         let reach = self.reach * factor;
-        let delta = 64.0 * u * (dist(self.point, [0.0; 3]) + reach + 1.0);
+        let delta = line_miss(self.point, reach, u);
         let bounds = PencilBounds {
             reach,
             delta,
@@ -358,6 +358,12 @@ fn area(faces: &[Option<CellRect>; 3]) -> usize {
         .flatten()
         .map(|&((i0, i1), (j0, j1))| (i1 - i0 + 1) * (j1 - j0 + 1))
         .sum()
+}
+
+/// `delta = 64u(|point| + reach + 1)`: how far the computed line of a
+/// ray from within `reach` of `point` may miss it ([`Pencil::around`]).
+fn line_miss(point: [f64; 3], reach: f64, u: f64) -> f64 {
+    64.0 * u * (dist(point, [0.0; 3]) + reach + 1.0)
 }
 
 /// The cells' lists of sphere indices: sphere `k` in every cell of its

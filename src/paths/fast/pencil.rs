@@ -59,10 +59,12 @@ pub struct Pencil {
     side: usize,
     /// `reach² (1 - 1e-9)`, `delta²` (`delta` the largest distance from
     /// `point` of the line of a ray served) and `side / 2` (for
-    /// [`Pencil::candidates`]).
+    /// [`Pencil::candidates`] and [`Pencil::cell`]).
     reach2: f64,
     delta2: f64,
     half_side: f64,
+    /// `side - 1`, the last cell of a face coordinate.
+    last_cell: f64,
     /// Per cell `(m * side + i) * side + j`, positions in the caller's
     /// sphere list, ascending.
     lists: CellLists,
@@ -177,6 +179,7 @@ impl Pencil {
             reach2: reach * reach * (1.0 - 1e-9),
             delta2: delta * delta,
             half_side: 0.5 * side as f64,
+            last_cell: (side - 1) as f64,
             lists,
             wide,
         })
@@ -290,7 +293,119 @@ impl Pencil {
         let c = (m * self.side + cell(a)) * self.side + cell(b);
         Some([self.lists.get(c), &self.wide])
     }
+
+    /// [`Pencil::cell`] of `N` rays at once, ray `k` with origin and
+    /// direction `ray(k)`: the same operations on each, without branches,
+    /// so that callers compiled with AVX2 test four rays per instruction.
+    #[inline(always)]
+    pub fn cells<const N: usize>(&self, ray: impl Fn(usize) -> ([f64; 3], [f64; 3])) -> [u32; N] {
+        let mut out = [NOT_SERVED; N];
+        for (k, c) in out.iter_mut().enumerate() {
+            let (o, d) = ray(k);
+            *c = self.cell(o, d);
+        }
+        out
+    }
+
+    /// The two candidate lists ([`Pencil::candidates`]) of `cell`, a cell
+    /// [`Pencil::cell`] or [`Pencil::cells`] gave.
+    #[inline(always)]
+    pub fn lists(&self, cell: u32) -> [&[u32]; 2] {
+        [self.lists.get(cell as usize), &self.wide]
+    }
+
+    /// The cell of the ray with origin `o` and direction `d` (for
+    /// [`Pencil::lists`]), or [`NOT_SERVED`] when the ray is not one this
+    /// pencil serves: the cell [`Pencil::candidates`] takes the lists of,
+    /// by the same operations, without branches (selects only), so that
+    /// [`Pencil::cells`] vectorises (the scalar callers keep the branches
+    /// of [`Pencil::candidates`], which skip the rest of the work for the
+    /// many rays a pencil does not serve).
+    #[inline(always)]
+    pub fn cell(&self, o: [f64; 3], d: [f64; 3]) -> u32 {
+        self.cell_of_served(d, self.serves(o, d))
+    }
+
+    /// Whether this pencil serves the ray with origin `o` and direction
+    /// `d` as far as its origin and line go (its direction must also lie
+    /// on a face's cells: [`Pencil::cell_of_served`]).
+    #[inline(always)]
+    fn serves(&self, o: [f64; 3], d: [f64; 3]) -> bool {
+        let w = [
+            o[0] - self.point[0],
+            o[1] - self.point[1],
+            o[2] - self.point[2],
+        ];
+        let d2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
+        let w2 = (w[0] * w[0] + w[1] * w[1]) + w[2] * w[2];
+        let x = [
+            w[1] * d[2] - w[2] * d[1],
+            w[2] * d[0] - w[0] * d[2],
+            w[0] * d[1] - w[1] * d[0],
+        ];
+        // The line's squared distance from the point, |w x d|² / |d|²,
+        // with a margin for this f64 arithmetic.
+        let x2 = (x[0] * x[0] + x[1] * x[1]) + x[2] * x[2];
+        // `&` rather than `&&` here and below: no branches.
+        ((d2 - 1.0).abs() <= self.eta)
+            & (w2 <= self.reach2)
+            & (x2 * (1.0 + 1e-9) + 1e-18 * w2 <= self.delta2 * d2)
+    }
+
+    /// The cell of direction `d` if `served` ([`Pencil::serves`]) and
+    /// `d` lies on a face's cells, else [`NOT_SERVED`].
+    #[inline(always)]
+    fn cell_of_served(&self, d: [f64; 3], served: bool) -> u32 {
+        // The face `m` of the largest component (the first of equals),
+        // and the other two axes `j < k` (as `others(m)`).
+        let (ax, ay, az) = (d[0].abs(), d[1].abs(), d[2].abs());
+        let m0 = (ax >= ay) & (ax >= az);
+        let m1 = !m0 & (ay >= az);
+        let dm = if m0 {
+            d[0]
+        } else if m1 {
+            d[1]
+        } else {
+            d[2]
+        };
+        let dj = if m0 { d[1] } else { d[0] };
+        let dk = if m0 | m1 { d[2] } else { d[1] };
+        let m = if m0 {
+            0
+        } else if m1 {
+            1
+        } else {
+            2
+        };
+        let (a, b) = (dj / dm, dk / dm);
+        let on_face = (a.abs() <= 1.0) & (b.abs() <= 1.0);
+        let ok = served & on_face;
+        let side = self.side as u32;
+        let cell = |a: f64| -> u32 {
+            // `cell_of`: on a served ray `a` is in `[-1, 1]`, so `(a + 1)
+            // * half_side` in `[0, side]` (not NaN), and taking the
+            // smaller of it and `side - 1` before the conversion gives
+            // the same cell as after (`side - 1` is an integer).
+            let x = if ok { (a + 1.0) * self.half_side } else { 0.0 };
+            let x = if x < self.last_cell {
+                x
+            } else {
+                self.last_cell
+            };
+            // SAFETY: `x` is in `[0, side - 1]`, `side` at most 256.
+            unsafe { x.to_int_unchecked::<u32>() }
+        };
+        let c = (m * side + cell(a)) * side + cell(b);
+        if ok {
+            c
+        } else {
+            NOT_SERVED
+        }
+    }
 }
+
+/// [`Pencil::cell`] of a ray a pencil does not serve.
+pub const NOT_SERVED: u32 = u32::MAX;
 
 /// The cells along one face coordinate `d_a/d_m` whose lines can pass
 /// within `rho` of the point `(pa, pm)` of the `(a, m)` plane (the
@@ -597,6 +712,100 @@ mod tests {
             listed < 48 * served,
             "{listed} candidates for {served} rays"
         );
+    }
+
+    /// [`Pencil::cells`] (32 rays at once, as the packets call it) and
+    /// [`Pencil::cell`] give the cell whose lists [`Pencil::candidates`]
+    /// gives (it branches), for rays through the point in every
+    /// direction (components equal in size, faces' edges and corners,
+    /// cells' edges), rays that miss it or start too far, directions not
+    /// unit, zero, infinite or NaN.
+    #[test]
+    fn cells_of_rays_in_lanes_are_the_branching_cells() {
+        // The cell `candidates` computes, by its own branches.
+        let reference_cell = |p: &Pencil, o: [f64; 3], d: [f64; 3]| -> Option<usize> {
+            p.candidates(o, d)?;
+            let (ax, ay, az) = (d[0].abs(), d[1].abs(), d[2].abs());
+            let m = if ax >= ay && ax >= az {
+                0
+            } else if ay >= az {
+                1
+            } else {
+                2
+            };
+            let (j, k) = others(m);
+            let cell = |a: f64| cell_of(a, p.half_side, p.side);
+            Some((m * p.side + cell(d[j] / d[m])) * p.side + cell(d[k] / d[m]))
+        };
+        let mut rng = XorShift(0x0c31_1a9e_5eed_0009);
+        let spheres: Vec<Ball> = (0..300)
+            .map(|_| Ball {
+                center: point(&mut rng, -2000.0, 2000.0),
+                radius: 5.0 + 150.0 * rng.unit(),
+            })
+            .collect();
+        let light = [700.0, -400.0, 800.0];
+        let u = <f32 as crate::paths::fast::FastReal>::UNIT_ROUNDOFF;
+        let near = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
+        let wide = near.wider(16.0, &spheres, u, usize::MAX).unwrap();
+        let picks = [
+            0.0,
+            1.0,
+            -1.0,
+            0.5,
+            -0.5,
+            0.25,
+            1.0 / 3.0,
+            f64::NAN,
+            f64::INFINITY,
+        ];
+        let direction = |rng: &mut XorShift| -> [f64; 3] {
+            let mut d = point(rng, -1.0, 1.0);
+            match (rng.unit() * 6.0) as u32 {
+                // Components equal in size (ties between faces), or on
+                // cells' and faces' edges.
+                0 => d[1] = d[0],
+                1 => d[2] = -d[(rng.unit() * 2.0) as usize],
+                2 => d = d.map(|x| picks[(x.abs() * picks.len() as f64) as usize % 9]),
+                _ => {}
+            }
+            let n = ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]).sqrt();
+            match (rng.unit() * 10.0) as u32 {
+                0 => d,
+                1 => d.map(|x| 2.0 * x / n),
+                _ => d.map(|x| x / n),
+            }
+        };
+        let mut served = 0;
+        for pencil in [&near, &wide] {
+            for _ in 0..2_000 {
+                let rays: Vec<([f64; 3], [f64; 3])> = (0..32)
+                    .map(|_| {
+                        let d = direction(&mut rng);
+                        let back = [5.0, 500.0, 5e4][(rng.unit() * 3.0) as usize] * rng.unit();
+                        let o = [0, 1, 2].map(|a| light[a] - back * d[a]);
+                        if rng.unit() < 0.2 {
+                            // Off the line by up to a few units.
+                            (o.map(|x| x + 4.0 * (rng.unit() - 0.5)), d)
+                        } else {
+                            (o, d)
+                        }
+                    })
+                    .collect();
+                let cells: [u32; 32] = pencil.cells(|k| rays[k]);
+                for (k, &(o, d)) in rays.iter().enumerate() {
+                    let want = pencil.candidates(o, d);
+                    let got = (cells[k] != NOT_SERVED).then(|| pencil.lists(cells[k]));
+                    assert_eq!(got, want, "{o:?} {d:?}");
+                    // The same cell, not only the same lists.
+                    let direct = reference_cell(pencil, o, d);
+                    assert_eq!(direct.map(|c| c as u32).unwrap_or(NOT_SERVED), cells[k]);
+                    assert_eq!(pencil.cell(o, d), cells[k]);
+                    served += want.is_some() as usize;
+                }
+            }
+        }
+        assert!(served > 40_000, "{served} served");
     }
 
     /// Rays whose line misses the point, whose origin is too far or whose

@@ -12,6 +12,7 @@
 // Lane loops `for k in 0..LANES` over several arrays are what vectorises.
 #![allow(clippy::needless_range_loop)]
 
+use super::pencil::NOT_SERVED;
 use super::tracer::{FastTracer, Primary, TreeIsa};
 use super::Listing;
 use crate::ray::real::not_greater;
@@ -745,11 +746,36 @@ impl FastTracer<f32, Listing> {
         need: &M,
     ) -> M {
         let mut blocked = [false; LANES];
+        let Some(pencil) = self.light_pencil(light) else {
+            for k in 0..LANES {
+                if need[k] {
+                    // SAFETY: passed on from this function's contract.
+                    blocked[k] =
+                        unsafe { self.shadowed_towards_with::<AVX>(light, &v.lane(k), dist[k]) };
+                }
+            }
+            return blocked;
+        };
+        // The first pencil's cells of all lanes at once (four per
+        // instruction with AVX2), the lists' tests lane by lane: the
+        // steps of `shadowed_towards_with`, in two loops.
+        let cells: [u32; LANES] = pencil.cells(|k| {
+            let f = f64::from;
+            (
+                [f(v.x[k]), f(v.y[k]), f(v.z[k])],
+                [f(v.dx[k]), f(v.dy[k]), f(v.dz[k])],
+            )
+        });
         for k in 0..LANES {
             if need[k] {
-                // SAFETY: passed on from this function's contract.
-                blocked[k] =
-                    unsafe { self.shadowed_towards_with::<AVX>(light, &v.lane(k), dist[k]) };
+                let lane = v.lane(k);
+                blocked[k] = if cells[k] != NOT_SERVED {
+                    let lists = pencil.lists(cells[k]);
+                    self.casters.any_hit_in::<Listing>(&lane, dist[k], lists)
+                } else {
+                    // SAFETY: passed on from this function's contract.
+                    unsafe { self.shadowed_past_first_with::<AVX>(light, &lane, dist[k]) }
+                };
             }
         }
         blocked

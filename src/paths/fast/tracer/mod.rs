@@ -356,11 +356,38 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         v: &Vector<R>,
         dist: R,
     ) -> bool {
-        if let Some([first, wider @ ..]) = self.pencils.get(light).map(Vec::as_slice) {
+        if let Some(first) = self.light_pencil(light) {
             let (o, d) = origin_direction(v);
             if let Some(c) = first.candidates(o, d) {
                 return self.casters.any_hit_in::<K>(v, dist, c);
             }
+        }
+        // SAFETY: passed on from this function's contract.
+        unsafe { self.shadowed_past_first_with::<AVX>(light, v, dist) }
+    }
+
+    /// The first pencil of light `light`'s shadow rays, if it has one.
+    #[inline(always)]
+    pub(super) fn light_pencil(&self, light: usize) -> Option<&Pencil> {
+        self.pencils.get(light)?.first()
+    }
+
+    /// [`FastTracer::shadowed_towards_with`] of a ray that the light's
+    /// first pencil ([`FastTracer::light_pencil`]) does not serve: through
+    /// a wider pencil that serves it, else the trees.
+    ///
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX.
+    #[inline(always)]
+    pub(super) unsafe fn shadowed_past_first_with<const AVX: bool>(
+        &self,
+        light: usize,
+        v: &Vector<R>,
+        dist: R,
+    ) -> bool {
+        if let Some([_, wider @ ..]) = self.pencils.get(light).map(Vec::as_slice) {
+            let (o, d) = origin_direction(v);
             if let Some(c) = serving(wider, o, d) {
                 return self.casters.any_hit_in::<K>(v, dist, c);
             }

@@ -756,9 +756,19 @@ impl FastTracer<f32, Listing> {
             }
             return blocked;
         };
-        // The first pencil's cells of all lanes at once (four per
-        // instruction with AVX2), the lists' tests lane by lane: the
-        // steps of `shadowed_towards_with`, in two loops.
+        // The steps of `shadowed_towards_with` in three loops: the
+        // planes' tests of all lanes at once, the first pencil's cells of
+        // all lanes at once (four per instruction with AVX2), then the
+        // lists' spheres lane by lane where no plane blocks (an any-hit
+        // test: the order of the objects does not change its answer).
+        for &(_, normal, d) in self.casters.planes() {
+            if let Some(t) = shape_t(&Shape::Plane { normal, d }, v, need) {
+                for k in 0..LANES {
+                    blocked[k] |=
+                        (t[k] > 0.0) & (t[k] < f32::INFINITY) & not_greater(t[k], dist[k]);
+                }
+            }
+        }
         let cells: [u32; LANES] = pencil.cells(|k| {
             let f = f64::from;
             (
@@ -767,11 +777,12 @@ impl FastTracer<f32, Listing> {
             )
         });
         for k in 0..LANES {
-            if need[k] {
+            if need[k] & !blocked[k] {
                 let lane = v.lane(k);
                 blocked[k] = if cells[k] != NOT_SERVED {
                     let lists = pencil.lists(cells[k]);
-                    self.casters.any_hit_in::<Listing>(&lane, dist[k], lists)
+                    self.casters
+                        .any_sphere_hit_in::<Listing>(&lane, dist[k], lists)
                 } else {
                     // SAFETY: passed on from this function's contract.
                     unsafe { self.shadowed_past_first_with::<AVX>(light, &lane, dist[k]) }

@@ -430,12 +430,32 @@ impl<R: FastReal> Accel<R> {
         self.planes
             .iter()
             .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
-            || candidates.iter().any(|list| {
-                list.iter().any(|&k| {
-                    let (_, c, r) = self.spheres[k as usize];
-                    blocks(K::sphere(c, r, v))
-                })
+            || self.any_sphere_hit_in::<K>(v, dist, candidates)
+    }
+
+    /// [`Accel::any_hit_in`] over the spheres only (callers test the
+    /// planes, [`Accel::planes`], themselves).
+    #[inline(always)]
+    pub(in crate::paths::fast) fn any_sphere_hit_in<K: Kernel<R>>(
+        &self,
+        v: &Vector<R>,
+        dist: R,
+        candidates: [&[u32]; 2],
+    ) -> bool {
+        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && not_greater(t, dist);
+        candidates.iter().any(|list| {
+            list.iter().any(|&k| {
+                let (_, c, r) = self.spheres[k as usize];
+                blocks(K::sphere(c, r, v))
             })
+        })
+    }
+
+    /// The planes as `(index in World::objects, normal, d)`, in
+    /// declaration order.
+    #[inline(always)]
+    pub(in crate::paths::fast) fn planes(&self) -> &[(u32, [R; 3], R)] {
+        &self.planes
     }
 
     /// [`Accel::closest`] over the planes and the spheres at positions

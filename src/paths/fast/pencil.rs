@@ -71,6 +71,8 @@ pub struct Pencil {
     /// The spheres a served ray of any cell may meet (those in most
     /// cells), ascending, in none of the cells' lists.
     wide: Vec<u32>,
+    /// The number of spheres it was built over.
+    spheres: usize,
 }
 
 impl Pencil {
@@ -182,6 +184,7 @@ impl Pencil {
             last_cell: (side - 1) as f64,
             lists,
             wide,
+            spheres: spheres.len(),
         })
     }
 
@@ -243,6 +246,12 @@ impl Pencil {
     /// list), which [`Pencil::new`] keeps within its budget.
     pub fn bytes(&self) -> usize {
         4 * (3 * self.side * self.side + 1 + self.lists.entries() + self.wide.len())
+    }
+
+    /// The number of spheres this pencil was built over: every position
+    /// in its lists is below it.
+    pub fn spheres(&self) -> usize {
+        self.spheres
     }
 
     /// The distance from the point of the farthest ray origin served.

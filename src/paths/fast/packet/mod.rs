@@ -769,6 +769,9 @@ impl FastTracer<f32, Listing> {
                 }
             }
         }
+        // The pencil's positions are below the number of spheres it was
+        // built over: the casters' spheres, as the tracer builds it.
+        let gather = pencil.spheres() <= self.casters.sphere_count();
         let cells: [u32; LANES] = pencil.cells(|k| {
             let f = f64::from;
             (
@@ -781,6 +784,17 @@ impl FastTracer<f32, Listing> {
                 let lane = v.lane(k);
                 blocked[k] = if cells[k] != NOT_SERVED {
                     let lists = pencil.lists(cells[k]);
+                    #[cfg(target_arch = "x86_64")]
+                    if AVX && gather {
+                        // SAFETY: with `AVX` the CPU has AVX2 (this
+                        // function's contract); `gather`: the lists'
+                        // positions are below the casters' sphere count.
+                        unsafe { self.casters.any_sphere_hit_in_avx2(&lane, dist[k], lists) }
+                    } else {
+                        self.casters
+                            .any_sphere_hit_in::<Listing>(&lane, dist[k], lists)
+                    }
+                    #[cfg(not(target_arch = "x86_64"))]
                     self.casters
                         .any_sphere_hit_in::<Listing>(&lane, dist[k], lists)
                 } else {

@@ -12,6 +12,9 @@ pub(in crate::paths::fast) struct Accel<R> {
     spheres: Vec<(u32, [R; 3], R)>,
     /// The planes as `(index, normal, d)`, in declaration order.
     planes: Vec<(u32, [R; 3], R)>,
+    /// `spheres` component by component (centre, `R*R`), for tests of
+    /// several candidates at once ([`Accel::any_sphere_hit_in_avx2`]).
+    sphere_lanes: SphereLanes<R>,
     /// Trees over the spheres, when there are enough of them: over their
     /// bulk, then over the bulk of the outliers, and so on. Empty: the
     /// listing's loop over `linear`.
@@ -84,6 +87,26 @@ impl<R: FastReal> LeafSpheres<R> {
             };
         }
         t
+    }
+}
+
+/// Spheres component by component: centres and `R*R`.
+#[derive(Debug, Clone, Default)]
+struct SphereLanes<R> {
+    x: Vec<R>,
+    y: Vec<R>,
+    z: Vec<R>,
+    r2: Vec<R>,
+}
+
+impl<R: FastReal> SphereLanes<R> {
+    fn new(spheres: &[(u32, [R; 3], R)]) -> Self {
+        SphereLanes {
+            x: spheres.iter().map(|s| s.1[0]).collect(),
+            y: spheres.iter().map(|s| s.1[1]).collect(),
+            z: spheres.iter().map(|s| s.1[2]).collect(),
+            r2: spheres.iter().map(|s| s.2 * s.2).collect(),
+        }
     }
 }
 
@@ -289,10 +312,12 @@ impl<R: FastReal> Accel<R> {
             }
         }
         let loose = rest.iter().map(|&k| spheres[k as usize]).collect();
+        let sphere_lanes = SphereLanes::new(&spheres);
         Accel {
             linear,
             spheres,
             planes,
+            sphere_lanes,
             groups,
             loose,
         }
@@ -451,6 +476,12 @@ impl<R: FastReal> Accel<R> {
         })
     }
 
+    /// The number of spheres (candidate lists' positions are below it).
+    #[inline(always)]
+    pub(in crate::paths::fast) fn sphere_count(&self) -> usize {
+        self.spheres.len()
+    }
+
     /// The planes as `(index in World::objects, normal, d)`, in
     /// declaration order.
     #[inline(always)]
@@ -505,4 +536,90 @@ pub(in crate::paths::fast) fn sphere_balls<R: Real>(
             Shape::Plane { .. } => None,
         })
         .collect()
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Accel<f32> {
+    /// [`Accel::any_sphere_hit_in`] with the listing's kernel, eight
+    /// candidates at a time in 256-bit registers (their values gathered
+    /// by position): lane by lane the operations of `Sphere::Intersect`
+    /// and of the shadow test, so the same answer.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2, and every position in `candidates` must
+    /// be below [`Accel::sphere_count`].
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(in crate::paths::fast) unsafe fn any_sphere_hit_in_avx2(
+        &self,
+        v: &Vector<f32>,
+        dist: f32,
+        candidates: [&[u32]; 2],
+    ) -> bool {
+        use std::arch::x86_64::*;
+        let s = &self.sphere_lanes;
+        let (ox, oy, oz) = (
+            _mm256_set1_ps(v.x),
+            _mm256_set1_ps(v.y),
+            _mm256_set1_ps(v.z),
+        );
+        let (dx, dy, dz) = (
+            _mm256_set1_ps(v.dx),
+            _mm256_set1_ps(v.dy),
+            _mm256_set1_ps(v.dz),
+        );
+        let zero = _mm256_setzero_ps();
+        let infinity = _mm256_set1_ps(f32::INFINITY);
+        let dist = _mm256_set1_ps(dist);
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        for list in candidates {
+            for chunk in list.chunks(8) {
+                // Lanes past the chunk read position 0 (masked loads give
+                // 0 there and touch no memory) and are masked off below.
+                let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(chunk.len() as i32), lane);
+                // SAFETY: the lanes of `live` are within `chunk`.
+                let at = unsafe { _mm256_maskload_epi32(chunk.as_ptr().cast(), live) };
+                // SAFETY: every position is below `sphere_count` (this
+                // function's contract), the length of each component, and
+                // 0 is one when `chunk` is not empty.
+                let gather = |a: &[f32]| unsafe { _mm256_i32gather_ps::<4>(a.as_ptr(), at) };
+                let (x, y, z, r2) = (gather(&s.x), gather(&s.y), gather(&s.z), gather(&s.r2));
+                // `Sphere::Intersect`: OC = centre - origin, tpp = OC*V,
+                // tdc2 = R*R - (OC*OC - tpp*tpp), t = min(tpp - s,
+                // tpp + s) (`vminps` takes the second on NaN, as `c_min`).
+                let (cx, cy, cz) = (
+                    _mm256_sub_ps(x, ox),
+                    _mm256_sub_ps(y, oy),
+                    _mm256_sub_ps(z, oz),
+                );
+                let tpp = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(cx, dx), _mm256_mul_ps(cy, dy)),
+                    _mm256_mul_ps(cz, dz),
+                );
+                let oc2 = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(cx, cx), _mm256_mul_ps(cy, cy)),
+                    _mm256_mul_ps(cz, cz),
+                );
+                let tdc2 = _mm256_sub_ps(r2, _mm256_sub_ps(oc2, _mm256_mul_ps(tpp, tpp)));
+                let root = _mm256_sqrt_ps(tdc2);
+                let t = _mm256_min_ps(_mm256_sub_ps(tpp, root), _mm256_add_ps(tpp, root));
+                // A hit (`tdc2 > 0`, `t > 0`) that blocks: `t <
+                // NO_INTERSECTION` and `!(t > dist)`.
+                let hit = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_GT_OQ>(tdc2, zero),
+                    _mm256_cmp_ps::<_CMP_GT_OQ>(t, zero),
+                );
+                let blocks = _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(t, infinity),
+                    _mm256_cmp_ps::<_CMP_NGT_UQ>(t, dist),
+                );
+                let found = _mm256_and_ps(_mm256_and_ps(hit, blocks), _mm256_castsi256_ps(live));
+                if _mm256_movemask_ps(found) != 0 {
+                    return true;
+                }
+            }
+        }
+        false
+    }
 }

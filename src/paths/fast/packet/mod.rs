@@ -736,7 +736,8 @@ impl FastTracer<f32, Listing> {
 
     /// # Safety
     ///
-    /// With `AVX`, the CPU must support AVX.
+    /// With `AVX`, the CPU must support AVX2 (the pencil's cells and the
+    /// candidates' tests use it).
     #[inline(always)]
     unsafe fn any_hit_lanes_trees_with<const AVX: bool>(
         &self,
@@ -772,13 +773,30 @@ impl FastTracer<f32, Listing> {
         // The pencil's positions are below the number of spheres it was
         // built over: the casters' spheres, as the tracer builds it.
         let gather = pencil.spheres() <= self.casters.sphere_count();
-        let cells: [u32; LANES] = pencil.cells(|k| {
-            let f = f64::from;
-            (
-                [f(v.x[k]), f(v.y[k]), f(v.z[k])],
-                [f(v.dx[k]), f(v.dy[k]), f(v.dz[k])],
-            )
-        });
+        let cells: [u32; LANES] = {
+            #[cfg(target_arch = "x86_64")]
+            if AVX {
+                // SAFETY: with `AVX` the CPU has AVX2 (this function's
+                // contract).
+                unsafe { pencil.cells_avx2([&v.x, &v.y, &v.z], [&v.dx, &v.dy, &v.dz]) }
+            } else {
+                pencil.cells(|k| {
+                    let f = f64::from;
+                    (
+                        [f(v.x[k]), f(v.y[k]), f(v.z[k])],
+                        [f(v.dx[k]), f(v.dy[k]), f(v.dz[k])],
+                    )
+                })
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            pencil.cells(|k| {
+                let f = f64::from;
+                (
+                    [f(v.x[k]), f(v.y[k]), f(v.z[k])],
+                    [f(v.dx[k]), f(v.dy[k]), f(v.dz[k])],
+                )
+            })
+        };
         for k in 0..LANES {
             if need[k] & !blocked[k] {
                 let lane = v.lane(k);

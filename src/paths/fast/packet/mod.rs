@@ -12,7 +12,7 @@
 // Lane loops `for k in 0..LANES` over several arrays are what vectorises.
 #![allow(clippy::needless_range_loop)]
 
-use super::pencil::NOT_SERVED;
+use super::pencil::{Pencil, NOT_SERVED};
 use super::tracer::{FastTracer, Primary, TreeIsa};
 use super::Listing;
 use crate::ray::real::not_greater;
@@ -770,9 +770,6 @@ impl FastTracer<f32, Listing> {
                 }
             }
         }
-        // The pencil's positions are below the number of spheres it was
-        // built over: the casters' spheres, as the tracer builds it.
-        let gather = pencil.spheres() <= self.casters.sphere_count();
         let cells: [u32; LANES] = {
             #[cfg(target_arch = "x86_64")]
             if AVX {
@@ -800,28 +797,45 @@ impl FastTracer<f32, Listing> {
         for k in 0..LANES {
             if need[k] & !blocked[k] {
                 let lane = v.lane(k);
+                // SAFETY (both): passed on from this function's contract.
                 blocked[k] = if cells[k] != NOT_SERVED {
                     let lists = pencil.lists(cells[k]);
-                    #[cfg(target_arch = "x86_64")]
-                    if AVX && gather {
-                        // SAFETY: with `AVX` the CPU has AVX2 (this
-                        // function's contract); `gather`: the lists'
-                        // positions are below the casters' sphere count.
-                        unsafe { self.casters.any_sphere_hit_in_avx2(&lane, dist[k], lists) }
-                    } else {
-                        self.casters
-                            .any_sphere_hit_in::<Listing>(&lane, dist[k], lists)
-                    }
-                    #[cfg(not(target_arch = "x86_64"))]
-                    self.casters
-                        .any_sphere_hit_in::<Listing>(&lane, dist[k], lists)
+                    unsafe { self.spheres_block::<AVX>(pencil, &lane, dist[k], lists) }
+                } else if let Some((wider, lists)) = self.wider_light_lists(light, &lane) {
+                    unsafe { self.spheres_block::<AVX>(wider, &lane, dist[k], lists) }
                 } else {
-                    // SAFETY: passed on from this function's contract.
-                    unsafe { self.shadowed_past_first_with::<AVX>(light, &lane, dist[k]) }
+                    // With `AVX` the CPU has AVX2, so AVX.
+                    self.casters.any_hit_with::<Listing, AVX>(&lane, dist[k])
                 };
             }
         }
         blocked
+    }
+
+    /// Whether a sphere at positions `lists` (of `pencil`) blocks the
+    /// shadow ray `v` towards a light at distance `dist`
+    /// ([`super::tracer::Accel::any_sphere_hit_in`]); `AVX`: eight
+    /// candidates at a time when the pencil's positions are those of the
+    /// casters' spheres (as the tracer builds its pencils).
+    ///
+    /// # Safety
+    ///
+    /// With `AVX`, the CPU must support AVX2.
+    #[inline(always)]
+    unsafe fn spheres_block<const AVX: bool>(
+        &self,
+        pencil: &Pencil,
+        v: &Vector<f32>,
+        dist: f32,
+        lists: [&[u32]; 2],
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if AVX && pencil.spheres() <= self.casters.sphere_count() {
+            // SAFETY: the CPU has AVX2 (this function's contract); the
+            // lists' positions are below `pencil.spheres()`.
+            return unsafe { self.casters.any_sphere_hit_in_avx2(v, dist, lists) };
+        }
+        self.casters.any_sphere_hit_in::<Listing>(v, dist, lists)
     }
 }
 

@@ -372,6 +372,21 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         self.pencils.get(light)?.first()
     }
 
+    /// The first of light `light`'s wider pencils ([`Pencil::wider`])
+    /// that serves the shadow ray `v`, with the ray's candidate lists.
+    #[inline(always)]
+    pub(super) fn wider_light_lists(
+        &self,
+        light: usize,
+        v: &Vector<R>,
+    ) -> Option<(&Pencil, [&[u32]; 2])> {
+        let [_, wider @ ..] = self.pencils.get(light)?.as_slice() else {
+            return None;
+        };
+        let (o, d) = origin_direction(v);
+        wider_serving(wider, o, d)
+    }
+
     /// [`FastTracer::shadowed_towards_with`] of a ray that the light's
     /// first pencil ([`FastTracer::light_pencil`]) does not serve: through
     /// a wider pencil that serves it, else the trees.
@@ -386,11 +401,8 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         v: &Vector<R>,
         dist: R,
     ) -> bool {
-        if let Some([_, wider @ ..]) = self.pencils.get(light).map(Vec::as_slice) {
-            let (o, d) = origin_direction(v);
-            if let Some(c) = serving(wider, o, d) {
-                return self.casters.any_hit_in::<K>(v, dist, c);
-            }
+        if let Some((_, c)) = self.wider_light_lists(light, v) {
+            return self.casters.any_hit_in::<K>(v, dist, c);
         }
         self.casters.any_hit_with::<K, AVX>(v, dist)
     }
@@ -596,12 +608,12 @@ fn is_mirror<R: Real>(o: &Object<R>) -> bool {
     matches!(o.shape, Shape::Plane { .. }) && o.max_ref > 0 && o.rr > R::ZERO
 }
 
-/// The candidates of the first of `pencils` that serves the ray with
-/// origin `o` and direction `d` (out of line: most rays are served by a
-/// light's first pencil, which is tested inline).
+/// The first of `pencils` that serves the ray with origin `o` and
+/// direction `d`, with its candidates (out of line: most rays are served
+/// by a light's first pencil, which is tested inline).
 #[inline(never)]
-fn serving(pencils: &[Pencil], o: [f64; 3], d: [f64; 3]) -> Option<[&[u32]; 2]> {
-    pencils.iter().find_map(|p| p.candidates(o, d))
+fn wider_serving(pencils: &[Pencil], o: [f64; 3], d: [f64; 3]) -> Option<(&Pencil, [&[u32]; 2])> {
+    pencils.iter().find_map(|p| Some((p, p.candidates(o, d)?)))
 }
 
 /// A ray's origin and direction in `f64`.

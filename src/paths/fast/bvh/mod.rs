@@ -236,16 +236,57 @@ impl<F: FnMut(usize, usize) -> Visit> LeafVisitor for LeafFn<F> {
 }
 
 /// The per-ray values of a traversal.
+///
+/// A box grown by `pad` is tested as it is: its slab `[lo - pad, hi +
+/// pad]` along axis `a` is entered at `(lo - (o + pad)) / d` and left at
+/// `(hi - (o - pad)) / d` (`o ± pad` once per ray, not once per box), and
+/// the bounds on `t` of the module doc are folded into two per-ray values:
+///
+/// - a box is behind the origin when its exit `t_far` is below
+///   `-t_abs (1 + 2·T_REL)`, less than `-t_abs / (1 - T_REL)`, where the
+///   module doc's upper bound `t_far (1 - T_REL) + t_abs` of a hit's `t`
+///   is `<= 0` (so this skips a subset of what that bound skips);
+/// - the lower bound of a hit's `t` is `t_near (1 - T_REL) - t_abs`, the
+///   module doc's bound for `t_near >= 0`; for `t_near < 0` it is below
+///   zero, and so below every valid `t` (`t > 0`), as a lower bound must
+///   be (the order it gives the boxes is still the order of `t_near`).
+///
+/// The `f64` roundings of these operations (a few units of `2^-53` of the
+/// coordinates and of `t`) lie far inside the margins they are compared
+/// with: the boxes' outward rounding by `1e-12` of their coordinates,
+/// the `8u(D + R_max)` in `pad` and the relative `T_REL` on `t`.
 #[derive(Debug, Clone, Copy)]
 pub struct RayBounds {
-    o: [f64; 3],
+    /// `o + pad` and `o - pad`: the slabs' entry and exit are measured
+    /// from these.
+    lo_o: [f64; 3],
+    hi_o: [f64; 3],
     d: [f64; 3],
     inv: [f64; 3],
-    pad: f64,
     t_abs: f64,
+    /// `-t_abs (1 + 2·T_REL)`: a box whose exit is below it is behind the
+    /// origin.
+    far_min: f64,
     /// Some component of `d` is zero: [`Bvh::entry_of`] takes its other
     /// branch, so the four-lane test is not used.
     any_zero: bool,
+}
+
+impl RayBounds {
+    /// The values for origin `o`, direction `d`, boxes grown by `pad` and
+    /// the absolute margin `t_abs` on `t`.
+    #[inline(always)]
+    fn new(o: [f64; 3], d: [f64; 3], pad: f64, t_abs: f64) -> RayBounds {
+        RayBounds {
+            lo_o: o.map(|x| x + pad),
+            hi_o: o.map(|x| x - pad),
+            d,
+            inv: d.map(|x| if x != 0.0 { 1.0 / x } else { 0.0 }),
+            t_abs,
+            far_min: -(t_abs * (1.0 + 2.0 * T_REL)),
+            any_zero: d.contains(&0.0),
+        }
+    }
 }
 
 /// Relative margin on `t` (covers `|v|` off unit length and the relative
@@ -400,19 +441,8 @@ impl Bvh {
             // the smaller one, so this bounds the exact expression.
             let pad = (self.region_err0 + self.region_err_eta * eta) * self.region_inv_den
                 + self.region_pad_extra;
-            let mut inv = [0.0; 3];
-            for a in 0..3 {
-                inv[a] = if d[a] != 0.0 { 1.0 / d[a] } else { 0.0 };
-            }
             if pad.is_finite() && self.region_t_abs.is_finite() {
-                return Some(RayBounds {
-                    o,
-                    d,
-                    inv,
-                    pad,
-                    t_abs: self.region_t_abs,
-                    any_zero: d.contains(&0.0),
-                });
+                return Some(RayBounds::new(o, d, pad, self.region_t_abs));
             }
         }
         let u = self.unit_roundoff;
@@ -422,24 +452,10 @@ impl Bvh {
         let pad = err / ((self.r_min * self.r_min + err).sqrt() + self.r_min)
             + 8.0 * u * (dmax + self.r_max);
         let t_abs = 32.0 * u * (dmax + self.r_max);
-        let mut inv = [0.0; 3];
-        for a in 0..3 {
-            if !o[a].is_finite() {
-                return None;
-            }
-            inv[a] = if d[a] != 0.0 { 1.0 / d[a] } else { 0.0 };
-        }
-        if !(pad.is_finite() && t_abs.is_finite()) {
+        if !(o.iter().all(|x| x.is_finite()) && pad.is_finite() && t_abs.is_finite()) {
             return None;
         }
-        Some(RayBounds {
-            o,
-            d,
-            inv,
-            pad,
-            t_abs,
-            any_zero: d.contains(&0.0),
-        })
+        Some(RayBounds::new(o, d, pad, t_abs))
     }
 
     /// Visits the items of every leaf whose box may hold a sphere with a
@@ -637,21 +653,22 @@ impl Bvh {
 
     /// `None` only when no sphere under `node` can have a valid `t`
     /// (`t > 0`, `t <= limit`); otherwise a lower bound of such a `t`
-    /// (NaN counts as no bound: it never exceeds a limit).
+    /// (NaN counts as no bound: it never exceeds a limit). The box is
+    /// grown by the ray's `pad` and its `t` bounded as [`RayBounds`]
+    /// describes.
     #[inline(always)]
     fn entry_of(node: &Node, rb: &RayBounds, limit: f64) -> Option<f64> {
         let mut t_near = f64::NEG_INFINITY;
         let mut t_far = f64::INFINITY;
         for a in 0..3 {
-            let lo = node.lo[a] - rb.pad;
-            let hi = node.hi[a] + rb.pad;
             if rb.d[a] == 0.0 {
-                if rb.o[a] < lo || rb.o[a] > hi {
+                // `o` outside `[lo - pad, hi + pad]`.
+                if node.lo[a] > rb.lo_o[a] || node.hi[a] < rb.hi_o[a] {
                     return None;
                 }
             } else {
-                let t1 = (lo - rb.o[a]) * rb.inv[a];
-                let t2 = (hi - rb.o[a]) * rb.inv[a];
+                let t1 = (node.lo[a] - rb.lo_o[a]) * rb.inv[a];
+                let t2 = (node.hi[a] - rb.hi_o[a]) * rb.inv[a];
                 let (a1, a2) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
                 if a1 > t_near {
                     t_near = a1;
@@ -661,22 +678,10 @@ impl Bvh {
                 }
             }
         }
-        if t_near > t_far {
+        if t_near > t_far || t_far < rb.far_min {
             return None;
         }
-        let upper = if t_far >= 0.0 {
-            t_far * (1.0 + T_REL)
-        } else {
-            t_far * (1.0 - T_REL)
-        } + rb.t_abs;
-        if upper <= 0.0 {
-            return None;
-        }
-        let lower = if t_near >= 0.0 {
-            t_near * (1.0 - T_REL)
-        } else {
-            t_near * (1.0 + T_REL)
-        } - rb.t_abs;
+        let lower = t_near * (1.0 - T_REL) - rb.t_abs;
         if lower > limit {
             None
         } else {
@@ -693,7 +698,8 @@ impl Bvh {
 /// which are `a < b ? a : b` and `a > b ? a : b` exactly (NaN and signed
 /// zeros included): `t1 < t2 ? t1 : t2` is `min(t1, t2)`,
 /// `t1 < t2 ? t2 : t1` is `max(t2, t1)`, `a1 > t_near ? a1 : t_near` is
-/// `max(a1, t_near)` and `a2 < t_far ? a2 : t_far` is `min(a2, t_far)`.
+/// `max(a1, t_near)` and `a2 < t_far ? a2 : t_far` is `min(a2, t_far)`;
+/// `cmpltpd` and `cmpgtpd` are `<` and `>` (false on NaN).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn entry4(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
@@ -701,39 +707,33 @@ fn entry4(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
     // SAFETY: SSE2 is part of x86_64; the loads read two `f64` of
     // `[f64; 4]` arrays (at offsets 0 and 2), the stores write two.
     unsafe {
-        let pad = _mm_set1_pd(rb.pad);
-        let zero = _mm_setzero_pd();
-        let plus = _mm_set1_pd(1.0 + T_REL);
-        let minus = _mm_set1_pd(1.0 - T_REL);
+        let shrink = _mm_set1_pd(1.0 - T_REL);
         let t_abs = _mm_set1_pd(rb.t_abs);
+        let far_min = _mm_set1_pd(rb.far_min);
         let limit = _mm_set1_pd(limit);
-        // `x >= 0 ? x * p : x * q` as a select of the factor.
-        let select =
-            |m: __m128d, p: __m128d, q: __m128d| _mm_or_pd(_mm_and_pd(m, p), _mm_andnot_pd(m, q));
         let mut out = [0.0f64; 4];
         let mut reject = 0;
         for half in [0, 2] {
             let mut t_near = _mm_set1_pd(f64::NEG_INFINITY);
             let mut t_far = _mm_set1_pd(f64::INFINITY);
             for a in 0..3 {
-                let o = _mm_set1_pd(rb.o[a]);
+                let lo_o = _mm_set1_pd(rb.lo_o[a]);
+                let hi_o = _mm_set1_pd(rb.hi_o[a]);
                 let inv = _mm_set1_pd(rb.inv[a]);
-                let lo = _mm_sub_pd(_mm_loadu_pd(q.lo[a][half..].as_ptr()), pad);
-                let hi = _mm_add_pd(_mm_loadu_pd(q.hi[a][half..].as_ptr()), pad);
-                let t1 = _mm_mul_pd(_mm_sub_pd(lo, o), inv);
-                let t2 = _mm_mul_pd(_mm_sub_pd(hi, o), inv);
+                let lo = _mm_loadu_pd(q.lo[a][half..].as_ptr());
+                let hi = _mm_loadu_pd(q.hi[a][half..].as_ptr());
+                let t1 = _mm_mul_pd(_mm_sub_pd(lo, lo_o), inv);
+                let t2 = _mm_mul_pd(_mm_sub_pd(hi, hi_o), inv);
                 let a1 = _mm_min_pd(t1, t2);
                 let a2 = _mm_max_pd(t2, t1);
                 t_near = _mm_max_pd(a1, t_near);
                 t_far = _mm_min_pd(a2, t_far);
             }
-            let far_pos = _mm_cmpge_pd(t_far, zero);
-            let upper = _mm_add_pd(_mm_mul_pd(t_far, select(far_pos, plus, minus)), t_abs);
-            let near_pos = _mm_cmpge_pd(t_near, zero);
-            let lower = _mm_sub_pd(_mm_mul_pd(t_near, select(near_pos, minus, plus)), t_abs);
-            // Rejected: `t_near > t_far`, `upper <= 0`, `lower > limit`.
+            let lower = _mm_sub_pd(_mm_mul_pd(t_near, shrink), t_abs);
+            // Rejected: `t_near > t_far`, `t_far < far_min`,
+            // `lower > limit`.
             let r = _mm_or_pd(
-                _mm_or_pd(_mm_cmpgt_pd(t_near, t_far), _mm_cmple_pd(upper, zero)),
+                _mm_or_pd(_mm_cmpgt_pd(t_near, t_far), _mm_cmplt_pd(t_far, far_min)),
                 _mm_cmpgt_pd(lower, limit),
             );
             reject |= (_mm_movemask_pd(r) as u32) << half;
@@ -745,8 +745,8 @@ fn entry4(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
 
 /// [`entry4`] in 256-bit registers: the same operations on the same
 /// values in the same lanes (`vminpd`/`vmaxpd` are `minpd`/`maxpd` lane
-/// for lane; the ordered comparisons give `false` on NaN as `cmpgepd`,
-/// `cmpgtpd` and `cmplepd` do), so the same results.
+/// for lane; the ordered comparisons give `false` on NaN as `cmpltpd`
+/// and `cmpgtpd` do), so the same results.
 ///
 /// # Safety
 ///
@@ -756,18 +756,14 @@ fn entry4(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
 #[inline]
 unsafe fn entry4_avx(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
     use std::arch::x86_64::*;
-    let pad = _mm256_set1_pd(rb.pad);
-    let zero = _mm256_setzero_pd();
-    let plus = _mm256_set1_pd(1.0 + T_REL);
-    let minus = _mm256_set1_pd(1.0 - T_REL);
+    let shrink = _mm256_set1_pd(1.0 - T_REL);
     let t_abs = _mm256_set1_pd(rb.t_abs);
-    let select = |m: __m256d, p: __m256d, q: __m256d| {
-        _mm256_or_pd(_mm256_and_pd(m, p), _mm256_andnot_pd(m, q))
-    };
+    let far_min = _mm256_set1_pd(rb.far_min);
     let mut t_near = _mm256_set1_pd(f64::NEG_INFINITY);
     let mut t_far = _mm256_set1_pd(f64::INFINITY);
     for a in 0..3 {
-        let o = _mm256_set1_pd(rb.o[a]);
+        let lo_o = _mm256_set1_pd(rb.lo_o[a]);
+        let hi_o = _mm256_set1_pd(rb.hi_o[a]);
         let inv = _mm256_set1_pd(rb.inv[a]);
         // SAFETY: four `f64` of a `[f64; 4]`.
         let (lo, hi) = unsafe {
@@ -776,23 +772,18 @@ unsafe fn entry4_avx(q: &Quad, rb: &RayBounds, limit: f64) -> ([f64; 4], u32) {
                 _mm256_loadu_pd(q.hi[a].as_ptr()),
             )
         };
-        let lo = _mm256_sub_pd(lo, pad);
-        let hi = _mm256_add_pd(hi, pad);
-        let t1 = _mm256_mul_pd(_mm256_sub_pd(lo, o), inv);
-        let t2 = _mm256_mul_pd(_mm256_sub_pd(hi, o), inv);
+        let t1 = _mm256_mul_pd(_mm256_sub_pd(lo, lo_o), inv);
+        let t2 = _mm256_mul_pd(_mm256_sub_pd(hi, hi_o), inv);
         let a1 = _mm256_min_pd(t1, t2);
         let a2 = _mm256_max_pd(t2, t1);
         t_near = _mm256_max_pd(a1, t_near);
         t_far = _mm256_min_pd(a2, t_far);
     }
-    let far_pos = _mm256_cmp_pd::<_CMP_GE_OQ>(t_far, zero);
-    let upper = _mm256_add_pd(_mm256_mul_pd(t_far, select(far_pos, plus, minus)), t_abs);
-    let near_pos = _mm256_cmp_pd::<_CMP_GE_OQ>(t_near, zero);
-    let lower = _mm256_sub_pd(_mm256_mul_pd(t_near, select(near_pos, minus, plus)), t_abs);
+    let lower = _mm256_sub_pd(_mm256_mul_pd(t_near, shrink), t_abs);
     let reject = _mm256_or_pd(
         _mm256_or_pd(
             _mm256_cmp_pd::<_CMP_GT_OQ>(t_near, t_far),
-            _mm256_cmp_pd::<_CMP_LE_OQ>(upper, zero),
+            _mm256_cmp_pd::<_CMP_LT_OQ>(t_far, far_min),
         ),
         _mm256_cmp_pd::<_CMP_GT_OQ>(lower, _mm256_set1_pd(limit)),
     );

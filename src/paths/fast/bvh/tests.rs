@@ -75,14 +75,7 @@ fn four_lane_test_is_the_scalar_test() {
         } else {
             [0.0; 3].map(|_| next() * 300.0 - 150.0)
         };
-        let rb = RayBounds {
-            o,
-            d,
-            inv: d.map(|v| 1.0 / v),
-            pad: [0.0, 1e-6, 0.5][k % 3],
-            t_abs: [0.0, 1e-5][k % 2],
-            any_zero: false,
-        };
+        let rb = RayBounds::new(o, d, [0.0, 1e-6, 0.5][k % 3], [0.0, 1e-5][k % 2]);
         let limit = [f64::INFINITY, next() * 100.0, -1.0, 0.0][k % 4];
         let (lowers, accept) = entry4(&quad, &rb, limit);
         #[cfg(target_arch = "x86_64")]
@@ -365,4 +358,73 @@ fn a_tree_deeper_than_the_stack_is_walked_whole() {
         );
         assert!(want.iter().all(|w| got.binary_search(w).is_ok()), "{dir:?}");
     }
+}
+
+/// The listing's sphere test in `f32` (`Sphere::Intersect`): the valid
+/// `t` of ray `(o, d)` against the ball, if any.
+fn listing_t(b: &Ball, o: [f32; 3], d: [f32; 3]) -> Option<f32> {
+    let c = b.center.map(|x| x as f32);
+    let r = b.radius as f32;
+    let oc = [c[0] - o[0], c[1] - o[1], c[2] - o[2]];
+    let tpp = (oc[0] * d[0] + oc[1] * d[1]) + oc[2] * d[2];
+    let tdc2 = r * r - (((oc[0] * oc[0] + oc[1] * oc[1]) + oc[2] * oc[2]) - tpp * tpp);
+    if !(tdc2 > 0.0) {
+        return None;
+    }
+    let s = tdc2.sqrt();
+    let t = if tpp - s < tpp + s { tpp - s } else { tpp + s };
+    (t > 0.0).then_some(t)
+}
+
+/// Every sphere that the listing's `f32` test hits is in a leaf the
+/// traversal visits with the limit at that hit's `t` (the boxes grown by
+/// the ray's `pad`, entry and exit from `o ± pad`, the exit compared with
+/// `far_min`, the lower bound from `t_near` alone): for rays from among,
+/// on and far outside the spheres, in all directions, grazing ones
+/// included (aimed at a sphere's rim).
+#[test]
+fn the_traversal_visits_every_sphere_the_listing_hits() {
+    let mut rng = crate::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+    let mut next = move || rng.unit();
+    let balls: Vec<Ball> = (0..400)
+        .map(|_| Ball {
+            center: [0; 3].map(|_| next() * 2000.0 - 1000.0),
+            radius: 2.0 + next() * 120.0,
+        })
+        .collect();
+    let bvh = Bvh::new(&balls, 2f64.powi(-24), &[[0.0, -5000.0, 0.0]]);
+    let (mut hits, mut rays) = (0usize, 0usize);
+    for k in 0..6000 {
+        let scale = [1500.0, 1e5][k % 2];
+        let o: [f32; 3] = [0; 3].map(|_| ((next() * 2.0 - 1.0) * scale) as f32);
+        // Half the rays aimed at a point near some sphere's surface.
+        let aim = if k % 4 < 2 {
+            let b = &balls[k % balls.len()];
+            let w = [0; 3].map(|_| next() * 2.0 - 1.0);
+            let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            [0, 1, 2].map(|a| (b.center[a] + w[a] / n * b.radius) as f32)
+        } else {
+            [0; 3].map(|_| ((next() * 2.0 - 1.0) * 1000.0) as f32)
+        };
+        let v = [aim[0] - o[0], aim[1] - o[1], aim[2] - o[2]];
+        let n = ((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]).sqrt();
+        let d = v.map(|x| x / n);
+        let rb = bvh
+            .bounds(o.map(f64::from), d.map(f64::from))
+            .expect("bounds for a unit direction");
+        rays += 1;
+        for (i, b) in balls.iter().enumerate() {
+            let Some(t) = listing_t(b, o, d) else {
+                continue;
+            };
+            hits += 1;
+            let mut found = false;
+            bvh.traverse(&rb, f64::from(t), |item| {
+                found |= item as usize == i;
+                Visit::Continue
+            });
+            assert!(found, "ray {k}: sphere {i} at t = {t} skipped");
+        }
+    }
+    assert!(hits > rays, "{hits} hits of {rays} rays");
 }

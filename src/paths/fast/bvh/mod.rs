@@ -26,6 +26,7 @@
 //! bounds at all ([`Bvh::bounds`] returns `None`) and the caller tests
 //! every sphere.
 
+use std::mem::MaybeUninit;
 use std::ops::Range;
 
 use super::outliers::OUTLIER_FACTOR;
@@ -155,14 +156,15 @@ fn quad_of(nodes: &[Node], b: usize, quads: &mut Vec<Quad>) -> u32 {
 /// bound of its valid `t`, held as two arrays of 8-byte words (the
 /// entries are written and read a word at a time, so each read is served
 /// from the write before it; a 16-byte read of two narrower writes stalls
-/// the CPU). Initialised (to zeros) when made, so that an access needs
-/// no bookkeeping of which entries were written: the traversal reads
-/// only entries below its top, all written before, and each access is
-/// within the arrays (the traversal pushes only with four free entries).
+/// the CPU). Made uninitialised (zeroing its 1 KiB cost each ray about 35
+/// instructions): the traversal reads only entries below its top, each
+/// written before (the reads are `unsafe` for that reason), and each
+/// access is within the arrays (checked; the traversal pushes only with
+/// four free entries).
 struct Stack {
     /// `start << 32 | count`.
-    code: [u64; Stack::DEPTH],
-    lower: [f64; Stack::DEPTH],
+    code: [MaybeUninit<u64>; Stack::DEPTH],
+    lower: [MaybeUninit<f64>; Stack::DEPTH],
 }
 
 impl Stack {
@@ -171,32 +173,43 @@ impl Stack {
     #[inline(always)]
     fn new() -> Stack {
         Stack {
-            code: [0; Stack::DEPTH],
-            lower: [0.0; Stack::DEPTH],
+            code: [MaybeUninit::uninit(); Stack::DEPTH],
+            lower: [MaybeUninit::uninit(); Stack::DEPTH],
         }
     }
 
     /// Writes entry `k`.
     #[inline(always)]
     fn set(&mut self, k: usize, start: u32, count: u32, lower: f64) {
-        self.code[k] = (u64::from(start) << 32) | u64::from(count);
-        self.lower[k] = lower;
+        self.code[k] = MaybeUninit::new((u64::from(start) << 32) | u64::from(count));
+        self.lower[k] = MaybeUninit::new(lower);
     }
 
     /// Entry `k`.
+    ///
+    /// # Safety
+    ///
+    /// Entry `k` was written ([`Stack::set`], [`Stack::lift`]).
     #[inline(always)]
-    fn get(&self, k: usize) -> (u32, u32, f64) {
-        let code = self.code[k];
-        ((code >> 32) as u32, code as u32, self.lower[k])
+    unsafe fn get(&self, k: usize) -> (u32, u32, f64) {
+        // SAFETY: written (this function's contract).
+        let (code, lower) = unsafe { (self.code[k].assume_init(), self.lower[k].assume_init()) };
+        ((code >> 32) as u32, code as u32, lower)
     }
 
     /// The lower bound of entry `k`.
+    ///
+    /// # Safety
+    ///
+    /// As for [`Stack::get`].
     #[inline(always)]
-    fn lower(&self, k: usize) -> f64 {
-        self.lower[k]
+    unsafe fn lower(&self, k: usize) -> f64 {
+        // SAFETY: written (this function's contract).
+        unsafe { self.lower[k].assume_init() }
     }
 
-    /// Copies entry `k` to `k + 1`.
+    /// Copies entry `k` to `k + 1` (a copy of the words as they are: no
+    /// read of their values).
     #[inline(always)]
     fn lift(&mut self, k: usize) {
         self.code[k + 1] = self.code[k];
@@ -553,7 +566,10 @@ impl Bvh {
                     return;
                 }
                 top -= 1;
-                let (start, count, lower) = stack.get(top);
+                // SAFETY: the entries below the top were written (by
+                // `set` above and in `push_children`, or moved up by its
+                // `lift` from written ones).
+                let (start, count, lower) = unsafe { stack.get(top) };
                 if lower > limit {
                     continue;
                 }
@@ -613,7 +629,8 @@ impl Bvh {
         for (c, &lower) in lowers.iter().enumerate() {
             if accept & (1 << c) != 0 {
                 let mut j = top;
-                while j > base && stack.lower(j - 1) < lower {
+                // SAFETY: `j - 1` is below the top, so written.
+                while j > base && unsafe { stack.lower(j - 1) } < lower {
                     stack.lift(j - 1);
                     j -= 1;
                 }

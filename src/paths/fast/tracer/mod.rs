@@ -552,11 +552,17 @@ impl TreeIsa {
     }
 }
 
-/// Takes `(t, i)` as the new closest hit if `t` is valid and smaller, or
-/// equal with a smaller index.
+/// Takes `(t, i)` as the new closest hit if `t` is valid (`0 < t <
+/// NO_INTERSECTION`) and smaller, or equal with a smaller index. `best.0`
+/// is `NO_INTERSECTION` or a valid `t` (every caller starts from
+/// `NO_INTERSECTION`), so `t < best.0` bounds `t` above by itself and
+/// `t < NO_INTERSECTION` is needed on a tie only: written beside
+/// `t > 0`, the two bounds became a classification of `t`'s bits (about
+/// 20 instructions for each plane and each sphere hit).
 #[inline(always)]
 fn better<R: Real>(best: &mut (R, u32), t: R, i: u32) -> bool {
-    if t > R::ZERO && t < R::NO_INTERSECTION && (t < best.0 || (t == best.0 && i < best.1)) {
+    debug_assert!(!(best.0 > R::NO_INTERSECTION));
+    if t > R::ZERO && (t < best.0 || (t == best.0 && i < best.1 && t < R::NO_INTERSECTION)) {
         *best = (t, i);
         true
     } else {

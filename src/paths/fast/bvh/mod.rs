@@ -65,10 +65,10 @@ struct Node {
 struct Quad {
     lo: [[f64; 4]; 3],
     hi: [[f64; 4]; 3],
-    /// Per child: a leaf's first item, or the index of the child's quad.
-    start: [u32; 4],
-    /// Per child: a leaf's number of items; 0 for a quad.
-    count: [u32; 4],
+    /// Per child, as the traversal's stack holds it ([`Stack::set_code`]):
+    /// `start << 32 | count`, `start` a leaf's first item or the index of
+    /// the child's quad, `count` a leaf's number of items or 0 for a quad.
+    code: [u64; 4],
     /// Bit `c` set: child `c` exists (the children are `0 .. n`).
     used: u32,
     /// The items under this quad: `items[first .. end]`.
@@ -80,8 +80,7 @@ impl Quad {
     const EMPTY: Quad = Quad {
         lo: [[f64::INFINITY; 4]; 3],
         hi: [[f64::NEG_INFINITY; 4]; 3],
-        start: [0; 4],
-        count: [0; 4],
+        code: [0; 4],
         used: 0,
         first: u32::MAX,
         end: 0,
@@ -93,9 +92,21 @@ impl Quad {
         Node {
             lo: [self.lo[0][c], self.lo[1][c], self.lo[2][c]],
             hi: [self.hi[0][c], self.hi[1][c], self.hi[2][c]],
-            start: self.start[c],
-            count: self.count[c] as u16,
+            start: self.start(c),
+            count: self.count(c) as u16,
         }
+    }
+
+    /// Child `c`'s first item (a leaf) or quad index.
+    #[inline(always)]
+    fn start(&self, c: usize) -> u32 {
+        (self.code[c] >> 32) as u32
+    }
+
+    /// Child `c`'s number of items (a leaf), or 0 (a quad).
+    #[inline(always)]
+    fn count(&self, c: usize) -> u32 {
+        self.code[c] as u32
     }
 }
 
@@ -136,12 +147,11 @@ fn quad_of(nodes: &[Node], b: usize, quads: &mut Vec<Quad>) -> u32 {
         }
         q.used |= 1 << slot;
         let (first, end) = if node.count > 0 {
-            q.start[slot] = node.start;
-            q.count[slot] = u32::from(node.count);
+            q.code[slot] = (u64::from(node.start) << 32) | u64::from(node.count);
             (node.start, node.start + u32::from(node.count))
         } else {
             let k = quad_of(nodes, c, quads);
-            q.start[slot] = k;
+            q.code[slot] = u64::from(k) << 32;
             (quads[k as usize].first, quads[k as usize].end)
         };
         q.first = q.first.min(first);
@@ -181,7 +191,14 @@ impl Stack {
     /// Writes entry `k`.
     #[inline(always)]
     fn set(&mut self, k: usize, start: u32, count: u32, lower: f64) {
-        self.code[k] = MaybeUninit::new((u64::from(start) << 32) | u64::from(count));
+        self.set_code(k, (u64::from(start) << 32) | u64::from(count), lower);
+    }
+
+    /// Writes entry `k` with its `start` and `count` as one word, `start
+    /// << 32 | count`.
+    #[inline(always)]
+    fn set_code(&mut self, k: usize, code: u64, lower: f64) {
+        self.code[k] = MaybeUninit::new(code);
         self.lower[k] = MaybeUninit::new(lower);
     }
 
@@ -634,7 +651,7 @@ impl Bvh {
                     stack.lift(j - 1);
                     j -= 1;
                 }
-                stack.set(j, quad.start[c], quad.count[c], lower);
+                stack.set_code(j, quad.code[c], lower);
                 top += 1;
             }
         }
@@ -660,10 +677,10 @@ impl Bvh {
             if quad.used & (1 << c) == 0 {
                 continue;
             }
-            if quad.count[c] > 0 {
-                visit(quad.start[c] as usize, quad.count[c] as usize);
+            if quad.count(c) > 0 {
+                visit(quad.start(c) as usize, quad.count(c) as usize);
             } else {
-                self.visit_quad(quad.start[c] as usize, visit);
+                self.visit_quad(quad.start(c) as usize, visit);
             }
         }
     }

@@ -327,8 +327,8 @@ fn a_tree_deeper_than_the_stack_is_walked_whole() {
     fn depth(bvh: &Bvh, q: usize) -> usize {
         let quad = &bvh.quads[q];
         1 + (0..4)
-            .filter(|&c| quad.used & (1 << c) != 0 && quad.count[c] == 0)
-            .map(|c| depth(bvh, quad.start[c] as usize))
+            .filter(|&c| quad.used & (1 << c) != 0 && quad.count(c) == 0)
+            .map(|c| depth(bvh, quad.start(c) as usize))
             .max()
             .unwrap_or(0)
     }

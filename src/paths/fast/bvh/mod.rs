@@ -555,20 +555,22 @@ impl Bvh {
         }
         let root = &self.nodes[0];
         let mut stack = Stack::new();
-        if root.count > 0 {
+        let mut top = if root.count > 0 {
             // A root leaf: its box test, then its visit as a leaf entry.
             let Some(lower) = Self::entry_of(root, rb, limit) else {
                 return;
             };
             stack.set(0, root.start, u32::from(root.count), lower);
+            1
         } else {
             // An inner root is quad 0, entered without a test of the
-            // root's box: the rays traced from among the spheres start
+            // root's box (the rays traced from among the spheres start
             // inside it, and the quad's tests of the root's children are
-            // the ones that skip (testing less never skips a leaf).
-            stack.set(0, 0, 0, f64::NEG_INFINITY);
-        }
-        let mut top = 1usize;
+            // the ones that skip: testing less never skips a leaf) and
+            // without a trip through the stack: its children are pushed
+            // at once.
+            Self::push_children::<AVX>(&self.quads[0], rb, limit, &mut stack, 0)
+        };
         // Items of a subtree visited without tests, a leaf's worth at a
         // time (when the stack is full: deeper than any tree built here,
         // but safe anyway); the one place that calls `visit`.

@@ -188,29 +188,48 @@ impl Stack {
         }
     }
 
-    /// Writes entry `k`.
+    /// Writes entry `k` (checked).
     #[inline(always)]
     fn set(&mut self, k: usize, start: u32, count: u32, lower: f64) {
-        self.set_code(k, (u64::from(start) << 32) | u64::from(count), lower);
+        assert!(k < Stack::DEPTH);
+        // SAFETY: `k` is within the arrays (checked above).
+        unsafe { self.set_code(k, (u64::from(start) << 32) | u64::from(count), lower) };
     }
 
     /// Writes entry `k` with its `start` and `count` as one word, `start
     /// << 32 | count`.
+    ///
+    /// # Safety
+    ///
+    /// `k < Stack::DEPTH` (not checked: the traversal's pushes are within
+    /// the four free entries it makes sure of).
     #[inline(always)]
-    fn set_code(&mut self, k: usize, code: u64, lower: f64) {
-        self.code[k] = MaybeUninit::new(code);
-        self.lower[k] = MaybeUninit::new(lower);
+    unsafe fn set_code(&mut self, k: usize, code: u64, lower: f64) {
+        debug_assert!(k < Stack::DEPTH);
+        // SAFETY: `k` is within the arrays (this function's contract).
+        unsafe {
+            *self.code.get_unchecked_mut(k) = MaybeUninit::new(code);
+            *self.lower.get_unchecked_mut(k) = MaybeUninit::new(lower);
+        }
     }
 
     /// Entry `k`.
     ///
     /// # Safety
     ///
-    /// Entry `k` was written ([`Stack::set`], [`Stack::lift`]).
+    /// `k < Stack::DEPTH`, and entry `k` was written ([`Stack::set`],
+    /// [`Stack::set_code`], [`Stack::lift`]).
     #[inline(always)]
     unsafe fn get(&self, k: usize) -> (u32, u32, f64) {
-        // SAFETY: written (this function's contract).
-        let (code, lower) = unsafe { (self.code[k].assume_init(), self.lower[k].assume_init()) };
+        debug_assert!(k < Stack::DEPTH);
+        // SAFETY: within the arrays and written (this function's
+        // contract).
+        let (code, lower) = unsafe {
+            (
+                self.code.get_unchecked(k).assume_init(),
+                self.lower.get_unchecked(k).assume_init(),
+            )
+        };
         ((code >> 32) as u32, code as u32, lower)
     }
 
@@ -221,16 +240,26 @@ impl Stack {
     /// As for [`Stack::get`].
     #[inline(always)]
     unsafe fn lower(&self, k: usize) -> f64 {
-        // SAFETY: written (this function's contract).
-        unsafe { self.lower[k].assume_init() }
+        debug_assert!(k < Stack::DEPTH);
+        // SAFETY: within the array and written (this function's contract).
+        unsafe { self.lower.get_unchecked(k).assume_init() }
     }
 
     /// Copies entry `k` to `k + 1` (a copy of the words as they are: no
     /// read of their values).
+    ///
+    /// # Safety
+    ///
+    /// `k + 1 < Stack::DEPTH`.
     #[inline(always)]
-    fn lift(&mut self, k: usize) {
-        self.code[k + 1] = self.code[k];
-        self.lower[k + 1] = self.lower[k];
+    unsafe fn lift(&mut self, k: usize) {
+        debug_assert!(k + 1 < Stack::DEPTH);
+        // SAFETY: `k` and `k + 1` are within the arrays (this function's
+        // contract).
+        unsafe {
+            *self.code.get_unchecked_mut(k + 1) = *self.code.get_unchecked(k);
+            *self.lower.get_unchecked_mut(k + 1) = *self.lower.get_unchecked(k);
+        }
     }
 }
 
@@ -569,7 +598,9 @@ impl Bvh {
             // the ones that skip: testing less never skips a leaf) and
             // without a trip through the stack: its children are pushed
             // at once.
-            Self::push_children::<AVX>(&self.quads[0], rb, limit, &mut stack, 0)
+            // SAFETY: the stack is empty, `Stack::DEPTH >= 4` free
+            // entries.
+            unsafe { Self::push_children::<AVX>(&self.quads[0], rb, limit, &mut stack, 0) }
         };
         // Items of a subtree visited without tests, a leaf's worth at a
         // time (when the stack is full: deeper than any tree built here,
@@ -585,9 +616,10 @@ impl Bvh {
                     return;
                 }
                 top -= 1;
-                // SAFETY: the entries below the top were written (by
-                // `set` above and in `push_children`, or moved up by its
-                // `lift` from written ones).
+                // SAFETY: the top never exceeds `Stack::DEPTH` (pushes only
+                // with four free entries), and the entries below it were
+                // written (by `set` above and in `push_children`, or moved
+                // up by its `lift` from written ones).
                 let (start, count, lower) = unsafe { stack.get(top) };
                 if lower > limit {
                     continue;
@@ -599,7 +631,9 @@ impl Bvh {
                     if top + 4 > Stack::DEPTH {
                         untested = quad.first..quad.end;
                     } else {
-                        top = Self::push_children::<AVX>(quad, rb, limit, &mut stack, top);
+                        // SAFETY: four free entries (checked above).
+                        top =
+                            unsafe { Self::push_children::<AVX>(quad, rb, limit, &mut stack, top) };
                     }
                     continue;
                 }
@@ -617,10 +651,13 @@ impl Bvh {
     }
 
     /// Pushes the children of `quad` that may hold a valid `t` onto
-    /// `stack` above `top` (at least four free entries), the nearest on
-    /// top; the new top.
+    /// `stack` above `top`, the nearest on top; the new top.
+    ///
+    /// # Safety
+    ///
+    /// At least four free entries: `top + 4 <= Stack::DEPTH`.
     #[inline(always)]
-    fn push_children<const AVX: bool>(
+    unsafe fn push_children<const AVX: bool>(
         quad: &Quad,
         rb: &RayBounds,
         limit: f64,
@@ -648,12 +685,14 @@ impl Bvh {
         for (c, &lower) in lowers.iter().enumerate() {
             if accept & (1 << c) != 0 {
                 let mut j = top;
-                // SAFETY: `j - 1` is below the top, so written.
+                // SAFETY (here and below): `base <= j <= top < base + 4 <=
+                // Stack::DEPTH` (this function's contract; at most four
+                // pushes), and `j - 1` is below the top, so written.
                 while j > base && unsafe { stack.lower(j - 1) } < lower {
-                    stack.lift(j - 1);
+                    unsafe { stack.lift(j - 1) };
                     j -= 1;
                 }
-                stack.set_code(j, quad.code[c], lower);
+                unsafe { stack.set_code(j, quad.code[c], lower) };
                 top += 1;
             }
         }

@@ -67,7 +67,17 @@ impl<R: FastReal> LeafSpheres<R> {
     #[inline(always)]
     fn leaf_t(&self, first: usize, v: &Vector<R>) -> [R; Bvh::LEAF] {
         const N: usize = Bvh::LEAF;
-        let lane = |a: &[R]| -> [R; N] { a[first..first + N].try_into().unwrap() };
+        // One check for the four arrays, which `new` fills together (so
+        // they have one length) and nothing changes after.
+        assert!(first + N <= self.x.len());
+        let lane = |a: &[R]| -> [R; N] {
+            debug_assert_eq!(a.len(), self.x.len());
+            // SAFETY: `first + N <= a.len()` (checked above for `x`, whose
+            // length `a` has).
+            unsafe { a.get_unchecked(first..first + N) }
+                .try_into()
+                .unwrap()
+        };
         let (x, y, z, r2) = (lane(&self.x), lane(&self.y), lane(&self.z), lane(&self.r2));
         let mut t = [R::NO_INTERSECTION; N];
         for k in 0..N {

@@ -368,12 +368,13 @@ fn listing_t(b: &Ball, o: [f32; 3], d: [f32; 3]) -> Option<f32> {
     let oc = [c[0] - o[0], c[1] - o[1], c[2] - o[2]];
     let tpp = (oc[0] * d[0] + oc[1] * d[1]) + oc[2] * d[2];
     let tdc2 = r * r - (((oc[0] * oc[0] + oc[1] * oc[1]) + oc[2] * oc[2]) - tpp * tpp);
-    if !(tdc2 > 0.0) {
-        return None;
+    if tdc2 > 0.0 {
+        let s = tdc2.sqrt();
+        let t = if tpp - s < tpp + s { tpp - s } else { tpp + s };
+        (t > 0.0).then_some(t)
+    } else {
+        None
     }
-    let s = tdc2.sqrt();
-    let t = if tpp - s < tpp + s { tpp - s } else { tpp + s };
-    (t > 0.0).then_some(t)
 }
 
 /// Every sphere that the listing's `f32` test hits is in a leaf the

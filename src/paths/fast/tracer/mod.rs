@@ -561,7 +561,7 @@ impl TreeIsa {
 /// 20 instructions for each plane and each sphere hit).
 #[inline(always)]
 fn better<R: Real>(best: &mut (R, u32), t: R, i: u32) -> bool {
-    debug_assert!(!(best.0 > R::NO_INTERSECTION));
+    debug_assert!(best.0 <= R::NO_INTERSECTION);
     if t > R::ZERO && (t < best.0 || (t == best.0 && i < best.1 && t < R::NO_INTERSECTION)) {
         *best = (t, i);
         true

@@ -214,7 +214,7 @@ fn fast<R: FastReal, K: Kernel<R>>(
 ) -> Result<(RunSummary, Option<Vec<u8>>), RayTraceError> {
     let (width, height) = scene.render.resolution();
     let (width, height) = (width as usize, height as usize);
-    let tracer = FastTracer::<R, K>::new(&scene.world()).for_image(width, height);
+    let tracer = FastTracer::<R, K>::new_for_image(&scene.world(), width, height);
     let prepare = Prepare::for_settings(&scene.render);
     // A uniform picture is not traced ([`Tracer::uniform`]): no workers.
     let threads = if tracer.uniform().is_some() {

@@ -27,14 +27,15 @@ pub(super) fn read_plain(src: &str) -> Option<FileScene> {
         return Some(head);
     };
     let (one, two) = src.split_at(second);
-    let (headers_one, headers_two) = (headers(one), headers(two));
-    let read_two = || read_direct(two, second, Part::Objects, headers_two);
+    // The second piece's thread is started first, and counts its own
+    // headers: this one counts both meanwhile.
+    let read_two = || read_direct(two, second, Part::Objects, headers(two));
     let (one, two) = std::thread::scope(|s| {
         // Without a thread (a limit on threads or memory), on this one.
         let thread = std::thread::Builder::new().spawn_scoped(s, read_two);
         // Room for all the file's objects: the second piece's are
         // appended.
-        let one = read_direct(one, 0, Part::Head, headers_one + headers_two);
+        let one = read_direct(one, 0, Part::Head, headers(one) + headers(two));
         let two = match thread {
             Ok(thread) => thread.join().ok().flatten(),
             Err(_) => read_two(),

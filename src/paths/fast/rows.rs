@@ -16,7 +16,10 @@
 //!
 //! The workers start only once the driver, tracing the first blocks
 //! alone, finds the picture worth them (`SOLO_BUDGET`): a cheap
-//! picture is traced on one thread, without starting any.
+//! picture is traced on one thread, without starting any. After the
+//! first block the driver traces the middle one ahead of its turn (kept,
+//! not traced again) to judge the picture by it: the top rows are often
+//! sky, and an expensive picture gets its workers at once.
 //!
 //! Every row is a pure function of its `Z` ([`Tracer`]), so which
 //! thread traced it, and when, never shows in the result.
@@ -151,6 +154,7 @@ where
         driver_waiting: AtomicUsize::new(0),
         workers: Mutex::new(Vec::with_capacity(workers)),
         workers_waiting: AtomicUsize::new(0),
+        probe: Mutex::new(None),
     };
     thread::scope(|s| {
         let shared_ref = &shared;
@@ -167,6 +171,7 @@ where
                 start_workers: &start_workers,
                 traced: Duration::ZERO,
                 recent: Duration::ZERO,
+                probe: None,
             }),
         };
         consume(&mut rows)
@@ -321,6 +326,10 @@ struct Shared<'a, R, P> {
     workers: Mutex<Vec<Thread>>,
     /// How many workers are about to park.
     workers_waiting: AtomicUsize,
+    /// The block the driver traced ahead of its turn to judge the
+    /// picture's cost ([`DriverRows::probe`]), and its rows: whoever
+    /// traces that block takes these rows instead.
+    probe: Mutex<Option<(usize, Block<R>)>>,
 }
 
 /// Sets [`Shared::stop`] and wakes everybody when dropped: at the end of
@@ -365,40 +374,63 @@ impl<R: Real, P: Tracer<R>> Shared<'_, R, P> {
     }
 
     /// Traces block `b` into its slot (which the caller owns) and
-    /// publishes it.
+    /// publishes it; the probe's rows if `b` is the probe block.
     fn trace(&self, b: usize) {
         let slot = self.slot(b);
         {
             let mut guard = lock(&slot.rows);
-            let block = &mut *guard;
-            let (z, n) = self.rows_of(b);
-            block
-                .colors
-                .resize(self.block * self.width, Color::default());
-            let tga_row = self.prepare.tga_bytes() * self.width;
-            let cell_row = match self.prepare {
-                Prepare::Color(_) => self.width,
-                _ => 0,
-            };
-            block.tga.resize(self.block * tga_row, 0);
-            block.cells.resize(self.block * cell_row, 0);
-            for (k, row) in block
-                .colors
-                .chunks_exact_mut(self.width)
-                .take(n)
-                .enumerate()
-            {
-                let bytes = RowBytes {
-                    prepare: &self.prepare,
-                    tga: &mut block.tga[k * tga_row..(k + 1) * tga_row],
-                    cells: &mut block.cells[k * cell_row..(k + 1) * cell_row],
-                };
-                self.source.row_into_prepared(z - k as i32, row, bytes);
+            let mut probe = lock(&self.probe);
+            match probe.take() {
+                Some((p, rows)) if p == b => *guard = rows,
+                other => {
+                    *probe = other;
+                    drop(probe);
+                    self.size(&mut guard);
+                    self.trace_into(b, &mut guard);
+                }
             }
         }
         slot.done.store(b + 1, Ordering::SeqCst);
         if self.driver_waiting.load(Ordering::SeqCst) != 0 {
             self.driver.unpark();
+        }
+    }
+
+    /// Sizes `block`'s buffers for a block of rows.
+    fn size(&self, block: &mut Block<R>) {
+        let tga_row = self.prepare.tga_bytes() * self.width;
+        block
+            .colors
+            .resize(self.block * self.width, Color::default());
+        block.tga.resize(self.block * tga_row, 0);
+        block.cells.resize(self.block * self.cell_row(), 0);
+    }
+
+    /// Palette cells per row in a block: one per pixel in colour mode.
+    fn cell_row(&self) -> usize {
+        match self.prepare {
+            Prepare::Color(_) => self.width,
+            _ => 0,
+        }
+    }
+
+    /// Traces the rows of block `b` into `block` (sized by [`Shared::size`]).
+    fn trace_into(&self, b: usize, block: &mut Block<R>) {
+        let (z, n) = self.rows_of(b);
+        let tga_row = self.prepare.tga_bytes() * self.width;
+        let cell_row = self.cell_row();
+        for (k, row) in block
+            .colors
+            .chunks_exact_mut(self.width)
+            .take(n)
+            .enumerate()
+        {
+            let bytes = RowBytes {
+                prepare: &self.prepare,
+                tga: &mut block.tga[k * tga_row..(k + 1) * tga_row],
+                cells: &mut block.cells[k * cell_row..(k + 1) * cell_row],
+            };
+            self.source.row_into_prepared(z - k as i32, row, bytes);
         }
     }
 
@@ -445,6 +477,8 @@ struct Solo<'w> {
     traced: Duration,
     /// A moving average of the time per block, over the last few.
     recent: Duration,
+    /// The probe block ([`DriverRows::probe`]) and the time it took.
+    probe: Option<(usize, Duration)>,
 }
 
 impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
@@ -465,8 +499,15 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
             {
                 let started = Instant::now();
                 shared.trace(b);
-                let took = started.elapsed();
-                solo.traced += took;
+                let took = match solo.probe {
+                    // Traced (and counted) as the probe.
+                    Some((p, took)) if p == b => took,
+                    _ => {
+                        let took = started.elapsed();
+                        solo.traced += took;
+                        took
+                    }
+                };
                 let left = (shared.blocks - b - 1) as u32;
                 // The first pass over the ring also faults its buffers
                 // in: not what the other blocks cost. After it, a block
@@ -481,6 +522,9 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
                     && left > 0
                     && solo.traced + solo.recent * left > SOLO_BUDGET
                 {
+                    (solo.start_workers)();
+                    self.solo = None;
+                } else if b == 0 && shared.blocks > 2 && Self::probe(shared, solo) {
                     (solo.start_workers)();
                     self.solo = None;
                 }
@@ -502,6 +546,28 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
             return None;
         }
         Some(lock(&slot.rows))
+    }
+
+    /// After block 0, the driver traces the middle block ahead of its
+    /// turn, into rows of its own that whoever traces that block later
+    /// takes instead ([`Shared::trace`]), and says whether the picture
+    /// projects over [`SOLO_BUDGET`] at that block's cost: the top rows
+    /// (often sky) say little about the rest, and an expensive picture
+    /// gets its workers at once instead of after [`SOLO_BUDGET`]'s first
+    /// blocks. Its buffers are faulted in before the clock starts, and
+    /// the code is warm from block 0; nothing is traced twice.
+    fn probe(shared: &Shared<'_, R, P>, solo: &mut Solo<'_>) -> bool {
+        let m = shared.blocks / 2;
+        let mut rows = Block::default();
+        shared.size(&mut rows);
+        let started = Instant::now();
+        shared.trace_into(m, &mut rows);
+        let took = started.elapsed();
+        *lock(&shared.probe) = Some((m, rows));
+        solo.traced += took;
+        solo.probe = Some((m, took));
+        let left = (shared.blocks - 2) as u32;
+        solo.traced + took * left > SOLO_BUDGET
     }
 
     /// Frees the slot of the block being read.
@@ -744,6 +810,66 @@ mod tests {
             threads: Mutex::default(),
         };
         assert!(tracing_threads(&source) > 1);
+    }
+
+    /// A source whose top `cheap` rows cost nothing and the others
+    /// `cost` each; notes which thread traced each row.
+    struct CheapTop {
+        cheap: usize,
+        height: usize,
+        cost: std::time::Duration,
+        by: Mutex<std::collections::HashMap<i32, thread::ThreadId>>,
+    }
+    impl Tracer<f32> for CheapTop {
+        fn pixel(&self, x: i32, z: i32) -> Color<f32> {
+            Coords.pixel(x, z)
+        }
+        fn row_into(&self, z: i32, row: &mut [Color<f32>]) {
+            lock(&self.by).insert(z, thread::current().id());
+            if self.height - z as usize >= self.cheap {
+                let until = std::time::Instant::now() + self.cost;
+                while std::time::Instant::now() < until {
+                    hint::spin_loop();
+                }
+            }
+            Coords.row_into(z, row);
+        }
+    }
+
+    /// A picture whose top rows are cheap and the rest expensive (20 us
+    /// a row, about 9 ms) gets its workers after the first block and the
+    /// probe of the middle one, not once the driver has traced the cheap
+    /// top alone: while the driver pauses after its first row, workers
+    /// trace the blocks after it. The rows come out as traced on the
+    /// spot, the probe block's too.
+    #[test]
+    fn an_expensive_middle_starts_the_workers_at_once() {
+        let (w, h) = (640, 480);
+        let source = CheapTop {
+            cheap: 40,
+            height: h,
+            cost: std::time::Duration::from_micros(20),
+            by: Mutex::default(),
+        };
+        let driver = thread::current().id();
+        pipelined(&source, w, h, 2, |rows| {
+            let mut out = vec![Color::default(); w];
+            for z in (1..=h as i32).rev() {
+                rows.row(z, &mut out);
+                assert_eq!(out, expected(w, z), "{z}");
+                if z == h as i32 {
+                    thread::sleep(std::time::Duration::from_millis(200));
+                }
+            }
+        });
+        let by = lock(&source.by);
+        assert_eq!(by.len(), h);
+        // Blocks 1 to 8 (two rows each), which the driver traced alone
+        // before it could judge the picture.
+        let top: Vec<i32> = (h as i32 - 17..h as i32 - 1)
+            .filter(|z| by[z] != driver)
+            .collect();
+        assert!(!top.is_empty(), "the driver traced rows 463..=478 alone");
     }
 
     #[test]

@@ -99,20 +99,40 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         Self::with_bvh_threshold(world, default_bvh_threshold::<R>())
     }
 
+    /// [`FastTracer::new`] followed by [`FastTracer::for_image`], the
+    /// blocks' lists made meanwhile: the same tracer, built sooner.
+    pub fn new_for_image(world: &World<R>, width: usize, height: usize) -> Self {
+        Self::build(
+            world,
+            default_bvh_threshold::<R>(),
+            None,
+            Some((width, height)),
+        )
+    }
+
     /// As [`FastTracer::new`], with a BVH from `threshold` spheres on
     /// (tests use 1 to exercise the tree on small scenes).
     pub fn with_bvh_threshold(world: &World<R>, threshold: usize) -> Self {
-        Self::build(world, threshold, None)
+        Self::build(world, threshold, None, None)
     }
 
     /// As [`FastTracer::with_bvh_threshold`], with the candidate lists
     /// held to `budget` instead of [`MemoryBudget::for_scene`] (tests use
     /// small budgets to exercise what does not fit).
     pub fn with_budget(world: &World<R>, threshold: usize, budget: MemoryBudget) -> Self {
-        Self::build(world, threshold, Some(budget))
+        Self::build(world, threshold, Some(budget), None)
     }
 
-    fn build(world: &World<R>, threshold: usize, budget: Option<MemoryBudget>) -> Self {
+    /// The tracer of `world`, with the blocks' lists of an `image`
+    /// (width, height) if given ([`FastTracer::for_image`]); the trees,
+    /// the pencils and the blocks' lists do not depend on each other and
+    /// are made on two threads besides this one.
+    fn build(
+        world: &World<R>,
+        threshold: usize,
+        budget: Option<MemoryBudget>,
+        image: Option<(usize, usize)>,
+    ) -> Self {
         let pencil_budget = budget
             .unwrap_or_else(|| MemoryBudget::for_scene(world.objects.len(), world.lights.len(), 0))
             .pencils;
@@ -131,9 +151,10 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             && plan.reflections
             && all_balls.len() >= threshold
             && world.objects.iter().any(is_mirror);
-        // The trees and the pencils do not depend on each other: the
-        // pencils are built on threads of their own meanwhile.
-        let (all, casters, pencils, mirrors) = std::thread::scope(|s| {
+        // The trees, the pencils and the blocks' lists do not depend on
+        // each other: the pencils are built on threads of their own
+        // meanwhile, the blocks' lists here after the trees.
+        let (all, casters, pencils, mirrors, tiles) = std::thread::scope(|s| {
             let pencils = light_pencils
                 .then(|| s.spawn(|| Self::light_pencils(world, casters_balls, pencil_budget)));
             let mirrors = mirror_pencils
@@ -146,12 +167,15 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             } else {
                 Accel::new(world, is_caster, casters_balls, threshold)
             };
+            let tiles = image.and_then(|(width, height)| {
+                Self::tiles_for(world, &plan, budget, width, height)
+            });
             fn join<T>(h: Option<std::thread::ScopedJoinHandle<'_, Vec<T>>>) -> Vec<T> {
                 h.map_or_else(Vec::new, |h| {
                     h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
                 })
             }
-            (all, casters, join(pencils), join(mirrors))
+            (all, casters, join(pencils), join(mirrors), tiles)
         });
         let [cx, cy, cz] = world.camera;
         let primary = if K::LISTING_SPHERE {
@@ -189,7 +213,7 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             all,
             casters,
             primary,
-            tiles: None,
+            tiles,
             pencils,
             mirrors,
             budget,
@@ -266,21 +290,36 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
     /// ([`Tiles`]; with the listing's kernel only, whose sphere test the
     /// bounds are made for).
     pub fn for_image(mut self, width: usize, height: usize) -> Self {
-        if !self.primary.is_empty() && self.plan.diffuse {
-            // As wide as the pixels traced together, at least
-            // `SCALAR_WIDTH`.
-            let block_width = K::ROW_LANES.max(SCALAR_WIDTH);
-            let budget = self.budget.map_or_else(
-                || {
-                    let pixels = width.saturating_mul(height);
-                    let (objects, lights) = (self.world.objects.len(), self.world.lights.len());
-                    MemoryBudget::for_scene(objects, lights, pixels).tiles
-                },
-                |b| b.tiles,
-            );
-            self.tiles = Tiles::new(&self.world, width, height, block_width, budget);
-        }
+        self.tiles = Self::tiles_for(&self.world, &self.plan, self.budget, width, height);
         self
+    }
+
+    /// The blocks' lists of [`FastTracer::for_image`] for `world`: with
+    /// the listing's kernel (whose sphere test the bounds are made for,
+    /// and whose primary values are hoisted) and diffuse light only.
+    fn tiles_for(
+        world: &World<R>,
+        plan: &Plan,
+        budget: Option<MemoryBudget>,
+        width: usize,
+        height: usize,
+    ) -> Option<Tiles> {
+        // (`primary` is empty without the listing's kernel or objects.)
+        if !K::LISTING_SPHERE || world.objects.is_empty() || !plan.diffuse {
+            return None;
+        }
+        // As wide as the pixels traced together, at least
+        // `SCALAR_WIDTH`.
+        let block_width = K::ROW_LANES.max(SCALAR_WIDTH);
+        let budget = budget.map_or_else(
+            || {
+                let pixels = width.saturating_mul(height);
+                let (objects, lights) = (world.objects.len(), world.lights.len());
+                MemoryBudget::for_scene(objects, lights, pixels).tiles
+            },
+            |b| b.tiles,
+        );
+        Tiles::new(world, width, height, block_width, budget)
     }
 
     /// Bytes held by the pencils' candidate lists (lights and mirrors).

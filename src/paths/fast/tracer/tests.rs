@@ -61,3 +61,31 @@ fn bvh_threshold_depends_on_the_float_type() {
         }
     }
 }
+
+/// A tracer built for an image at once has the blocks' lists that
+/// [`FastTracer::for_image`] gives the same tracer afterwards (none for
+/// the robust kernel, as there), and traces the same bits: Figure 1, a
+/// scene with trees and pencils (whose lists are made beside them), and
+/// sizes the lists cannot be made for.
+#[test]
+fn built_for_an_image_is_built_then_for_the_image() {
+    use crate::paths::robust::Robust;
+    for scene in [Scene::figure1(), spheres(150)] {
+        let world: World<f32> = scene.world();
+        for (w, h) in [(640, 480), (33, 7), (0, 480)] {
+            let at_once = FastTracer::<f32, Listing>::new_for_image(&world, w, h);
+            let after = FastTracer::<f32, Listing>::new(&world).for_image(w, h);
+            let lists = |t: &FastTracer<f32, Listing>| format!("{:?}", t.tiles());
+            assert_eq!(lists(&at_once), lists(&after), "{w}x{h}");
+            assert_eq!(at_once.tiles().is_some(), w > 0, "{w}x{h}");
+            for z in (1..=h as i32).step_by(11) {
+                for x in (0..w as i32).step_by(13) {
+                    let (a, b) = (at_once.pixel(x, z), after.pixel(x, z));
+                    assert!(same(a, b), "({x},{z}) {a:?} {b:?}");
+                }
+            }
+            let robust = FastTracer::<f32, Robust>::new_for_image(&world, w, h);
+            assert!(robust.tiles().is_none());
+        }
+    }
+}

@@ -167,9 +167,8 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             } else {
                 Accel::new(world, is_caster, casters_balls, threshold)
             };
-            let tiles = image.and_then(|(width, height)| {
-                Self::tiles_for(world, &plan, budget, width, height)
-            });
+            let tiles = image
+                .and_then(|(width, height)| Self::tiles_for(world, &plan, budget, width, height));
             fn join<T>(h: Option<std::thread::ScopedJoinHandle<'_, Vec<T>>>) -> Vec<T> {
                 h.map_or_else(Vec::new, |h| {
                     h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))

@@ -17,14 +17,16 @@
 //! The workers start only once the driver, tracing the first blocks
 //! alone, finds the picture worth them (`SOLO_BUDGET`): a cheap
 //! picture is traced on one thread, without starting any. After the
-//! first block the driver traces the middle one ahead of its turn (kept,
-//! not traced again) to judge the picture by it: the top rows are often
-//! sky, and an expensive picture gets its workers at once.
+//! first block the driver traces the first row of the middle one ahead
+//! of its turn (kept, not traced again) to judge the picture by it: the
+//! top rows are often sky, and an expensive picture gets its workers at
+//! once.
 //!
 //! Every row is a pure function of its `Z` ([`Tracer`]), so which
 //! thread traced it, and when, never shows in the result.
 
 use std::hint;
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::thread::{self, Thread};
@@ -326,9 +328,9 @@ struct Shared<'a, R, P> {
     workers: Mutex<Vec<Thread>>,
     /// How many workers are about to park.
     workers_waiting: AtomicUsize,
-    /// The block the driver traced ahead of its turn to judge the
-    /// picture's cost ([`DriverRows::probe`]), and its rows: whoever
-    /// traces that block takes these rows instead.
+    /// The block whose first row the driver traced ahead of its turn to
+    /// judge the picture's cost ([`DriverRows::probe`]), and its rows:
+    /// whoever traces that block traces only the others into them.
     probe: Mutex<Option<(usize, Block<R>)>>,
 }
 
@@ -374,19 +376,24 @@ impl<R: Real, P: Tracer<R>> Shared<'_, R, P> {
     }
 
     /// Traces block `b` into its slot (which the caller owns) and
-    /// publishes it; the probe's rows if `b` is the probe block.
+    /// publishes it; the probe block's rows after its first, into the
+    /// probe's rows, if `b` is the probe block.
     fn trace(&self, b: usize) {
         let slot = self.slot(b);
         {
             let mut guard = lock(&slot.rows);
             let mut probe = lock(&self.probe);
             match probe.take() {
-                Some((p, rows)) if p == b => *guard = rows,
+                Some((p, rows)) if p == b => {
+                    drop(probe);
+                    *guard = rows;
+                    self.trace_into(b, &mut guard, 1..usize::MAX);
+                }
                 other => {
                     *probe = other;
                     drop(probe);
                     self.size(&mut guard);
-                    self.trace_into(b, &mut guard);
+                    self.trace_into(b, &mut guard, 0..usize::MAX);
                 }
             }
         }
@@ -414,16 +421,18 @@ impl<R: Real, P: Tracer<R>> Shared<'_, R, P> {
         }
     }
 
-    /// Traces the rows of block `b` into `block` (sized by [`Shared::size`]).
-    fn trace_into(&self, b: usize, block: &mut Block<R>) {
+    /// Traces rows `rows` (counted from its first, as far as it has
+    /// them) of block `b` into `block` (sized by [`Shared::size`]).
+    fn trace_into(&self, b: usize, block: &mut Block<R>, rows: Range<usize>) {
         let (z, n) = self.rows_of(b);
         let tga_row = self.prepare.tga_bytes() * self.width;
         let cell_row = self.cell_row();
         for (k, row) in block
             .colors
             .chunks_exact_mut(self.width)
-            .take(n)
+            .take(n.min(rows.end))
             .enumerate()
+            .skip(rows.start)
         {
             let bytes = RowBytes {
                 prepare: &self.prepare,
@@ -499,14 +508,12 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
             {
                 let started = Instant::now();
                 shared.trace(b);
+                let elapsed = started.elapsed();
+                solo.traced += elapsed;
                 let took = match solo.probe {
-                    // Traced (and counted) as the probe.
-                    Some((p, took)) if p == b => took,
-                    _ => {
-                        let took = started.elapsed();
-                        solo.traced += took;
-                        took
-                    }
+                    // Its first row was traced (and counted) as the probe.
+                    Some((p, row)) if p == b => elapsed + row,
+                    _ => elapsed,
                 };
                 let left = (shared.blocks - b - 1) as u32;
                 // The first pass over the ring also faults its buffers
@@ -548,25 +555,27 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
         Some(lock(&slot.rows))
     }
 
-    /// After block 0, the driver traces the middle block ahead of its
-    /// turn, into rows of its own that whoever traces that block later
-    /// takes instead ([`Shared::trace`]), and says whether the picture
-    /// projects over [`SOLO_BUDGET`] at that block's cost: the top rows
-    /// (often sky) say little about the rest, and an expensive picture
-    /// gets its workers at once instead of after [`SOLO_BUDGET`]'s first
-    /// blocks. Its buffers are faulted in before the clock starts, and
-    /// the code is warm from block 0; nothing is traced twice.
+    /// After block 0, the driver traces the first row of the middle
+    /// block ahead of its turn, into rows of its own that whoever traces
+    /// that block later completes and takes ([`Shared::trace`]), and says
+    /// whether the picture projects over [`SOLO_BUDGET`] at that row's
+    /// cost: the top rows (often sky) say little about the rest, and an
+    /// expensive picture gets its workers at once instead of after
+    /// [`SOLO_BUDGET`]'s first blocks. One row, not a block: the probe
+    /// holds up the workers' start. Its buffers are faulted in before
+    /// the clock starts, and the code is warm from block 0; nothing is
+    /// traced twice.
     fn probe(shared: &Shared<'_, R, P>, solo: &mut Solo<'_>) -> bool {
         let m = shared.blocks / 2;
         let mut rows = Block::default();
         shared.size(&mut rows);
         let started = Instant::now();
-        shared.trace_into(m, &mut rows);
+        shared.trace_into(m, &mut rows, 0..1);
         let took = started.elapsed();
         *lock(&shared.probe) = Some((m, rows));
         solo.traced += took;
         solo.probe = Some((m, took));
-        let left = (shared.blocks - 2) as u32;
+        let left = (shared.height - shared.rows_of(0).1 - 1) as u32;
         solo.traced + took * left > SOLO_BUDGET
     }
 

@@ -117,17 +117,21 @@ impl Tiles {
         // the last declared first), moved to the wide list while the
         // lists do not fit.
         let mut entries: usize = rects.iter().map(area).sum();
-        let mut order: Vec<u32> = (0..rects.len() as u32).collect();
-        order.sort_by_key(|&i| std::cmp::Reverse((area(&rects[i as usize]), i)));
+        let fits = |entries: usize, wide: usize| 4 * (blocks + 1 + entries + wide) <= budget;
         let mut wide = Vec::new();
-        for &i in &order {
-            if 4 * (blocks + 1 + entries + wide.len()) <= budget {
-                break;
+        // (Sorted only when something must move: usually all fits.)
+        if !fits(entries, 0) {
+            let mut order: Vec<u32> = (0..rects.len() as u32).collect();
+            order.sort_by_key(|&i| std::cmp::Reverse((area(&rects[i as usize]), i)));
+            for &i in &order {
+                if fits(entries, wide.len()) {
+                    break;
+                }
+                entries -= area(&rects[i as usize]);
+                wide.push(i);
             }
-            entries -= area(&rects[i as usize]);
-            wide.push(i);
+            wide.sort_unstable();
         }
-        wide.sort_unstable();
         let lists = CellLists::new(blocks, |push| {
             for (i, r) in rects.iter().enumerate() {
                 if wide.binary_search(&(i as u32)).is_ok() {

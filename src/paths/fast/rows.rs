@@ -148,6 +148,8 @@ where
                 rows: Mutex::new(Block::default()),
                 done: AtomicUsize::new(0),
                 free: AtomicUsize::new(s),
+                waiter: Mutex::new(None),
+                waiting: AtomicUsize::new(0),
             })
             .collect(),
         next: AtomicUsize::new(0),
@@ -155,7 +157,6 @@ where
         driver: thread::current(),
         driver_waiting: AtomicUsize::new(0),
         workers: Mutex::new(Vec::with_capacity(workers)),
-        workers_waiting: AtomicUsize::new(0),
         probe: Mutex::new(None),
     };
     thread::scope(|s| {
@@ -301,6 +302,12 @@ struct Slot<R> {
     /// The block this slot may be traced into next: `b + slots` once the
     /// driver has read block `b`.
     free: AtomicUsize,
+    /// The worker waiting for this slot to be free, if one is (at most
+    /// one: a worker holds one claimed block at a time, and claims
+    /// fewer than `slots` apart lie in different slots).
+    waiter: Mutex<Option<Thread>>,
+    /// Non-zero while that worker is about to park.
+    waiting: AtomicUsize,
 }
 
 /// What the driver and the workers share.
@@ -324,10 +331,9 @@ struct Shared<'a, R, P> {
     driver: Thread,
     /// Non-zero while the driver is about to park.
     driver_waiting: AtomicUsize,
-    /// The workers' threads, to wake them when a slot is freed.
+    /// The workers' threads, to wake them all when the run stops (a
+    /// freed slot wakes only the worker waiting for it).
     workers: Mutex<Vec<Thread>>,
-    /// How many workers are about to park.
-    workers_waiting: AtomicUsize,
     /// The block whose first row the driver traced ahead of its turn to
     /// judge the picture's cost ([`DriverRows::probe`]), and its rows:
     /// whoever traces that block traces only the others into them.
@@ -344,16 +350,7 @@ impl<R, P> Drop for StopOnDrop<'_, '_, R, P> {
         if self.1 || thread::panicking() {
             shared.stop.store(true, Ordering::SeqCst);
             shared.driver.unpark();
-            shared.wake_workers();
-        }
-    }
-}
-
-impl<R, P> Shared<'_, R, P> {
-    /// Wakes the workers that are about to park.
-    fn wake_workers(&self) {
-        if self.workers_waiting.load(Ordering::SeqCst) != 0 {
-            for t in lock(&self.workers).iter() {
+            for t in lock(&shared.workers).iter() {
                 t.unpark();
             }
         }
@@ -454,10 +451,14 @@ impl<R: Real, P: Tracer<R>> Shared<'_, R, P> {
                 return;
             }
             let slot = self.slot(b);
-            wait_until(
-                || slot.free.load(Ordering::SeqCst) == b || self.stop.load(Ordering::SeqCst),
-                &self.workers_waiting,
-            );
+            let ready =
+                || slot.free.load(Ordering::SeqCst) == b || self.stop.load(Ordering::SeqCst);
+            if !ready() {
+                // Named before it counts itself as waiting, so that the
+                // driver, seeing the count, wakes this thread.
+                *lock(&slot.waiter) = Some(thread::current());
+                wait_until(ready, &slot.waiting);
+            }
             if self.stop.load(Ordering::SeqCst) {
                 return;
             }
@@ -584,11 +585,14 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
         if let Some((b, rows)) = self.current.take() {
             drop(rows);
             let shared = self.shared;
-            shared
-                .slot(b)
-                .free
-                .store(b + shared.slots.len(), Ordering::SeqCst);
-            shared.wake_workers();
+            let slot = shared.slot(b);
+            slot.free.store(b + shared.slots.len(), Ordering::SeqCst);
+            // Only the worker waiting for this slot, if any.
+            if slot.waiting.load(Ordering::SeqCst) != 0 {
+                if let Some(t) = lock(&slot.waiter).as_ref() {
+                    t.unpark();
+                }
+            }
         }
     }
 }

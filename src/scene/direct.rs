@@ -569,6 +569,7 @@ impl<'s> Reader<'s> {
                 render: self.render,
                 light: self.lights,
                 object: None,
+                object_more: Vec::new(),
             }),
             Part::Objects => None,
         };

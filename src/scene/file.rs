@@ -47,6 +47,11 @@ pub(super) struct FileScene {
     /// `None` when the file has no `object` key at all.
     #[serde(default)]
     pub(super) object: Option<Vec<Spanned<FileObject>>>,
+    /// The objects after `object`'s: those of a long file's second piece
+    /// ([`super::pieces`]), kept apart rather than copied onto the first
+    /// piece's; empty otherwise.
+    #[serde(skip)]
+    pub(super) object_more: Vec<Spanned<FileObject>>,
 }
 
 #[derive(Default, Deserialize)]

@@ -417,8 +417,9 @@ impl Scene {
             .collect();
 
         let file_objects = parsed.object.as_deref().unwrap_or_default();
-        let mut objects = Vec::with_capacity(file_objects.len());
-        for o in file_objects {
+        let more = &parsed.object_more;
+        let mut objects = Vec::with_capacity(file_objects.len() + more.len());
+        for o in file_objects.iter().chain(more) {
             let span = o.span();
             let o = o.get_ref();
             let kind = o.kind.get_ref().as_str();

@@ -27,15 +27,13 @@ pub(super) fn read_plain(src: &str) -> Option<FileScene> {
         return Some(head);
     };
     let (one, two) = src.split_at(second);
-    // The second piece's thread is started first, and counts its own
-    // headers: this one counts both meanwhile.
+    // Each piece's objects in a list of its own (the second piece's
+    // follow the first's: `FileScene::object_more`).
     let read_two = || read_direct(two, second, Part::Objects, headers(two));
     let (one, two) = std::thread::scope(|s| {
         // Without a thread (a limit on threads or memory), on this one.
         let thread = std::thread::Builder::new().spawn_scoped(s, read_two);
-        // Room for all the file's objects: the second piece's are
-        // appended.
-        let one = read_direct(one, 0, Part::Head, headers(one) + headers(two));
+        let one = read_direct(one, 0, Part::Head, headers(one));
         let two = match thread {
             Ok(thread) => thread.join().ok().flatten(),
             Err(_) => read_two(),
@@ -44,9 +42,8 @@ pub(super) fn read_plain(src: &str) -> Option<FileScene> {
     });
     let (one, two) = (one?, two?);
     let mut head = one.head?;
-    let mut objects = one.objects.unwrap_or_default();
-    objects.extend(two.objects?);
-    head.object = Some(objects);
+    head.object = Some(one.objects.unwrap_or_default());
+    head.object_more = two.objects?;
     Some(head)
 }
 

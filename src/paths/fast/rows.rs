@@ -526,13 +526,11 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
                 } else {
                     solo.recent * 3 / 4 + took / 4
                 };
-                if b >= shared.slots.len()
+                let over = b >= shared.slots.len()
                     && left > 0
-                    && solo.traced + solo.recent * left > SOLO_BUDGET
-                {
-                    (solo.start_workers)();
-                    self.solo = None;
-                } else if b == 0 && shared.blocks > 2 && Self::probe(shared, solo) {
+                    && solo.traced + solo.recent * left > SOLO_BUDGET;
+                // (The probe only after block 0, and only if not over.)
+                if over || (b == 0 && shared.blocks > 2 && Self::probe(shared, solo)) {
                     (solo.start_workers)();
                     self.solo = None;
                 }

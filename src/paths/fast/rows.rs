@@ -74,6 +74,16 @@ const SLOTS_PER_WORKER: usize = 4;
 /// (about 8 ms) gains from the workers.
 const SOLO_BUDGET: Duration = Duration::from_millis(4);
 
+/// The driver's probe of the middle block ([`DriverRows::probe`])
+/// starts the workers at once only when the picture projects past this:
+/// tracing then dominates (many-1024: about 100 ms on one thread), and
+/// the workers are the critical path. Below it the driver's own work is
+/// comparable to the tracing and its start alone costs little: for
+/// Figure 1 (about 8 ms) starting them at once made the whole process
+/// 0.3 ms slower (median of 41 interleaved quiet rounds) and used 1.2 ms
+/// more CPU; it gets them from [`SOLO_BUDGET`]'s rule as before.
+const PROBE_BUDGET: Duration = Duration::from_millis(16);
+
 /// Spins (`PAUSE`) before a waiting thread starts yielding.
 const SPINS: u32 = 64;
 
@@ -557,7 +567,7 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
     /// After block 0, the driver traces the first row of the middle
     /// block ahead of its turn, into rows of its own that whoever traces
     /// that block later completes and takes ([`Shared::trace`]), and says
-    /// whether the picture projects over [`SOLO_BUDGET`] at that row's
+    /// whether the picture projects over [`PROBE_BUDGET`] at that row's
     /// cost: the top rows (often sky) say little about the rest, and an
     /// expensive picture gets its workers at once instead of after
     /// [`SOLO_BUDGET`]'s first blocks. One row, not a block: the probe
@@ -575,7 +585,7 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
         solo.traced += took;
         solo.probe = Some((m, took));
         let left = (shared.height - shared.rows_of(0).1 - 1) as u32;
-        solo.traced + took * left > SOLO_BUDGET
+        solo.traced + took * left > PROBE_BUDGET
     }
 
     /// Frees the slot of the block being read.
@@ -847,8 +857,8 @@ mod tests {
         }
     }
 
-    /// A picture whose top rows are cheap and the rest expensive (20 us
-    /// a row, about 9 ms) gets its workers after the first block and the
+    /// A picture whose top rows are cheap and the rest expensive (50 us
+    /// a row, about 22 ms) gets its workers after the first block and the
     /// probe of the middle one, not once the driver has traced the cheap
     /// top alone: while the driver pauses after its first row, workers
     /// trace the blocks after it. The rows come out as traced on the
@@ -859,7 +869,7 @@ mod tests {
         let source = CheapTop {
             cheap: 40,
             height: h,
-            cost: std::time::Duration::from_micros(20),
+            cost: std::time::Duration::from_micros(50),
             by: Mutex::default(),
         };
         let driver = thread::current().id();

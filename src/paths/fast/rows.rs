@@ -16,12 +16,17 @@
 //!
 //! The workers start only once the driver, tracing the first blocks
 //! alone, finds the picture worth them (`SOLO_BUDGET`): a cheap
-//! picture is traced on one thread, without starting any.
+//! picture is traced on one thread, without starting any. After the
+//! first block the driver traces the first row of the middle one ahead
+//! of its turn (kept, not traced again) to judge the picture by it: the
+//! top rows are often sky, and an expensive picture gets its workers at
+//! once.
 //!
 //! Every row is a pure function of its `Z` ([`Tracer`]), so which
 //! thread traced it, and when, never shows in the result.
 
 use std::hint;
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::thread::{self, Thread};
@@ -68,6 +73,16 @@ const SLOTS_PER_WORKER: usize = 4;
 /// 0.8 ms less CPU and its fastest run was 0.4 ms shorter; Figure 1
 /// (about 8 ms) gains from the workers.
 const SOLO_BUDGET: Duration = Duration::from_millis(4);
+
+/// The driver's probe of the middle block ([`DriverRows::probe`])
+/// starts the workers at once only when the picture projects past this:
+/// tracing then dominates (many-1024: about 100 ms on one thread), and
+/// the workers are the critical path. Below it the driver's own work is
+/// comparable to the tracing and its start alone costs little: for
+/// Figure 1 (about 8 ms) starting them at once made the whole process
+/// 0.3 ms slower (median of 41 interleaved quiet rounds) and used 1.2 ms
+/// more CPU; it gets them from [`SOLO_BUDGET`]'s rule as before.
+const PROBE_BUDGET: Duration = Duration::from_millis(16);
 
 /// Spins (`PAUSE`) before a waiting thread starts yielding.
 const SPINS: u32 = 64;
@@ -143,6 +158,8 @@ where
                 rows: Mutex::new(Block::default()),
                 done: AtomicUsize::new(0),
                 free: AtomicUsize::new(s),
+                waiter: Mutex::new(None),
+                waiting: AtomicUsize::new(0),
             })
             .collect(),
         next: AtomicUsize::new(0),
@@ -150,7 +167,7 @@ where
         driver: thread::current(),
         driver_waiting: AtomicUsize::new(0),
         workers: Mutex::new(Vec::with_capacity(workers)),
-        workers_waiting: AtomicUsize::new(0),
+        probe: Mutex::new(None),
     };
     thread::scope(|s| {
         let shared_ref = &shared;
@@ -167,6 +184,7 @@ where
                 start_workers: &start_workers,
                 traced: Duration::ZERO,
                 recent: Duration::ZERO,
+                probe: None,
             }),
         };
         consume(&mut rows)
@@ -294,6 +312,12 @@ struct Slot<R> {
     /// The block this slot may be traced into next: `b + slots` once the
     /// driver has read block `b`.
     free: AtomicUsize,
+    /// The worker waiting for this slot to be free, if one is (at most
+    /// one: a worker holds one claimed block at a time, and claims
+    /// fewer than `slots` apart lie in different slots).
+    waiter: Mutex<Option<Thread>>,
+    /// Non-zero while that worker is about to park.
+    waiting: AtomicUsize,
 }
 
 /// What the driver and the workers share.
@@ -317,10 +341,13 @@ struct Shared<'a, R, P> {
     driver: Thread,
     /// Non-zero while the driver is about to park.
     driver_waiting: AtomicUsize,
-    /// The workers' threads, to wake them when a slot is freed.
+    /// The workers' threads, to wake them all when the run stops (a
+    /// freed slot wakes only the worker waiting for it).
     workers: Mutex<Vec<Thread>>,
-    /// How many workers are about to park.
-    workers_waiting: AtomicUsize,
+    /// The block whose first row the driver traced ahead of its turn to
+    /// judge the picture's cost ([`DriverRows::probe`]), and its rows:
+    /// whoever traces that block traces only the others into them.
+    probe: Mutex<Option<(usize, Block<R>)>>,
 }
 
 /// Sets [`Shared::stop`] and wakes everybody when dropped: at the end of
@@ -333,16 +360,7 @@ impl<R, P> Drop for StopOnDrop<'_, '_, R, P> {
         if self.1 || thread::panicking() {
             shared.stop.store(true, Ordering::SeqCst);
             shared.driver.unpark();
-            shared.wake_workers();
-        }
-    }
-}
-
-impl<R, P> Shared<'_, R, P> {
-    /// Wakes the workers that are about to park.
-    fn wake_workers(&self) {
-        if self.workers_waiting.load(Ordering::SeqCst) != 0 {
-            for t in lock(&self.workers).iter() {
+            for t in lock(&shared.workers).iter() {
                 t.unpark();
             }
         }
@@ -365,40 +383,70 @@ impl<R: Real, P: Tracer<R>> Shared<'_, R, P> {
     }
 
     /// Traces block `b` into its slot (which the caller owns) and
-    /// publishes it.
+    /// publishes it; the probe block's rows after its first, into the
+    /// probe's rows, if `b` is the probe block.
     fn trace(&self, b: usize) {
         let slot = self.slot(b);
         {
             let mut guard = lock(&slot.rows);
-            let block = &mut *guard;
-            let (z, n) = self.rows_of(b);
-            block
-                .colors
-                .resize(self.block * self.width, Color::default());
-            let tga_row = self.prepare.tga_bytes() * self.width;
-            let cell_row = match self.prepare {
-                Prepare::Color(_) => self.width,
-                _ => 0,
-            };
-            block.tga.resize(self.block * tga_row, 0);
-            block.cells.resize(self.block * cell_row, 0);
-            for (k, row) in block
-                .colors
-                .chunks_exact_mut(self.width)
-                .take(n)
-                .enumerate()
-            {
-                let bytes = RowBytes {
-                    prepare: &self.prepare,
-                    tga: &mut block.tga[k * tga_row..(k + 1) * tga_row],
-                    cells: &mut block.cells[k * cell_row..(k + 1) * cell_row],
-                };
-                self.source.row_into_prepared(z - k as i32, row, bytes);
+            let mut probe = lock(&self.probe);
+            match probe.take() {
+                Some((p, rows)) if p == b => {
+                    drop(probe);
+                    *guard = rows;
+                    self.trace_into(b, &mut guard, 1..usize::MAX);
+                }
+                other => {
+                    *probe = other;
+                    drop(probe);
+                    self.size(&mut guard);
+                    self.trace_into(b, &mut guard, 0..usize::MAX);
+                }
             }
         }
         slot.done.store(b + 1, Ordering::SeqCst);
         if self.driver_waiting.load(Ordering::SeqCst) != 0 {
             self.driver.unpark();
+        }
+    }
+
+    /// Sizes `block`'s buffers for a block of rows.
+    fn size(&self, block: &mut Block<R>) {
+        let tga_row = self.prepare.tga_bytes() * self.width;
+        block
+            .colors
+            .resize(self.block * self.width, Color::default());
+        block.tga.resize(self.block * tga_row, 0);
+        block.cells.resize(self.block * self.cell_row(), 0);
+    }
+
+    /// Palette cells per row in a block: one per pixel in colour mode.
+    fn cell_row(&self) -> usize {
+        match self.prepare {
+            Prepare::Color(_) => self.width,
+            _ => 0,
+        }
+    }
+
+    /// Traces rows `rows` (counted from its first, as far as it has
+    /// them) of block `b` into `block` (sized by [`Shared::size`]).
+    fn trace_into(&self, b: usize, block: &mut Block<R>, rows: Range<usize>) {
+        let (z, n) = self.rows_of(b);
+        let tga_row = self.prepare.tga_bytes() * self.width;
+        let cell_row = self.cell_row();
+        for (k, row) in block
+            .colors
+            .chunks_exact_mut(self.width)
+            .take(n.min(rows.end))
+            .enumerate()
+            .skip(rows.start)
+        {
+            let bytes = RowBytes {
+                prepare: &self.prepare,
+                tga: &mut block.tga[k * tga_row..(k + 1) * tga_row],
+                cells: &mut block.cells[k * cell_row..(k + 1) * cell_row],
+            };
+            self.source.row_into_prepared(z - k as i32, row, bytes);
         }
     }
 
@@ -413,10 +461,14 @@ impl<R: Real, P: Tracer<R>> Shared<'_, R, P> {
                 return;
             }
             let slot = self.slot(b);
-            wait_until(
-                || slot.free.load(Ordering::SeqCst) == b || self.stop.load(Ordering::SeqCst),
-                &self.workers_waiting,
-            );
+            let ready =
+                || slot.free.load(Ordering::SeqCst) == b || self.stop.load(Ordering::SeqCst);
+            if !ready() {
+                // Named before it counts itself as waiting, so that the
+                // driver, seeing the count, wakes this thread.
+                *lock(&slot.waiter) = Some(thread::current());
+                wait_until(ready, &slot.waiting);
+            }
             if self.stop.load(Ordering::SeqCst) {
                 return;
             }
@@ -445,6 +497,8 @@ struct Solo<'w> {
     traced: Duration,
     /// A moving average of the time per block, over the last few.
     recent: Duration,
+    /// The probe block ([`DriverRows::probe`]) and the time it took.
+    probe: Option<(usize, Duration)>,
 }
 
 impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
@@ -465,8 +519,13 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
             {
                 let started = Instant::now();
                 shared.trace(b);
-                let took = started.elapsed();
-                solo.traced += took;
+                let elapsed = started.elapsed();
+                solo.traced += elapsed;
+                let took = match solo.probe {
+                    // Its first row was traced (and counted) as the probe.
+                    Some((p, row)) if p == b => elapsed + row,
+                    _ => elapsed,
+                };
                 let left = (shared.blocks - b - 1) as u32;
                 // The first pass over the ring also faults its buffers
                 // in: not what the other blocks cost. After it, a block
@@ -477,10 +536,11 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
                 } else {
                     solo.recent * 3 / 4 + took / 4
                 };
-                if b >= shared.slots.len()
+                let over = b >= shared.slots.len()
                     && left > 0
-                    && solo.traced + solo.recent * left > SOLO_BUDGET
-                {
+                    && solo.traced + solo.recent * left > SOLO_BUDGET;
+                // (The probe only after block 0, and only if not over.)
+                if over || (b == 0 && shared.blocks > 2 && Self::probe(shared, solo)) {
                     (solo.start_workers)();
                     self.solo = None;
                 }
@@ -504,16 +564,43 @@ impl<'s, R: Real, P: Tracer<R>> DriverRows<'s, '_, '_, R, P> {
         Some(lock(&slot.rows))
     }
 
+    /// After block 0, the driver traces the first row of the middle
+    /// block ahead of its turn, into rows of its own that whoever traces
+    /// that block later completes and takes ([`Shared::trace`]), and says
+    /// whether the picture projects over [`PROBE_BUDGET`] at that row's
+    /// cost: the top rows (often sky) say little about the rest, and an
+    /// expensive picture gets its workers at once instead of after
+    /// [`SOLO_BUDGET`]'s first blocks. One row, not a block: the probe
+    /// holds up the workers' start. Its buffers are faulted in before
+    /// the clock starts, and the code is warm from block 0; nothing is
+    /// traced twice.
+    fn probe(shared: &Shared<'_, R, P>, solo: &mut Solo<'_>) -> bool {
+        let m = shared.blocks / 2;
+        let mut rows = Block::default();
+        shared.size(&mut rows);
+        let started = Instant::now();
+        shared.trace_into(m, &mut rows, 0..1);
+        let took = started.elapsed();
+        *lock(&shared.probe) = Some((m, rows));
+        solo.traced += took;
+        solo.probe = Some((m, took));
+        let left = (shared.height - shared.rows_of(0).1 - 1) as u32;
+        solo.traced + took * left > PROBE_BUDGET
+    }
+
     /// Frees the slot of the block being read.
     fn release(&mut self) {
         if let Some((b, rows)) = self.current.take() {
             drop(rows);
             let shared = self.shared;
-            shared
-                .slot(b)
-                .free
-                .store(b + shared.slots.len(), Ordering::SeqCst);
-            shared.wake_workers();
+            let slot = shared.slot(b);
+            slot.free.store(b + shared.slots.len(), Ordering::SeqCst);
+            // Only the worker waiting for this slot, if any.
+            if slot.waiting.load(Ordering::SeqCst) != 0 {
+                if let Some(t) = lock(&slot.waiter).as_ref() {
+                    t.unpark();
+                }
+            }
         }
     }
 }
@@ -744,6 +831,66 @@ mod tests {
             threads: Mutex::default(),
         };
         assert!(tracing_threads(&source) > 1);
+    }
+
+    /// A source whose top `cheap` rows cost nothing and the others
+    /// `cost` each; notes which thread traced each row.
+    struct CheapTop {
+        cheap: usize,
+        height: usize,
+        cost: std::time::Duration,
+        by: Mutex<std::collections::HashMap<i32, thread::ThreadId>>,
+    }
+    impl Tracer<f32> for CheapTop {
+        fn pixel(&self, x: i32, z: i32) -> Color<f32> {
+            Coords.pixel(x, z)
+        }
+        fn row_into(&self, z: i32, row: &mut [Color<f32>]) {
+            lock(&self.by).insert(z, thread::current().id());
+            if self.height - z as usize >= self.cheap {
+                let until = std::time::Instant::now() + self.cost;
+                while std::time::Instant::now() < until {
+                    hint::spin_loop();
+                }
+            }
+            Coords.row_into(z, row);
+        }
+    }
+
+    /// A picture whose top rows are cheap and the rest expensive (50 us
+    /// a row, about 22 ms) gets its workers after the first block and the
+    /// probe of the middle one, not once the driver has traced the cheap
+    /// top alone: while the driver pauses after its first row, workers
+    /// trace the blocks after it. The rows come out as traced on the
+    /// spot, the probe block's too.
+    #[test]
+    fn an_expensive_middle_starts_the_workers_at_once() {
+        let (w, h) = (640, 480);
+        let source = CheapTop {
+            cheap: 40,
+            height: h,
+            cost: std::time::Duration::from_micros(50),
+            by: Mutex::default(),
+        };
+        let driver = thread::current().id();
+        pipelined(&source, w, h, 2, |rows| {
+            let mut out = vec![Color::default(); w];
+            for z in (1..=h as i32).rev() {
+                rows.row(z, &mut out);
+                assert_eq!(out, expected(w, z), "{z}");
+                if z == h as i32 {
+                    thread::sleep(std::time::Duration::from_millis(200));
+                }
+            }
+        });
+        let by = lock(&source.by);
+        assert_eq!(by.len(), h);
+        // Blocks 1 to 8 (two rows each), which the driver traced alone
+        // before it could judge the picture.
+        let top: Vec<i32> = (h as i32 - 17..h as i32 - 1)
+            .filter(|z| by[z] != driver)
+            .collect();
+        assert!(!top.is_empty(), "the driver traced rows 463..=478 alone");
     }
 
     #[test]

@@ -96,6 +96,12 @@ pub struct AssociativePalette {
     /// answers for.
     memo: Memo,
     memo_search: i32,
+    /// The cells searched since the memo was made: from
+    /// [`PLANES_AFTER`] on, the search goes by [`PlaneMasks`] (made
+    /// then, for `memo_search`).
+    searched: u32,
+    /// Empty until made.
+    planes: PlaneMasks,
     /// The cell coordinate of a channel whose `(int)` value is `x`, for
     /// `x` in `LUT_LO..LUT_LO + LUT_LEN` (at `x - LUT_LO`): what
     /// [`channel_of_int`](Self::channel_of_int) gives, computed once.
@@ -268,6 +274,99 @@ impl Memo {
     }
 }
 
+/// Bits `lo ..= hi` of a row (`lo <= hi < 64`).
+#[inline(always)]
+fn run_bits(lo: usize, hi: usize) -> u64 {
+    (u64::MAX >> (63 - (hi - lo))) << lo
+}
+
+/// The cells a full palette searches (with one `Search`) before it makes
+/// [`PlaneMasks`]: making them costs about as much as 2,000 searches row
+/// by row (two 64x64 bit transposes a plane; about 0.7M instructions at
+/// `A` = 63), each search by plane saving about 300 instructions;
+/// Figure 1 searches about 120 cells, many-1024 about 12,400.
+const PLANES_AFTER: u32 = 1024;
+
+/// For a full palette's table with row bits (`A` <= 63) and a `Search`
+/// `s` >= 0, per plane `R` and cell coordinate `B0`: the rows `G` (a bit
+/// each) that hold an index somewhere in `B0 ..= min(A, B0+s)` (the
+/// upper box's run of `B`) and in `max(0, B0-s) ..= B0` (the lower
+/// box's). One test of a plane's mask stands for the tests of the box's
+/// rows in that plane. Each row's bits smeared over the `s+1` cells of a
+/// run (bit `B0` set when the run from `B0` meets a set bit), then each
+/// plane's 64 rows of those bits transposed.
+#[derive(Debug, Clone, Default)]
+struct PlaneMasks {
+    /// `masks[R * side + B0]` for the upper runs, then
+    /// `masks[side² + R * side + B0]` for the lower ones; empty: not made.
+    masks: Vec<u64>,
+}
+
+impl PlaneMasks {
+    /// The masks of the table whose `row_bits` (rows of `side` <= 64
+    /// cells) are given, for `Search` = `search` >= 0.
+    fn new(row_bits: &[u64], side: usize, search: i32) -> PlaneMasks {
+        let mut masks = vec![0u64; 2 * side * side];
+        // SAFETY: any bytes of a `u64` are `u8`s (and back).
+        let (_, bytes, _) = unsafe { masks.align_to_mut::<u8>() };
+        // Present in one call, not a fault a page (16 at `A` = 63).
+        crate::pages::prefault_for_writing(bytes);
+        // Runs longer than a row are the whole row.
+        let s = (search as u32).min(63);
+        let (ups, lows) = masks.split_at_mut(side * side);
+        for r in 0..side {
+            let mut up = [0u64; 64];
+            let mut low = [0u64; 64];
+            for g in 0..side {
+                let x = row_bits[r * side + g];
+                up[g] = smear(x, s, |y, k| y >> k);
+                low[g] = smear(x, s, |y, k| y << k);
+            }
+            transpose64(&mut up);
+            transpose64(&mut low);
+            ups[r * side..(r + 1) * side].copy_from_slice(&up[..side]);
+            lows[r * side..(r + 1) * side].copy_from_slice(&low[..side]);
+        }
+        PlaneMasks { masks }
+    }
+
+    /// Whether they are not made.
+    fn is_empty(&self) -> bool {
+        self.masks.is_empty()
+    }
+}
+
+/// `x | shift(x, 1) | ... | shift(x, s)` for `s` <= 63, in doublings.
+#[inline(always)]
+fn smear(x: u64, s: u32, shift: impl Fn(u64, u32) -> u64) -> u64 {
+    // `y` holds the shifts `0 .. covered`.
+    let (mut y, mut covered) = (x, 1u32);
+    while 2 * covered <= s + 1 {
+        y |= shift(y, covered);
+        covered *= 2;
+    }
+    // The shifts `s+1-covered .. s+1`: with `0 .. covered`, all of
+    // `0 ..= s` (`covered` >= `(s+1)/2`).
+    y | shift(y, s + 1 - covered)
+}
+
+/// Transposes the 64x64 bit matrix `m` (bit `j` of `m[i]` becomes bit
+/// `i` of `m[j]`): the quadrants swapped across the diagonal, in blocks
+/// of 32, 16, ... 1.
+fn transpose64(m: &mut [u64; 64]) {
+    let mut j = 32usize;
+    let mut mask = 0x0000_0000_FFFF_FFFFu64;
+    while j != 0 {
+        for k in (0..64).filter(|k| k & j == 0) {
+            let t = ((m[k] >> j) ^ m[k | j]) & mask;
+            m[k | j] ^= t;
+            m[k] ^= t << j;
+        }
+        j >>= 1;
+        mask ^= mask << j;
+    }
+}
+
 /// The palette is full when the counter reaches this value.
 const FULL: u32 = 255;
 
@@ -303,6 +402,8 @@ impl AssociativePalette {
             },
             memo: Memo::default(),
             memo_search: 0,
+            searched: 0,
+            planes: PlaneMasks::default(),
             lut: Vec::new(),
         };
         palette.lut = (0..LUT_LEN as i32)
@@ -497,6 +598,8 @@ impl AssociativePalette {
         if self.memo.is_empty() || self.memo_search != search {
             self.memo = Memo::new(self.table.len());
             self.memo_search = search;
+            self.searched = 0;
+            self.planes = PlaneMasks::default();
         }
     }
 
@@ -515,9 +618,15 @@ impl AssociativePalette {
     /// yet: the port's search, kept.
     #[inline(never)]
     fn search_and_keep(&mut self, at: usize, search: i32) -> u8 {
-        let side = self.side;
-        let cell = [at / (side * side), at / side % side, at % side];
-        let (index, _) = self.search_full(cell, search);
+        self.searched += 1;
+        if self.searched == PLANES_AFTER && !self.row_bits.is_empty() && search >= 0 {
+            self.planes = PlaneMasks::new(&self.row_bits, self.side, search);
+        }
+        let index = if self.planes.is_empty() {
+            self.search_rows(at, search)
+        } else {
+            self.search_planes(at, search)
+        };
         // Indices are 0..=254: `index + 1` fits.
         self.memo.set(at, index + 1);
         index
@@ -544,22 +653,37 @@ impl AssociativePalette {
         self.memo_for(search);
         let n = cells.len().min(out.len());
         let mut all = n == out.len();
+        let table_len = self.table.len();
+        // The last empty cell answered and its answer: neighbouring
+        // pixels often share a cell, and then the memo is not asked again
+        // (`u32::MAX` is no cell: tables have at most 256³ cells).
+        let (mut last_at, mut last_answer) = (u32::MAX, 0u8);
         // Eight bytes at a time: a mask of the zero ones, then a step per
         // zero byte (a quarter of many-1024's pixels).
-        for base in (0..n).step_by(8) {
-            let end = (base + 8).min(n);
-            let mut word = [0xFFu8; 8];
-            word[..end - base].copy_from_slice(&out[base..end]);
+        for (chunk, cells) in out[..n].chunks_mut(8).zip(cells[..n].chunks(8)) {
+            let word = match <[u8; 8]>::try_from(&*chunk) {
+                Ok(word) => word,
+                // The row's last, short chunk: the missing bytes are not
+                // zero.
+                Err(_) => {
+                    let mut word = [0xFFu8; 8];
+                    word[..chunk.len()].copy_from_slice(chunk);
+                    word
+                }
+            };
             let mut zeros = zero_bytes(u64::from_le_bytes(word));
             while zeros != 0 {
-                let x = base + (zeros.trailing_zeros() / 8) as usize;
+                let x = (zeros.trailing_zeros() / 8) as usize;
                 zeros &= zeros - 1;
-                let at = cells[x] as usize;
-                if at < self.table.len() {
-                    out[x] = self.full_answer(at, search);
-                } else {
-                    all = false;
+                let at = cells[x];
+                if at != last_at {
+                    if at as usize >= table_len {
+                        all = false;
+                        continue;
+                    }
+                    (last_at, last_answer) = (at, self.full_answer(at as usize, search));
                 }
+                chunk[x] = last_answer;
             }
         }
         all
@@ -584,6 +708,90 @@ impl AssociativePalette {
             }
         }
         (0, Decision::Black)
+    }
+
+    /// [`search_full`](Self::search_full)'s index for the cell at `at`,
+    /// in plain integer steps: the same boxes, a row's bits tested at a
+    /// time, nothing kept but the answer (the generic search spent most of
+    /// its ~350 instructions a cell setting up its ranges and closures).
+    /// For tables without row bits, or a negative `Search` (empty boxes),
+    /// [`search_full`](Self::search_full) itself.
+    fn search_rows(&self, at: usize, search: i32) -> u8 {
+        let side = self.side;
+        let cell = self.cell_at(at);
+        if self.row_bits.is_empty() || search < 0 {
+            return self.search_full(cell, search).0;
+        }
+        let [r0, g0, b0] = cell;
+        let (a, s) = (self.a, search as usize);
+        // `min(A, c0 + Search)`, `max(0, c0 - Search)`.
+        let up = |c0: usize| c0.saturating_add(s).min(a);
+        let down = |c0: usize| c0.saturating_sub(s);
+        for (rs, gs, bs) in [
+            ((r0, up(r0)), (g0, up(g0)), (b0, up(b0))),
+            ((down(r0), r0), (down(g0), g0), (down(b0), b0)),
+        ] {
+            let want = run_bits(bs.0, bs.1);
+            for r1 in rs.0..=rs.1 {
+                let plane = r1 * side;
+                let rows = &self.row_bits[plane + gs.0..=plane + gs.1];
+                if let Some((g, set)) = rows
+                    .iter()
+                    .enumerate()
+                    .map(|(g, &bits)| (g, bits & want))
+                    .find(|&(_, set)| set != 0)
+                {
+                    let row = plane + gs.0 + g;
+                    return self.table[row * side + set.trailing_zeros() as usize];
+                }
+            }
+        }
+        0
+    }
+
+    /// [`search_rows`](Self::search_rows) a plane `R` of each box at a
+    /// time: the first plane whose rows of the box meet the box's run of
+    /// `B` ([`PlaneMasks`], made for this `search` over this table,
+    /// which has row bits and no longer changes), its first such row, the
+    /// first cell of the run in it: the cell the nested R, G, B loops
+    /// find first.
+    fn search_planes(&self, at: usize, search: i32) -> u8 {
+        let side = self.side;
+        let [r0, g0, b0] = self.cell_at(at);
+        let (a, s) = (self.a, search as usize);
+        let up = |c0: usize| c0.saturating_add(s).min(a);
+        let down = |c0: usize| c0.saturating_sub(s);
+        let (ups, lows) = self.planes.masks.split_at(side * side);
+        for (rs, gs, bs, masks) in [
+            ((r0, up(r0)), (g0, up(g0)), (b0, up(b0)), ups),
+            ((down(r0), r0), (down(g0), g0), (down(b0), b0), lows),
+        ] {
+            let want_g = run_bits(gs.0, gs.1);
+            let want_b = run_bits(bs.0, bs.1);
+            for r1 in rs.0..=rs.1 {
+                let set = masks[r1 * side + b0] & want_g;
+                if set != 0 {
+                    let row = r1 * side + set.trailing_zeros() as usize;
+                    let b1 = (self.row_bits[row] & want_b).trailing_zeros() as usize;
+                    return self.table[row * side + b1];
+                }
+            }
+        }
+        0
+    }
+
+    /// The cell `[R0, G0, B0]` at offset `at` of the table.
+    #[inline(always)]
+    fn cell_at(&self, at: usize) -> [usize; 3] {
+        let side = self.side;
+        if side.is_power_of_two() {
+            // `A` = 63: shifts, not three divisions.
+            let shift = side.trailing_zeros();
+            let low = side - 1;
+            [at >> (2 * shift), (at >> shift) & low, at & low]
+        } else {
+            [at / (side * side), at / side % side, at % side]
+        }
     }
 
     /// [`associate`](Self::associate), also saying how the index was found.
@@ -900,6 +1108,187 @@ mod tests {
         let mut p = AssociativePalette::new(63, 10).unwrap();
         let mut out = [0u8; 2];
         assert!(!p.answer_full(&[0, 1], 3, &mut out));
+    }
+
+    /// `answer_full` over runs of pixels of one cell (answered once per
+    /// run), with offsets outside the table among them (left at 0, and
+    /// said so), gives each pixel what the C loops give.
+    #[test]
+    fn answer_full_of_runs_of_one_cell() {
+        let mut rng = crate::test_rng::XorShift(0x4f6c_dd1d_9e37_79b9);
+        let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
+        let indexer = CellIndexer::new(63, 10);
+        let mut p = filled(63, 10, 2, &mut next);
+        for round in 0..30 {
+            let (mut cells, mut want) = (Vec::new(), Vec::new());
+            let mut outside = false;
+            while cells.len() < 200 + round {
+                let col = c(next() * 300.0, next() * 270.0, next() * 256.0);
+                let k = [[col.r as i32], [col.g as i32], [col.b as i32]];
+                let (at, answer) = if next() < 0.05 {
+                    outside = true;
+                    (p.table.len() as u32 + (next() * 100.0) as u32, 0)
+                } else {
+                    let cell = p.cell_of(&col);
+                    let answer = match p.cell(cell[0], cell[1], cell[2]) {
+                        0 => naive_search(&p, cell, 3),
+                        hit => hit,
+                    };
+                    (indexer.offsets(&k)[0], answer)
+                };
+                for _ in 0..1 + (next() * 6.0) as usize {
+                    cells.push(at);
+                    want.push(answer);
+                }
+            }
+            let mut out = vec![0u8; cells.len()];
+            p.look_up(&cells, &mut out);
+            assert_eq!(p.answer_full(&cells, 3, &mut out), !outside);
+            assert_eq!(out, want, "round {round}");
+        }
+    }
+
+    /// The search in plain integer steps gives, for every empty cell of
+    /// full tables of several sizes (sides a power of two and not, with
+    /// row bits and without), what the C loops give, for `Search` 0 to 7,
+    /// 40, 63, wider than the table and negative.
+    #[test]
+    fn search_rows_is_the_c_search() {
+        let mut rng = crate::test_rng::XorShift(0x7f4a_7c15_2545_f491);
+        let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
+        let (mut found, mut black) = (0, 0);
+        for (a, a0, spread) in [
+            (63usize, 10, 2),
+            (63, 0, 1),
+            (20, 3, 1),
+            (7, 0, 0),
+            (47, 5, 0),
+            (70, 5, 2),
+        ] {
+            for search in [0, 1, 2, 3, 4, 5, 6, 7, 40, 63, 300, -1] {
+                let p = filled(a, a0, spread, &mut next);
+                let side = a + 1;
+                // Wide boxes: every 37th empty cell (the C loops are slow).
+                let step = if search > 7 { 37 } else { 1 };
+                for at in (0..p.table.len()).step_by(step) {
+                    if p.table[at] != 0 {
+                        continue;
+                    }
+                    let cell = [at / (side * side), at / side % side, at % side];
+                    let want = naive_search(&p, cell, search);
+                    match want {
+                        0 => black += 1,
+                        _ => found += 1,
+                    }
+                    assert_eq!(
+                        p.search_rows(at, search),
+                        want,
+                        "A {a}, Search {search}, cell {cell:?}"
+                    );
+                }
+            }
+        }
+        assert!(found > 10_000 && black > 1_000, "{found} {black}");
+    }
+
+    /// The search by plane gives, for every empty cell of full tables
+    /// with row bits, what the C loops give, for `Search` 0 to 7, 40, 63
+    /// and wider than the table; and a full palette makes the masks after
+    /// [`PLANES_AFTER`] searches and answers through them as the C loops.
+    #[test]
+    fn search_planes_is_the_c_search() {
+        let mut rng = crate::test_rng::XorShift(0x2545_f491_7f4a_7c15);
+        let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
+        let (mut found, mut black) = (0, 0);
+        for (a, a0, spread) in [
+            (63usize, 10, 2),
+            (63, 0, 1),
+            (20, 3, 1),
+            (7, 0, 0),
+            (47, 5, 0),
+        ] {
+            for search in [0, 1, 2, 3, 4, 5, 6, 7, 40, 63, 300] {
+                let mut p = filled(a, a0, spread, &mut next);
+                p.planes = PlaneMasks::new(&p.row_bits, p.side, search);
+                let side = a + 1;
+                let step = if search > 7 { 37 } else { 1 };
+                for at in (0..p.table.len()).step_by(step) {
+                    if p.table[at] != 0 {
+                        continue;
+                    }
+                    let cell = [at / (side * side), at / side % side, at % side];
+                    let want = naive_search(&p, cell, search);
+                    match want {
+                        0 => black += 1,
+                        _ => found += 1,
+                    }
+                    assert_eq!(
+                        p.search_planes(at, search),
+                        want,
+                        "A {a}, Search {search}, cell {cell:?}"
+                    );
+                }
+            }
+        }
+        assert!(found > 10_000 && black > 1_000, "{found} {black}");
+        // Through `associate`: rows first, then planes.
+        let mut p = filled(63, 10, 2, &mut next);
+        let mut log = Log::default();
+        let mut empty = 0;
+        for at in 0..p.table.len() {
+            if p.table[at] != 0 {
+                continue;
+            }
+            empty += 1;
+            let side = p.side;
+            let cell = [at / (side * side), at / side % side, at % side];
+            let want = naive_search(&p, cell, 3);
+            // A colour of the cell (A0 = 10 clamps the low cells).
+            let col = c(
+                (cell[0] * 4) as f32,
+                (cell[1] * 4) as f32,
+                (cell[2] * 4) as f32,
+            );
+            if p.cell_of(&col) != cell {
+                continue;
+            }
+            assert_eq!(p.associate(&col, 2, 3, &mut log), want, "cell {cell:?}");
+        }
+        assert!(empty > 2 * PLANES_AFTER as usize && !p.planes.is_empty());
+    }
+
+    /// `transpose64` moves bit `j` of word `i` to bit `i` of word `j`.
+    #[test]
+    fn transpose64_transposes() {
+        let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+        for _ in 0..50 {
+            let m: [u64; 64] = std::array::from_fn(|_| rng.next_u64() & rng.next_u64());
+            let mut t = m;
+            transpose64(&mut t);
+            for i in 0..64 {
+                for j in 0..64 {
+                    assert_eq!(m[i] >> j & 1, t[j] >> i & 1, "{i} {j}");
+                }
+            }
+        }
+    }
+
+    /// `smear` ors the `s+1` shifts `0 ..= s` of a word.
+    #[test]
+    fn smear_ors_the_shifts() {
+        let mut rng = crate::test_rng::XorShift(0x51_7cc1_b727_220a);
+        for _ in 0..200 {
+            let x = rng.next_u64() & rng.next_u64() & rng.next_u64();
+            for s in 0..64u32 {
+                let (mut up, mut low) = (0u64, 0u64);
+                for k in 0..=s {
+                    up |= x >> k;
+                    low |= x << k;
+                }
+                assert_eq!(smear(x, s, |y, k| y >> k), up, "{x:x} {s}");
+                assert_eq!(smear(x, s, |y, k| y << k), low, "{x:x} {s}");
+            }
+        }
     }
 
     /// `zero_bytes` marks exactly the zero bytes of a word.

@@ -143,6 +143,89 @@ impl ObjLanes {
     }
 }
 
+impl ObjLanes {
+    /// Over `self` holding object `first`'s values in every lane: per
+    /// lane, the values of object `hit[k]` where `active[k]`, `first`'s
+    /// elsewhere. Only the lanes of other objects are written, one by one
+    /// (a mask of the lanes of `first` says which): in the packets that
+    /// hit several objects, most lanes still hit the first one's
+    /// (many-1024's packet kernel 34.3M -> 31.5M instructions, where
+    /// every lane was written; spreading each other object's values with
+    /// selects over all lanes measured slower at every threshold tried).
+    #[inline(always)]
+    fn gather_others(
+        &mut self,
+        objects: &[crate::ray::trace::Object<f32>],
+        hit: &[u32; LANES],
+        active: &M,
+        first: usize,
+    ) {
+        let mut idx = [0u32; LANES];
+        for k in 0..LANES {
+            idx[k] = if active[k] { hit[k] } else { first as u32 };
+        }
+        let mut others = !lanes_where(&idx, first as u32);
+        while others != 0 {
+            let k = others.trailing_zeros() as usize;
+            others &= others - 1;
+            self.set_lane(&objects[idx[k] as usize], k);
+        }
+    }
+
+    /// `obj`'s values in lane `k`.
+    #[inline(always)]
+    fn set_lane(&mut self, obj: &crate::ray::trace::Object<f32>, k: usize) {
+        let (sphere, a) = match obj.shape {
+            Shape::Sphere { center, .. } => (true, center),
+            Shape::Plane { normal, .. } => (false, normal),
+        };
+        self.sphere[k] = sphere;
+        for c in 0..3 {
+            self.a[c][k] = a[c];
+        }
+        self.color[0][k] = obj.color.r;
+        self.color[1][k] = obj.color.g;
+        self.color[2][k] = obj.color.b;
+        self.rd[k] = obj.rd;
+        self.rs[k] = obj.rs;
+        self.rr[k] = obj.rr;
+        self.max_ref[k] = obj.max_ref;
+    }
+}
+
+// A mask of the lanes is a `u32`.
+const _: () = assert!(LANES == 32, "a lane mask is a u32");
+
+/// Bit `k` set where `idx[k] == i`: four lanes a comparison and a
+/// `movmskps` on x86-64 (a loop of shifts and ors is not vectorised).
+#[inline(always)]
+fn lanes_where(idx: &[u32; LANES], i: u32) -> u32 {
+    let mut bits = 0u32;
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            _mm_castsi128_ps, _mm_cmpeq_epi32, _mm_loadu_si128, _mm_movemask_ps, _mm_set1_epi32,
+        };
+        for (q, four) in idx.chunks_exact(4).enumerate() {
+            // SAFETY: SSE2 is part of x86_64; `four` holds four values,
+            // an unaligned load.
+            let m = unsafe {
+                let eq = _mm_cmpeq_epi32(
+                    _mm_loadu_si128(four.as_ptr().cast()),
+                    _mm_set1_epi32(i as i32),
+                );
+                _mm_movemask_ps(_mm_castsi128_ps(eq)) as u32
+            };
+            bits |= m << (4 * q);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    for k in 0..LANES {
+        bits |= ((idx[k] == i) as u32) << k;
+    }
+    bits
+}
+
 impl Default for Rays {
     fn default() -> Self {
         Rays {
@@ -364,33 +447,9 @@ impl FastTracer<f32, Listing> {
             // Most packets hit one object in every active lane: its values
             // are spread over the lanes at once.
             let uniform = (0..LANES).all(|k| !active[k] || hit[k] as usize == first);
-            let mut o = if uniform {
-                ObjLanes::splat(&objects[first])
-            } else {
-                ObjLanes::default()
-            };
-            for k in 0..if uniform { 0 } else { LANES } {
-                let obj = &objects[if active[k] { hit[k] as usize } else { first }];
-                match obj.shape {
-                    Shape::Sphere { center, .. } => {
-                        o.sphere[k] = true;
-                        for a in 0..3 {
-                            o.a[a][k] = center[a];
-                        }
-                    }
-                    Shape::Plane { normal, .. } => {
-                        for a in 0..3 {
-                            o.a[a][k] = normal[a];
-                        }
-                    }
-                }
-                o.color[0][k] = obj.color.r;
-                o.color[1][k] = obj.color.g;
-                o.color[2][k] = obj.color.b;
-                o.rd[k] = obj.rd;
-                o.rs[k] = obj.rs;
-                o.rr[k] = obj.rr;
-                o.max_ref[k] = obj.max_ref;
+            let mut o = ObjLanes::splat(&objects[first]);
+            if !uniform {
+                o.gather_others(objects, &hit, &active, first);
             }
             let p = match v_len {
                 Some(len) => v.advance_by(t, len),

@@ -398,6 +398,54 @@ fn packets_equal_the_listing_on_edge_scenes() {
     }
 }
 
+/// Packets whose lanes hit many objects, each with its own colour,
+/// `Rd`, `Rs`, `Rr` and `MaxRef`, spheres and planes mixed in one packet,
+/// at every depth: each lane takes its own object's values (the packet
+/// writes only the lanes that hit another object than the first active
+/// lane's), so each pixel is the listing's.
+#[test]
+fn packets_of_many_objects_take_each_lanes_own_values() {
+    use crate::ray::trace::Object;
+    let mut w: World<f32> = Scene::figure1().world();
+    let mut rng = crate::test_rng::XorShift(0x0dd_ba11_5eed_cafe);
+    let mut unit = || rng.unit() as f32;
+    for k in 0..60 {
+        let shape = if k % 15 == 7 {
+            Shape::Plane {
+                normal: [unit() - 0.5, unit() - 0.5, unit() - 0.5],
+                d: unit() * 3000.0 - 1500.0,
+            }
+        } else {
+            Shape::Sphere {
+                center: [
+                    unit() * 1400.0 - 400.0,
+                    unit() * 1500.0 + 400.0,
+                    unit() * 900.0 - 300.0,
+                ],
+                radius: unit() * 60.0 + 10.0,
+            }
+        };
+        w.objects.push(Object {
+            shape,
+            color: Color::new(unit() * 255.0, unit() * 255.0, unit() * 255.0),
+            rd: unit(),
+            rs: if k % 3 == 0 { 0.0 } else { unit() },
+            rr: if k % 4 == 0 { 0.0 } else { unit() },
+            max_ref: (k % 4) as i32,
+            make_shadow: k % 5 != 0,
+        });
+    }
+    // Without trees and with them (the closest hits lane by lane).
+    for threshold in [usize::MAX, 1] {
+        let fast = FastTracer::<f32, Listing>::with_bvh_threshold(&w, threshold);
+        for z in (1..=480).step_by(7) {
+            for x0 in (0..640).step_by(LANES) {
+                assert_packet_is_pixels(&fast.packet(x0, z), &w, x0, z);
+            }
+        }
+    }
+}
+
 /// Each lane of the packet of pixels `x0 ..` of row `z` has the bits of
 /// the listing's pixel (`World::pixel`).
 fn assert_packet_is_pixels(got: &[Color<f32>; LANES], world: &World<f32>, x0: i32, z: i32) {

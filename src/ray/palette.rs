@@ -1265,9 +1265,9 @@ mod tests {
             let m: [u64; 64] = std::array::from_fn(|_| rng.next_u64() & rng.next_u64());
             let mut t = m;
             transpose64(&mut t);
-            for i in 0..64 {
-                for j in 0..64 {
-                    assert_eq!(m[i] >> j & 1, t[j] >> i & 1, "{i} {j}");
+            for (i, row) in m.iter().enumerate() {
+                for (j, column) in t.iter().enumerate() {
+                    assert_eq!(row >> j & 1, column >> i & 1, "{i} {j}");
                 }
             }
         }

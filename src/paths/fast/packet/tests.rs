@@ -431,7 +431,7 @@ fn packets_of_many_objects_take_each_lanes_own_values() {
             rd: unit(),
             rs: if k % 3 == 0 { 0.0 } else { unit() },
             rr: if k % 4 == 0 { 0.0 } else { unit() },
-            max_ref: (k % 4) as i32,
+            max_ref: k % 4,
             make_shadow: k % 5 != 0,
         });
     }

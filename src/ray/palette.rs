@@ -1156,35 +1156,52 @@ mod tests {
     fn search_rows_is_the_c_search() {
         let mut rng = crate::test_rng::XorShift(0x7f4a_7c15_2545_f491);
         let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
+        // And a side of 71 (no row bits), a negative `Search`.
+        let tables = [&SEARCH_TABLES[..], &[(70, 5, 2)]].concat();
+        let searches = [&SEARCHES[..], &[-1]].concat();
+        let prepare = |_: &mut AssociativePalette, _: i32| {};
+        let search = |p: &AssociativePalette, at: usize, search: i32| p.search_rows(at, search);
+        assert_searches_are_the_c_search(&tables, &searches, &mut next, prepare, search);
+    }
+
+    /// The full tables the searches are checked on: `filled(a, a0,
+    /// spread)` with sides a power of two and not.
+    const SEARCH_TABLES: [(usize, usize, i32); 5] =
+        [(63, 10, 2), (63, 0, 1), (20, 3, 1), (7, 0, 0), (47, 5, 0)];
+
+    /// The `Search` values they are checked for: 0 to 7, 40, 63 and wider
+    /// than any table.
+    const SEARCHES: [i32; 11] = [0, 1, 2, 3, 4, 5, 6, 7, 40, 63, 300];
+
+    /// For every empty cell of full tables `filled(a, a0, spread)` (every
+    /// 37th for a `Search` over 7: the C loops are slow), `search` after
+    /// `prepare` gives what the C loops give; enough cells find a colour
+    /// and enough find none.
+    fn assert_searches_are_the_c_search(
+        tables: &[(usize, usize, i32)],
+        searches: &[i32],
+        next: &mut impl FnMut() -> f32,
+        prepare: impl Fn(&mut AssociativePalette, i32),
+        search: impl Fn(&AssociativePalette, usize, i32) -> u8,
+    ) {
         let (mut found, mut black) = (0, 0);
-        for (a, a0, spread) in [
-            (63usize, 10, 2),
-            (63, 0, 1),
-            (20, 3, 1),
-            (7, 0, 0),
-            (47, 5, 0),
-            (70, 5, 2),
-        ] {
-            for search in [0, 1, 2, 3, 4, 5, 6, 7, 40, 63, 300, -1] {
-                let p = filled(a, a0, spread, &mut next);
+        for &(a, a0, spread) in tables {
+            for &s in searches {
+                let mut p = filled(a, a0, spread, &mut *next);
+                prepare(&mut p, s);
                 let side = a + 1;
-                // Wide boxes: every 37th empty cell (the C loops are slow).
-                let step = if search > 7 { 37 } else { 1 };
+                let step = if s > 7 { 37 } else { 1 };
                 for at in (0..p.table.len()).step_by(step) {
                     if p.table[at] != 0 {
                         continue;
                     }
                     let cell = [at / (side * side), at / side % side, at % side];
-                    let want = naive_search(&p, cell, search);
+                    let want = naive_search(&p, cell, s);
                     match want {
                         0 => black += 1,
                         _ => found += 1,
                     }
-                    assert_eq!(
-                        p.search_rows(at, search),
-                        want,
-                        "A {a}, Search {search}, cell {cell:?}"
-                    );
+                    assert_eq!(search(&p, at, s), want, "A {a}, Search {s}, cell {cell:?}");
                 }
             }
         }
@@ -1199,38 +1216,11 @@ mod tests {
     fn search_planes_is_the_c_search() {
         let mut rng = crate::test_rng::XorShift(0x2545_f491_7f4a_7c15);
         let mut next = || (rng.next_u64() >> 40) as f32 / 16_777_216.0;
-        let (mut found, mut black) = (0, 0);
-        for (a, a0, spread) in [
-            (63usize, 10, 2),
-            (63, 0, 1),
-            (20, 3, 1),
-            (7, 0, 0),
-            (47, 5, 0),
-        ] {
-            for search in [0, 1, 2, 3, 4, 5, 6, 7, 40, 63, 300] {
-                let mut p = filled(a, a0, spread, &mut next);
-                p.planes = PlaneMasks::new(&p.row_bits, p.side, search);
-                let side = a + 1;
-                let step = if search > 7 { 37 } else { 1 };
-                for at in (0..p.table.len()).step_by(step) {
-                    if p.table[at] != 0 {
-                        continue;
-                    }
-                    let cell = [at / (side * side), at / side % side, at % side];
-                    let want = naive_search(&p, cell, search);
-                    match want {
-                        0 => black += 1,
-                        _ => found += 1,
-                    }
-                    assert_eq!(
-                        p.search_planes(at, search),
-                        want,
-                        "A {a}, Search {search}, cell {cell:?}"
-                    );
-                }
-            }
-        }
-        assert!(found > 10_000 && black > 1_000, "{found} {black}");
+        let prepare = |p: &mut AssociativePalette, search: i32| {
+            p.planes = PlaneMasks::new(&p.row_bits, p.side, search);
+        };
+        let search = |p: &AssociativePalette, at: usize, search: i32| p.search_planes(at, search);
+        assert_searches_are_the_c_search(&SEARCH_TABLES, &SEARCHES, &mut next, prepare, search);
         // Through `associate`: rows first, then planes.
         let mut p = filled(63, 10, 2, &mut next);
         let mut log = Log::default();

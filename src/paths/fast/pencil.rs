@@ -264,21 +264,7 @@ impl Pencil {
     /// disjoint), or `None` when the ray is not one this pencil serves.
     #[inline(always)]
     pub fn candidates(&self, o: [f64; 3], d: [f64; 3]) -> Option<[&[u32]; 2]> {
-        let w = [
-            o[0] - self.point[0],
-            o[1] - self.point[1],
-            o[2] - self.point[2],
-        ];
-        let d2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
-        let w2 = (w[0] * w[0] + w[1] * w[1]) + w[2] * w[2];
-        let x = [
-            w[1] * d[2] - w[2] * d[1],
-            w[2] * d[0] - w[0] * d[2],
-            w[0] * d[1] - w[1] * d[0],
-        ];
-        // The line's squared distance from the point, |w x d|² / |d|²,
-        // with a margin for this f64 arithmetic.
-        let x2 = (x[0] * x[0] + x[1] * x[1]) + x[2] * x[2];
+        let [d2, w2, x2] = self.line_terms(o, d);
         let served = (d2 - 1.0).abs() <= self.eta
             && w2 <= self.reach2
             && x2 * (1.0 + 1e-9) + 1e-18 * w2 <= self.delta2 * d2;
@@ -407,11 +393,13 @@ impl Pencil {
         self.cell_of_served(d, self.serves(o, d))
     }
 
-    /// Whether this pencil serves the ray with origin `o` and direction
-    /// `d` as far as its origin and line go (its direction must also lie
-    /// on a face's cells: [`Pencil::cell_of_served`]).
+    /// The terms [`Pencil::candidates`] and [`Pencil::serves`] test for
+    /// the ray with origin `o` and direction `d`: `|d|²`, `|w|²` (`w` the
+    /// origin less the pencil's point) and `|w x d|²`, so that the line's
+    /// squared distance from the point is `|w x d|² / |d|²` (tested with a
+    /// margin for this f64 arithmetic).
     #[inline(always)]
-    fn serves(&self, o: [f64; 3], d: [f64; 3]) -> bool {
+    fn line_terms(&self, o: [f64; 3], d: [f64; 3]) -> [f64; 3] {
         let w = [
             o[0] - self.point[0],
             o[1] - self.point[1],
@@ -424,9 +412,16 @@ impl Pencil {
             w[2] * d[0] - w[0] * d[2],
             w[0] * d[1] - w[1] * d[0],
         ];
-        // The line's squared distance from the point, |w x d|² / |d|²,
-        // with a margin for this f64 arithmetic.
         let x2 = (x[0] * x[0] + x[1] * x[1]) + x[2] * x[2];
+        [d2, w2, x2]
+    }
+
+    /// Whether this pencil serves the ray with origin `o` and direction
+    /// `d` as far as its origin and line go (its direction must also lie
+    /// on a face's cells: [`Pencil::cell_of_served`]).
+    #[inline(always)]
+    fn serves(&self, o: [f64; 3], d: [f64; 3]) -> bool {
+        let [d2, w2, x2] = self.line_terms(o, d);
         // `&` rather than `&&` here and below: no branches.
         ((d2 - 1.0).abs() <= self.eta)
             & (w2 <= self.reach2)
@@ -691,6 +686,17 @@ mod tests {
         [0; 3].map(|_| lo + (hi - lo) * rng.unit())
     }
 
+    /// 300 spheres of radius 5 to 155 with centres in the cube of side
+    /// 4,000 around the origin.
+    fn scattered_balls(rng: &mut XorShift) -> Vec<Ball> {
+        (0..300)
+            .map(|_| Ball {
+                center: point(rng, -2000.0, 2000.0),
+                radius: 5.0 + 150.0 * rng.unit(),
+            })
+            .collect()
+    }
+
     /// Shadow rays made as the listing makes them (`us = L - p`, `!us`,
     /// `^0.01`) from points on the spheres and on a floor, towards a light
     /// among them: for every ray the pencil serves, every sphere whose
@@ -699,12 +705,7 @@ mod tests {
     #[test]
     fn served_shadow_rays_list_every_sphere_they_hit() {
         let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
-        let spheres: Vec<Ball> = (0..300)
-            .map(|_| Ball {
-                center: point(&mut rng, -2000.0, 2000.0),
-                radius: 5.0 + 150.0 * rng.unit(),
-            })
-            .collect();
+        let spheres = scattered_balls(&mut rng);
         let light = [700.0, -400.0, 800.0];
         let u = <f32 as crate::paths::fast::FastReal>::UNIT_ROUNDOFF;
         let pencil = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();
@@ -819,12 +820,7 @@ mod tests {
             Some((m * p.side + cell(d[j] / d[m])) * p.side + cell(d[k] / d[m]))
         };
         let mut rng = XorShift(0x0c31_1a9e_5eed_0009);
-        let spheres: Vec<Ball> = (0..300)
-            .map(|_| Ball {
-                center: point(&mut rng, -2000.0, 2000.0),
-                radius: 5.0 + 150.0 * rng.unit(),
-            })
-            .collect();
+        let spheres = scattered_balls(&mut rng);
         let light = [700.0, -400.0, 800.0];
         let u = <f32 as crate::paths::fast::FastReal>::UNIT_ROUNDOFF;
         let near = Pencil::around(light, &spheres, u, 8.0 * u, usize::MAX).unwrap();

@@ -425,7 +425,7 @@ impl<R: FastReal> Accel<R> {
         v: &Vector<R>,
         dist: R,
     ) -> bool {
-        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && not_greater(t, dist);
+        let blocks = |t: R| blocks_within(t, dist);
         if self.groups.is_empty() {
             return self
                 .linear
@@ -461,7 +461,7 @@ impl<R: FastReal> Accel<R> {
         dist: R,
         candidates: [&[u32]; 2],
     ) -> bool {
-        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && not_greater(t, dist);
+        let blocks = |t: R| blocks_within(t, dist);
         self.planes
             .iter()
             .any(|&(_, n, d)| blocks(plane_intersect(n, d, v)))
@@ -477,7 +477,7 @@ impl<R: FastReal> Accel<R> {
         dist: R,
         candidates: [&[u32]; 2],
     ) -> bool {
-        let blocks = |t: R| t > R::ZERO && t < R::NO_INTERSECTION && not_greater(t, dist);
+        let blocks = |t: R| blocks_within(t, dist);
         candidates.iter().any(|list| {
             list.iter().any(|&k| {
                 let (_, c, r) = self.spheres[k as usize];
@@ -546,6 +546,14 @@ pub(in crate::paths::fast) fn sphere_balls<R: Real>(
             Shape::Plane { .. } => None,
         })
         .collect()
+}
+
+/// Whether a caster's `t` blocks a shadow ray to a light at `dist`, as
+/// the listing's shadow test decides: a hit (`t > 0`, `t <
+/// NO_INTERSECTION`) not beyond the light (`!(t > dist)`).
+#[inline(always)]
+fn blocks_within<R: FastReal>(t: R, dist: R) -> bool {
+    t > R::ZERO && t < R::NO_INTERSECTION && not_greater(t, dist)
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -722,15 +722,7 @@ impl AssociativePalette {
         if self.row_bits.is_empty() || search < 0 {
             return self.search_full(cell, search).0;
         }
-        let [r0, g0, b0] = cell;
-        let (a, s) = (self.a, search as usize);
-        // `min(A, c0 + Search)`, `max(0, c0 - Search)`.
-        let up = |c0: usize| c0.saturating_add(s).min(a);
-        let down = |c0: usize| c0.saturating_sub(s);
-        for (rs, gs, bs) in [
-            ((r0, up(r0)), (g0, up(g0)), (b0, up(b0))),
-            ((down(r0), r0), (down(g0), g0), (down(b0), b0)),
-        ] {
+        for [rs, gs, bs] in self.search_boxes(cell, search as usize) {
             let want = run_bits(bs.0, bs.1);
             for r1 in rs.0..=rs.1 {
                 let plane = r1 * side;
@@ -757,15 +749,11 @@ impl AssociativePalette {
     /// find first.
     fn search_planes(&self, at: usize, search: i32) -> u8 {
         let side = self.side;
-        let [r0, g0, b0] = self.cell_at(at);
-        let (a, s) = (self.a, search as usize);
-        let up = |c0: usize| c0.saturating_add(s).min(a);
-        let down = |c0: usize| c0.saturating_sub(s);
+        let cell = self.cell_at(at);
+        let b0 = cell[2];
         let (ups, lows) = self.planes.masks.split_at(side * side);
-        for (rs, gs, bs, masks) in [
-            ((r0, up(r0)), (g0, up(g0)), (b0, up(b0)), ups),
-            ((down(r0), r0), (down(g0), g0), (down(b0), b0), lows),
-        ] {
+        let boxes = self.search_boxes(cell, search as usize);
+        for ([rs, gs, bs], masks) in boxes.into_iter().zip([ups, lows]) {
             let want_g = run_bits(gs.0, gs.1);
             let want_b = run_bits(bs.0, bs.1);
             for r1 in rs.0..=rs.1 {
@@ -778,6 +766,16 @@ impl AssociativePalette {
             }
         }
         0
+    }
+
+    /// The two boxes `Search` = `s` >= 0 looks in around `cell`, as
+    /// inclusive ranges of R, G and B: from the cell up to `min(A, c0 +
+    /// s)`, then from `max(0, c0 - s)` up to the cell.
+    #[inline(always)]
+    fn search_boxes(&self, [r0, g0, b0]: [usize; 3], s: usize) -> [[(usize, usize); 3]; 2] {
+        let up = |c0: usize| (c0, c0.saturating_add(s).min(self.a));
+        let down = |c0: usize| (c0.saturating_sub(s), c0);
+        [[up(r0), up(g0), up(b0)], [down(r0), down(g0), down(b0)]]
     }
 
     /// The cell `[R0, G0, B0]` at offset `at` of the table.

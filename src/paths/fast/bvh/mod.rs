@@ -65,9 +65,8 @@ struct Node {
 struct Quad {
     lo: [[f64; 4]; 3],
     hi: [[f64; 4]; 3],
-    /// Per child, as the traversal's stack holds it ([`Stack::set_code`]):
-    /// `start << 32 | count`, `start` a leaf's first item or the index of
-    /// the child's quad, `count` a leaf's number of items or 0 for a quad.
+    /// Per child, its [`code_of`] word, as the traversal's stack holds
+    /// it ([`Stack::set_code`]).
     code: [u64; 4],
     /// Bit `c` set: child `c` exists (the children are `0 .. n`).
     used: u32,
@@ -100,14 +99,28 @@ impl Quad {
     /// Child `c`'s first item (a leaf) or quad index.
     #[inline(always)]
     fn start(&self, c: usize) -> u32 {
-        (self.code[c] >> 32) as u32
+        code_parts(self.code[c]).0
     }
 
     /// Child `c`'s number of items (a leaf), or 0 (a quad).
     #[inline(always)]
     fn count(&self, c: usize) -> u32 {
-        self.code[c] as u32
+        code_parts(self.code[c]).1
     }
+}
+
+/// The word a quad and the traversal's stack hold for a node: a leaf's
+/// first item or a quad's index (`start`) and a leaf's number of items or
+/// 0 for a quad (`count`), as `start << 32 | count`.
+#[inline(always)]
+fn code_of(start: u32, count: u32) -> u64 {
+    (u64::from(start) << 32) | u64::from(count)
+}
+
+/// `(start, count)` of a [`code_of`] word.
+#[inline(always)]
+fn code_parts(code: u64) -> (u32, u32) {
+    ((code >> 32) as u32, code as u32)
 }
 
 /// The quads of the binary tree `nodes` (none when its root is a leaf):
@@ -147,11 +160,11 @@ fn quad_of(nodes: &[Node], b: usize, quads: &mut Vec<Quad>) -> u32 {
         }
         q.used |= 1 << slot;
         let (first, end) = if node.count > 0 {
-            q.code[slot] = (u64::from(node.start) << 32) | u64::from(node.count);
+            q.code[slot] = code_of(node.start, u32::from(node.count));
             (node.start, node.start + u32::from(node.count))
         } else {
             let k = quad_of(nodes, c, quads);
-            q.code[slot] = u64::from(k) << 32;
+            q.code[slot] = code_of(k, 0);
             (quads[k as usize].first, quads[k as usize].end)
         };
         q.first = q.first.min(first);
@@ -172,7 +185,7 @@ fn quad_of(nodes: &[Node], b: usize, quads: &mut Vec<Quad>) -> u32 {
 /// access is within the arrays (checked; the traversal pushes only with
 /// four free entries).
 struct Stack {
-    /// `start << 32 | count`.
+    /// [`code_of`] words.
     code: [MaybeUninit<u64>; Stack::DEPTH],
     lower: [MaybeUninit<f64>; Stack::DEPTH],
 }
@@ -193,11 +206,11 @@ impl Stack {
     fn set(&mut self, k: usize, start: u32, count: u32, lower: f64) {
         assert!(k < Stack::DEPTH);
         // SAFETY: `k` is within the arrays (checked above).
-        unsafe { self.set_code(k, (u64::from(start) << 32) | u64::from(count), lower) };
+        unsafe { self.set_code(k, code_of(start, count), lower) };
     }
 
-    /// Writes entry `k` with its `start` and `count` as one word, `start
-    /// << 32 | count`.
+    /// Writes entry `k` with its `start` and `count` as one word
+    /// ([`code_of`]).
     ///
     /// # Safety
     ///
@@ -230,7 +243,8 @@ impl Stack {
                 self.lower.get_unchecked(k).assume_init(),
             )
         };
-        ((code >> 32) as u32, code as u32, lower)
+        let (start, count) = code_parts(code);
+        (start, count, lower)
     }
 
     /// The lower bound of entry `k`.

@@ -13,7 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::pencil::{Pencil, NOT_SERVED};
-use super::tracer::{FastTracer, Primary, TreeIsa};
+use super::tracer::{blocks_within, FastTracer, Primary, TreeIsa};
 use super::Listing;
 use crate::ray::real::not_greater;
 use crate::ray::trace::{Color, Shape, Vector};
@@ -128,10 +128,7 @@ impl ObjLanes {
     /// The values of `obj` in every lane.
     #[inline(always)]
     fn splat(obj: &crate::ray::trace::Object<f32>) -> ObjLanes {
-        let (sphere, a) = match obj.shape {
-            Shape::Sphere { center, .. } => (true, center),
-            Shape::Plane { normal, .. } => (false, normal),
-        };
+        let (sphere, a) = shape_values(obj);
         ObjLanes {
             sphere: [sphere; LANES],
             a: [splat(a[0]), splat(a[1]), splat(a[2])],
@@ -142,9 +139,7 @@ impl ObjLanes {
             max_ref: [obj.max_ref; LANES],
         }
     }
-}
 
-impl ObjLanes {
     /// Over `self` holding object `first`'s values in every lane: per
     /// lane, the values of object `hit[k]` where `active[k]`, `first`'s
     /// elsewhere. Only the lanes of other objects are written, one by one
@@ -176,10 +171,7 @@ impl ObjLanes {
     /// `obj`'s values in lane `k`.
     #[inline(always)]
     fn set_lane(&mut self, obj: &crate::ray::trace::Object<f32>, k: usize) {
-        let (sphere, a) = match obj.shape {
-            Shape::Sphere { center, .. } => (true, center),
-            Shape::Plane { normal, .. } => (false, normal),
-        };
+        let (sphere, a) = shape_values(obj);
         self.sphere[k] = sphere;
         for c in 0..3 {
             self.a[c][k] = a[c];
@@ -191,6 +183,16 @@ impl ObjLanes {
         self.rs[k] = obj.rs;
         self.rr[k] = obj.rr;
         self.max_ref[k] = obj.max_ref;
+    }
+}
+
+/// Whether `obj` is a sphere, and its centre (a sphere) or its normal
+/// `A, B, C` (a plane): the shape's values [`ObjLanes`] holds.
+#[inline(always)]
+fn shape_values(obj: &crate::ray::trace::Object<f32>) -> (bool, [f32; 3]) {
+    match obj.shape {
+        Shape::Sphere { center, .. } => (true, center),
+        Shape::Plane { normal, .. } => (false, normal),
     }
 }
 
@@ -693,7 +695,7 @@ impl FastTracer<f32, Listing> {
                 continue;
             };
             for k in 0..LANES {
-                blocked[k] |= (t[k] > 0.0) & (t[k] < f32::INFINITY) & not_greater(t[k], dist[k]);
+                blocked[k] |= blocks_within(t[k], dist[k]);
             }
             let mut all = true;
             for k in 0..LANES {
@@ -824,27 +826,11 @@ impl FastTracer<f32, Listing> {
         for &(_, normal, d) in self.casters.planes() {
             if let Some(t) = shape_t(&Shape::Plane { normal, d }, v, need) {
                 for k in 0..LANES {
-                    blocked[k] |=
-                        (t[k] > 0.0) & (t[k] < f32::INFINITY) & not_greater(t[k], dist[k]);
+                    blocked[k] |= blocks_within(t[k], dist[k]);
                 }
             }
         }
-        let cells: [u32; LANES] = {
-            #[cfg(target_arch = "x86_64")]
-            if AVX {
-                // SAFETY: with `AVX` the CPU has AVX2 (this function's
-                // contract).
-                unsafe { pencil.cells_avx2([&v.x, &v.y, &v.z], [&v.dx, &v.dy, &v.dz]) }
-            } else {
-                pencil.cells(|k| {
-                    let f = f64::from;
-                    (
-                        [f(v.x[k]), f(v.y[k]), f(v.z[k])],
-                        [f(v.dx[k]), f(v.dy[k]), f(v.dz[k])],
-                    )
-                })
-            }
-            #[cfg(not(target_arch = "x86_64"))]
+        let portable = || {
             pencil.cells(|k| {
                 let f = f64::from;
                 (
@@ -852,6 +838,18 @@ impl FastTracer<f32, Listing> {
                     [f(v.dx[k]), f(v.dy[k]), f(v.dz[k])],
                 )
             })
+        };
+        let cells: [u32; LANES] = {
+            #[cfg(target_arch = "x86_64")]
+            if AVX {
+                // SAFETY: with `AVX` the CPU has AVX2 (this function's
+                // contract).
+                unsafe { pencil.cells_avx2([&v.x, &v.y, &v.z], [&v.dx, &v.dy, &v.dz]) }
+            } else {
+                portable()
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            portable()
         };
         for k in 0..LANES {
             if need[k] & !blocked[k] {

@@ -41,11 +41,7 @@ struct Group<R> {
 /// the same operations.
 #[derive(Debug, Clone, Default)]
 struct LeafSpheres<R> {
-    x: Vec<R>,
-    y: Vec<R>,
-    z: Vec<R>,
-    /// `R*R`.
-    r2: Vec<R>,
+    lanes: SphereLanes<R>,
     /// Index in `World::objects`.
     index: Vec<u32>,
 }
@@ -56,10 +52,7 @@ impl<R: FastReal> LeafSpheres<R> {
         let pad = (u32::MAX, [R::ZERO; 3], R::ZERO);
         let items = bvh.items().iter().map(|&k| spheres[k as usize]);
         for (i, c, r) in items.chain(std::iter::repeat_n(pad, Bvh::LEAF - 1)) {
-            out.x.push(c[0]);
-            out.y.push(c[1]);
-            out.z.push(c[2]);
-            out.r2.push(r * r);
+            out.lanes.push(c, r);
             out.index.push(i);
         }
         out
@@ -70,18 +63,19 @@ impl<R: FastReal> LeafSpheres<R> {
     #[inline(always)]
     fn leaf_t(&self, first: usize, v: &Vector<R>) -> [R; Bvh::LEAF] {
         const N: usize = Bvh::LEAF;
+        let s = &self.lanes;
         // One check for the four arrays, which `new` fills together (so
         // they have one length) and nothing changes after.
-        assert!(first + N <= self.x.len());
+        assert!(first + N <= s.x.len());
         let lane = |a: &[R]| -> [R; N] {
-            debug_assert_eq!(a.len(), self.x.len());
+            debug_assert_eq!(a.len(), s.x.len());
             // SAFETY: `first + N <= a.len()` (checked above for `x`, whose
             // length `a` has).
             unsafe { a.get_unchecked(first..first + N) }
                 .try_into()
                 .unwrap()
         };
-        let (x, y, z, r2) = (lane(&self.x), lane(&self.y), lane(&self.z), lane(&self.r2));
+        let (x, y, z, r2) = (lane(&s.x), lane(&s.y), lane(&s.z), lane(&s.r2));
         let mut t = [R::NO_INTERSECTION; N];
         for k in 0..N {
             let (ox, oy, oz) = (x[k] - v.x, y[k] - v.y, z[k] - v.z);
@@ -110,13 +104,21 @@ struct SphereLanes<R> {
 }
 
 impl<R: FastReal> SphereLanes<R> {
+    /// The `(index, centre, radius)` spheres, in their order.
     fn new(spheres: &[(u32, [R; 3], R)]) -> Self {
-        SphereLanes {
-            x: spheres.iter().map(|s| s.1[0]).collect(),
-            y: spheres.iter().map(|s| s.1[1]).collect(),
-            z: spheres.iter().map(|s| s.1[2]).collect(),
-            r2: spheres.iter().map(|s| s.2 * s.2).collect(),
+        let mut out = SphereLanes::default();
+        for &(_, c, r) in spheres {
+            out.push(c, r);
         }
+        out
+    }
+
+    /// Appends the sphere of centre `c` and radius `r`.
+    fn push(&mut self, c: [R; 3], r: R) {
+        self.x.push(c[0]);
+        self.y.push(c[1]);
+        self.z.push(c[2]);
+        self.r2.push(r * r);
     }
 }
 
@@ -552,8 +554,9 @@ pub(in crate::paths::fast) fn sphere_balls<R: Real>(
 /// the listing's shadow test decides: a hit (`t > 0`, `t <
 /// NO_INTERSECTION`) not beyond the light (`!(t > dist)`).
 #[inline(always)]
-fn blocks_within<R: FastReal>(t: R, dist: R) -> bool {
-    t > R::ZERO && t < R::NO_INTERSECTION && not_greater(t, dist)
+pub(in crate::paths::fast) fn blocks_within<R: FastReal>(t: R, dist: R) -> bool {
+    // `&`, not `&&`: no branches where it is tested in lanes.
+    (t > R::ZERO) & (t < R::NO_INTERSECTION) & not_greater(t, dist)
 }
 
 #[cfg(target_arch = "x86_64")]

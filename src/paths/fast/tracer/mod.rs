@@ -17,6 +17,7 @@ use crate::ray::trace::{
 };
 
 mod accel;
+pub(in crate::paths::fast) use accel::blocks_within;
 use accel::*;
 
 /// Scenes with at least this many spheres (in a set: all objects, or the

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 use vesaray::run::notice::note;
 
-use clap::{CommandFactory, Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 mod cli;
 
@@ -76,7 +76,8 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match &cli.command {
         None => cli::play::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),
@@ -94,6 +95,19 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(f) if f.usage => {
+            // As clap reports its own errors: the message, the command's
+            // usage line, `--help`, exit status 2.
+            let mut command = Cli::command();
+            command.build();
+            let mut command = match matches.subcommand_name() {
+                Some(name) => command.find_subcommand(name).cloned().unwrap_or(command),
+                None => command,
+            };
+            command
+                .error(clap::error::ErrorKind::WrongNumberOfValues, f.message)
+                .exit()
+        }
         Err(f) => {
             if !f.is_quiet() {
                 note(&f.message);

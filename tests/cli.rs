@@ -160,6 +160,50 @@ fn mode_outside_range() {
 }
 
 #[test]
+fn bare_mode_digits_are_refused_with_the_mode_meant() {
+    // `mode = 101` is decimal 101: the error is at its line and column and
+    // suggests 0x101 with the list of modes.
+    let text = format!("{HEAD}[render]\nmode = 101\n");
+    bad_scene(
+        "mode101",
+        &text,
+        2,
+        &[
+            "mode101.toml:4:8:",
+            "did you mean 0x101 (101h)?",
+            "0x107 1280x1024",
+        ],
+    );
+    let text = format!("{HEAD}[render]\nmode = \"108h\"\n");
+    bad_scene("mode108h", &text, 2, &["mode108h.toml:4:8:", "0x108"]);
+}
+
+#[test]
+fn the_scene_file_writes_modes_as_the_docs_do() {
+    // `"101h"` (a string), `0x101` and `257` are Figure 1's own mode.
+    let dir = scratch("modes");
+    let base = fs::read_to_string(fixture("ray1/ray1.toml")).unwrap();
+    let start = base.find("mode = ").expect("ray1.toml names its mode");
+    let end = start + base[start..].find('\n').unwrap();
+    for mode in ["\"101h\"", "\"101H\"", "0x101", "257"] {
+        let text = format!("{}mode = {mode}{}", &base[..start], &base[end..]);
+        fs::write(dir.join("s.toml"), text).unwrap();
+        let o = bin()
+            .current_dir(&dir)
+            .args(["render", "s.toml", "--tga", "-"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{mode}: {}", stderr(&o));
+        assert_eq!(
+            o.stdout,
+            fs::read(fixture("ray1/ray1.tga")).unwrap(),
+            "{mode}"
+        );
+    }
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn sixteen_colour_mode() {
     let text = format!("{HEAD}[render]\nmode = 0x104\n");
     bad_scene("mode104", &text, 2, &["mode104.toml:4:8:", "16-colour"]);
@@ -256,7 +300,115 @@ fn bad_options() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         assert!(o.stdout.is_empty(), "{args:?}");
         assert!(!stderr(&o).contains("panicked"), "{args:?}");
+        fs::remove_dir_all(&dir).unwrap();
     }
+}
+
+#[test]
+fn mode_numbers_as_the_vesa_documents_write_them() {
+    let dir = scratch("mode-notations");
+    let dac = fs::read(fixture("ray1/ray1.dac")).unwrap();
+    for mode in ["0x101", "101h", "101H", "257"] {
+        let o = bin()
+            .current_dir(&dir)
+            .args(["render", "--mode", mode, "--dac", "-"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{mode}: {}", stderr(&o));
+        assert_eq!(o.stdout, dac, "{mode}");
+        let o = bin()
+            .current_dir(&dir)
+            .args(["testcard", "--mode", mode])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{mode}: {}", stderr(&o));
+        assert!(String::from_utf8_lossy(&o.stdout).starts_with("Test card in mode 0x101 "));
+    }
+    // A bare 101: refused, with the mode it probably means and the list.
+    for command in ["render", "testcard", "estimate"] {
+        let o = bin()
+            .current_dir(&dir)
+            .args([command, "--mode", "101"])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{command}");
+        let err = stderr(&o);
+        assert!(
+            err.contains("did you mean 0x101 (101h)?"),
+            "{command}: {err}"
+        );
+        assert!(
+            err.contains("0x100 640x400 256 colours"),
+            "{command}: {err}"
+        );
+    }
+    assert!(names(&dir).is_empty());
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn usage_errors_exit_2_with_the_usage_line() {
+    let dir = scratch("usage");
+    for args in [
+        &["inspect", "1", "2", "3"][..],
+        &["inspect"],
+        &["palette", "--spreads", "0 x"],
+        &["palette", "--sizes", "0"],
+        &["bios-script"],
+        &["render", "a.toml", "b.toml"],
+    ] {
+        let o = bin().current_dir(&dir).args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains("Usage: vesaray "), "{args:?}: {err}");
+        assert!(o.stdout.is_empty(), "{args:?}");
+    }
+    assert!(names(&dir).is_empty());
+    fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_list_accepts_the_format_its_help_shows() {
+    let help = bin().args(["palette", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&help.stdout).into_owned();
+    assert!(help.contains("[default: 0,3,7,15]"), "{help}");
+    for list in ["0,3,7,15", "0 3 7 15", "0, 3"] {
+        assert_eq!(
+            vesaray_list_check(list),
+            Some(2),
+            "--spreads {list:?} is read, so only --sizes 0 fails"
+        );
+    }
+}
+
+/// The exit status of `palette --spreads LIST --sizes 0`: 2 with a
+/// message about `--sizes` once LIST was read.
+fn vesaray_list_check(list: &str) -> Option<i32> {
+    let o = bin()
+        .args(["palette", "--spreads", list, "--sizes", "0"])
+        .output()
+        .unwrap();
+    assert!(
+        stderr(&o).contains("--sizes: A must be 1 to 255"),
+        "{list}: {}",
+        stderr(&o)
+    );
+    o.status.code()
+}
+
+#[test]
+fn testcard_says_which_options_write_a_file() {
+    let o = bin()
+        .args(["testcard", "--mode", "0x102"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(
+        stderr(&o)
+            .contains("wrote no file; name one with --screen-png FILE, --vram FILE or --dac FILE"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

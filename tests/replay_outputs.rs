@@ -8,14 +8,9 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use vesaray::live::cost::{CostModel, MeteredRows, WorkSlot};
-use vesaray::live::record::{RecordReader, Recorder};
-use vesaray::ray::raytrace::{ray_trace, Ending};
-use vesaray::ray::trace::World;
-use vesaray::ray::RaySvga;
-use vesaray::run::output::PendingFile;
-use vesaray::scene::Scene;
-use vesaray::vesa::CardConfig;
+use vesaray::live::cost::CostModel;
+use vesaray::live::record::RecordReader;
+use vesaray::ray::raytrace::Ending;
 
 /// A file of `fixtures/ray1`.
 fn fixture(name: &str) -> Vec<u8> {
@@ -24,15 +19,7 @@ fn fixture(name: &str) -> Vec<u8> {
 
 /// Records Figure 1 as `play` does (metered) into `path`.
 fn record(path: &Path, ending: Ending) {
-    let scene = Scene::figure1();
-    let card = CardConfig::default();
-    let world: World<f32> = scene.world();
-    let slot = WorkSlot::default();
-    let file = PendingFile::create(path).unwrap();
-    let mut rec = Recorder::new(RaySvga::new(card), Some(file), card).with_work(slot.clone());
-    let mut rows = MeteredRows::new(&scene, &world, move |w| slot.set(Some(w)));
-    let summary = ray_trace(&scene.render, &mut rows, &mut rec, &mut (), ending).unwrap();
-    rec.finish(summary.colors_used).unwrap();
+    common::record_figure1(path, ending);
 }
 
 fn vesaray(args: &[&std::ffi::OsStr], dir: &Path) -> Output {

@@ -6,7 +6,7 @@ use clap::Args;
 
 use vesaray::ray::raysvga::SetModeReason;
 use vesaray::ray::SetModeError;
-use vesaray::scene::{check_mode, parse_features, Scene};
+use vesaray::scene::{parse_features, parse_ray_mode, Scene};
 use vesaray::vesa::CardConfig;
 
 /// Options shared by commands that run RAY on the card.
@@ -26,7 +26,8 @@ pub struct SceneArgs {
     /// Scene file (TOML, at most 64 MiB); the built-in Figure 1 scene when
     /// absent.
     pub scene: Option<PathBuf>,
-    /// VESA mode: 0x100, 0x101, 0x103, 0x105 or 0x107 (hex or decimal).
+    /// VESA mode: 0x100, 0x101, 0x103, 0x105 or 0x107 (also written 101h,
+    /// or 257 in decimal).
     #[arg(long, value_parser = parse_mode)]
     pub mode: Option<u16>,
     /// Grey scale: the BW palette and a type-1 (colour-mapped) TGA.
@@ -50,15 +51,10 @@ pub struct SceneArgs {
     pub visibility: Option<u16>,
 }
 
-/// Parses a mode number, hex (`0x101`) or decimal; only RAY's 256-colour modes.
+/// Parses `--mode` ([`parse_ray_mode`]: `0x101`, `101h`, `257`); only
+/// RAY's 256-colour modes.
 pub fn parse_mode(s: &str) -> Result<u16, String> {
-    let t = s.trim();
-    let value = match t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
-        Some(hex) => i64::from_str_radix(hex, 16),
-        None => t.parse::<i64>(),
-    }
-    .map_err(|_| format!("`{s}` is not a mode number (e.g. 0x101)"))?;
-    check_mode(value).map_err(|e| e.to_string())
+    parse_ray_mode(s).map_err(|e| e.to_string())
 }
 
 /// Parses `--vram-kib`: a size the card model accepts.
@@ -95,6 +91,34 @@ pub fn parse_feature_list(s: &str) -> Result<String, String> {
         .map_err(|e| e.to_string())
 }
 
+/// A list of small numbers (0 to 255) as its help writes it: `0,3,7,15`
+/// (spaces are taken as commas too, so `"0 3 7 15"` is the same list).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ByteList(pub Vec<u8>);
+
+/// Parses a [`ByteList`].
+pub fn parse_byte_list(s: &str) -> Result<ByteList, String> {
+    let items: Vec<&str> = s
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|w| !w.is_empty())
+        .collect();
+    if items.is_empty() {
+        return Err("the list is empty; write it as 0,3,7,15".into());
+    }
+    items
+        .iter()
+        .map(|w| {
+            w.parse::<u8>().map_err(|_| {
+                format!(
+                    "`{}` is not a whole number from 0 to 255; write the list as 0,3,7,15",
+                    vesaray::scene::quote::quote(w)
+                )
+            })
+        })
+        .collect::<Result<Vec<u8>, String>>()
+        .map(ByteList)
+}
+
 /// The longest time an option may give, in seconds (a day).
 pub const MAX_SECONDS: f64 = 86_400.0;
 
@@ -115,14 +139,38 @@ pub struct Failure {
     pub message: String,
     /// The exit status.
     pub code: u8,
+    /// Whether this is a usage error: the command line itself is wrong,
+    /// reported by clap with the command's usage line (exit status 2).
+    pub usage: bool,
 }
 
 impl Failure {
+    /// A wrong command line that clap's parser could not tell (the
+    /// number of positional arguments): reported as clap reports its own
+    /// errors, with the usage line, exit status 2.
+    pub fn usage(message: impl ToString) -> Failure {
+        Failure {
+            message: message.to_string(),
+            code: 2,
+            usage: true,
+        }
+    }
+
+    /// A failure with exit status `code`.
+    pub fn with_code(code: u8, message: impl ToString) -> Failure {
+        Failure {
+            message: message.to_string(),
+            code,
+            usage: false,
+        }
+    }
+
     /// Any other failure (I/O, output files): exit status 1.
     pub fn io(message: impl ToString) -> Failure {
         Failure {
             message: message.to_string(),
             code: 1,
+            usage: false,
         }
     }
 
@@ -131,6 +179,7 @@ impl Failure {
         Failure {
             message: message.to_string(),
             code: 2,
+            usage: false,
         }
     }
 
@@ -141,6 +190,7 @@ impl Failure {
         Failure {
             message: String::new(),
             code: 0,
+            usage: false,
         }
     }
 
@@ -160,6 +210,7 @@ macro_rules! failure_from {
                 Failure {
                     code: code(&e),
                     message: e.to_string(),
+                    usage: false,
                 }
             }
         }
@@ -181,6 +232,7 @@ failure_from! {
     vesaray::study::inspect::InspectError => |e| e.exit_code() as u8;
     vesaray::live::record::RecordError => |e| input_or_io(e.is_bad_input());
     vesaray::live::moment::MomentError => |e| input_or_io(e.is_bad_input());
+    vesaray::scene::SceneError => |e| input_or_io(!matches!(e, vesaray::scene::SceneError::Io { .. }));
 }
 
 impl SceneArgs {
@@ -196,13 +248,7 @@ impl SceneArgs {
     /// The scene with the command-line overrides applied.
     pub fn load(&self) -> Result<Scene, Failure> {
         let mut scene = match &self.scene {
-            Some(path) => Scene::load(path).map_err(|e| Failure {
-                code: match e {
-                    vesaray::scene::SceneError::Io { .. } => 1,
-                    _ => 2,
-                },
-                message: e.to_string(),
-            })?,
+            Some(path) => Scene::load(path).map_err(Failure::from)?,
             None => Scene::figure1(),
         };
         let r = &mut scene.render;

@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::args::{parse_seconds, Failure};
 use super::progress::Progress;
-use super::stdout::print_line;
+use super::stdout::Report;
 use vesaray::paths::engine::TracePath;
 use vesaray::run::output::Plan;
 use vesaray::run::render::write_png;
@@ -93,13 +93,7 @@ fn default_scenes() -> Result<(Vec<BenchScene>, Vec<PathBuf>), Failure> {
 }
 
 fn load(path: &Path) -> Result<BenchScene, Failure> {
-    let scene = Scene::load(path).map_err(|e| Failure {
-        code: match e {
-            vesaray::scene::SceneError::Io { .. } => 1,
-            _ => 2,
-        },
-        message: e.to_string(),
-    })?;
+    let scene = Scene::load(path).map_err(Failure::from)?;
     let name = path
         .file_stem()
         .and_then(|s| s.to_str())
@@ -155,6 +149,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     let mut out = Printer {
         keep_going: args.plot.is_some(),
         closed: false,
+        report: Report::new(args.plot.as_deref()),
     };
     if args.sweep {
         let scene = &scenes[0];
@@ -251,6 +246,8 @@ fn stop_on(printed: Result<(), Failure>, failed: &mut Option<Failure>) -> Contro
 struct Printer {
     keep_going: bool,
     closed: bool,
+    /// Standard output, or standard error when the plot is `-`.
+    report: Report,
 }
 
 impl Printer {
@@ -259,7 +256,7 @@ impl Printer {
         if self.closed {
             return Ok(());
         }
-        match print_line(line) {
+        match self.report.print_line(line) {
             Err(f) if f.is_quiet() && self.keep_going => {
                 self.closed = true;
                 Ok(())

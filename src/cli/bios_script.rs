@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::args::{CardArgs, Failure};
-use super::stdout::print;
+use super::stdout::Report;
 use vesaray::input::{read_at_most, InputError};
 use vesaray::run::output::Plan;
 use vesaray::vesa::script::{Op, Script};
@@ -103,7 +103,7 @@ pub fn run(args: &BiosScriptArgs) -> Result<(), Failure> {
             text.push('\n');
         }
         // After the result file: a closed standard output must not lose it.
-        print(&text)?;
+        Report::new(args.out.as_deref()).print(&text)?;
     }
     Ok(())
 }

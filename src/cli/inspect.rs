@@ -59,7 +59,7 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
     let pairs = if words.len().is_multiple_of(2) {
         if let Some(first) = words.first().filter(|w| !is_number(w)) {
             if words[1..].iter().all(is_number) {
-                return Err(Failure::input(format!(
+                return Err(Failure::usage(format!(
                     "the pixels come in X Y pairs: `{}` is followed by {} numbers",
                     quote(first),
                     words.len() - 1
@@ -68,11 +68,17 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
         }
         scene_args.scene = None;
         &words[..]
+    } else if words.iter().all(is_number) {
+        // `inspect 1 2 3`: numbers only, so no scene file; one is unpaired.
+        return Err(Failure::usage(format!(
+            "the pixels come in X Y pairs, but {} numbers were given",
+            words.len()
+        )));
     } else {
         &words[1..]
     };
     if pairs.is_empty() {
-        return Err(Failure::input(
+        return Err(Failure::usage(
             "inspect needs the pixel: vesaray inspect [SCENE] X Y [X Y]...",
         ));
     }

@@ -4,9 +4,9 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use super::args::{Failure, SceneArgs};
+use super::args::{parse_byte_list, Failure, SceneArgs};
 use super::progress::Progress;
-use super::stdout::print;
+use super::stdout::Report;
 use vesaray::run::render::write_png;
 use vesaray::study::quantize::sheet::sheet;
 use vesaray::study::quantize::study::{self, Sweep};
@@ -23,32 +23,43 @@ pub struct PaletteArgs {
     #[arg(long, value_name = "FILE")]
     sheet: Option<PathBuf>,
     /// Spread values of the sweep, comma-separated.
-    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [0, 3, 7, 15])]
-    spreads: Vec<u8>,
+    #[arg(long, value_name = "LIST", default_value = "0,3,7,15")]
+    spreads: String,
     /// Search values of the sweep, comma-separated.
-    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [1, 3, 7])]
-    searches: Vec<u8>,
+    #[arg(long, value_name = "LIST", default_value = "1,3,7")]
+    searches: String,
     /// Table sizes A of the sweep, comma-separated (1 to 255).
-    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [31, 63])]
-    sizes: Vec<u8>,
+    #[arg(long, value_name = "LIST", default_value = "31,63")]
+    sizes: String,
     /// Visibility thresholds A0 of the sweep, comma-separated.
-    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [0, 10])]
-    visibilities: Vec<u8>,
+    #[arg(long, value_name = "LIST", default_value = "0,10")]
+    visibilities: String,
 }
 
 /// Runs `vesaray palette`.
 pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
     let scene = args.scene.load()?;
-    if let Some(&a) = args.sizes.iter().find(|&&a| a == 0) {
-        return Err(Failure::input(format!(
+    let list = |option: &str, text: &str| {
+        parse_byte_list(text)
+            .map(|l| l.0)
+            .map_err(|e| Failure::usage(format!("{option}: {e}")))
+    };
+    let (spreads, searches) = (
+        list("--spreads", &args.spreads)?,
+        list("--searches", &args.searches)?,
+    );
+    let sizes = list("--sizes", &args.sizes)?;
+    let visibilities = list("--visibilities", &args.visibilities)?;
+    if let Some(&a) = sizes.iter().find(|&&a| a == 0) {
+        return Err(Failure::usage(format!(
             "--sizes: A must be 1 to 255, not {a}"
         )));
     }
     let sweep = Sweep {
-        spreads: args.spreads.iter().map(|&v| v as i32).collect(),
-        searches: args.searches.iter().map(|&v| v as i32).collect(),
-        sizes: args.sizes.iter().map(|&v| v as usize).collect(),
-        visibilities: args.visibilities.iter().map(|&v| v as usize).collect(),
+        spreads: spreads.iter().map(|&v| v as i32).collect(),
+        searches: searches.iter().map(|&v| v as i32).collect(),
+        sizes: sizes.iter().map(|&v| v as usize).collect(),
+        visibilities: visibilities.iter().map(|&v| v as usize).collect(),
     };
     // Open the sheet first: an unwritable path fails before the work.
     let mut plan = args.scene.plan();
@@ -82,5 +93,5 @@ pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
             names.join("; ")
         ));
     }
-    print(&text)
+    Report::new(args.sheet.as_deref()).print(&text)
 }

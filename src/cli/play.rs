@@ -6,7 +6,6 @@ use std::time::Duration;
 use clap::Args;
 
 use super::args::{parse_seconds, CardArgs, Failure, SceneArgs};
-use super::stdout::print_line;
 use vesaray::live::cost::MeteredRows;
 use vesaray::live::pace::Speed;
 use vesaray::live::play::{
@@ -144,13 +143,10 @@ impl Display for NoWindow {
 /// The failure of `command` (`play`, `replay`) without a window: the
 /// reason, then `instead`, the way to the same result without a display.
 pub fn no_display(command: &str, reason: &str, instead: &str) -> Failure {
-    Failure {
-        code: 1,
-        message: format!(
-            "{command} needs a display and could not open a window ({reason}).\n\
-             Without one, use {instead}."
-        ),
-    }
+    Failure::io(format!(
+        "{command} needs a display and could not open a window ({reason}).\n\
+         Without one, use {instead}."
+    ))
 }
 
 /// Runs `vesaray play`.
@@ -236,12 +232,12 @@ pub fn play<D: Display>(
             .trace(scene, &mut screen, &mut (), false, Ending::Interactive)
             .map(|(summary, _)| summary)
     };
-    let summary = traced.map_err(|e| Failure {
-        code: match e {
+    let summary = traced.map_err(|e| {
+        let code = match e {
             RayTraceError::Tga(_) => 1,
             _ => 2,
-        },
-        message: e.to_string(),
+        };
+        Failure::with_code(code, e)
     })?;
     if quit.get() {
         // Dropping the recorder drops its unfinished file.
@@ -254,7 +250,7 @@ pub fn play<D: Display>(
         return Ok(());
     }
     let mut live = screen.finish(summary.colors_used).map_err(Failure::io)?;
-    print_line(&summary.colors_line())?;
+    super::stdout::Report::new(record.as_deref()).print_line(&summary.colors_line())?;
     if let Some(path) = record {
         note(&format!("recorded the run to {}", path.display()));
     }

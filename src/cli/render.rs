@@ -7,7 +7,7 @@ use clap::Args;
 
 use super::args::{CardArgs, Failure, SceneArgs};
 use super::progress::Progress;
-use super::stdout::print_line;
+use super::stdout::Report;
 use vesaray::live::animation::{GifPace, DEFAULT_FPS, MAX_FPS};
 use vesaray::live::cost::{quick_picture_work, rows_per_counted_row, Work};
 use vesaray::live::pace::Speed;
@@ -165,13 +165,14 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         (rendered, wall, None)
     };
     let named = outputs.named();
+    let report = Report::new(named.iter().map(|(_, p)| p.as_path()));
     match work {
         Some(work) => {
             let summary = summary_json(&rendered, &engine, &named, wall, &work, &scene);
             let text = serde_json::to_string_pretty(&summary).map_err(Failure::io)?;
-            print_line(&text)?;
+            report.print_line(&text)?;
         }
-        None => print_line(&rendered.summary.colors_line())?,
+        None => report.print_line(&rendered.summary.colors_line())?,
     }
     // After standard output: a closed pipe ends the run quietly.
     if named.is_empty() {
@@ -238,7 +239,7 @@ pub fn run_default() -> Result<(), Failure> {
     };
     let rendered =
         render(&Scene::figure1(), CardConfig::default(), &outputs).map_err(Failure::from)?;
-    print_line(&rendered.summary.colors_line())?;
+    super::stdout::print_line(&rendered.summary.colors_line())?;
     note(&format!("wrote {}", path.display()));
     Ok(())
 }

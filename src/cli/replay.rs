@@ -6,12 +6,12 @@ use clap::Args;
 
 use super::args::Failure;
 use super::play::{no_display, open_display, ShowArgs};
-use super::replay_outputs;
-use super::stdout::print_line;
+use super::replay_outputs::{self, Recording};
+use super::stdout::{print_line, Report};
 use vesaray::live::animation::{DEFAULT_FPS, MAX_FPS};
 use vesaray::live::moment::Moment;
 use vesaray::live::play::{Live, TotalWork};
-use vesaray::live::record::{replay, RecordReader};
+use vesaray::live::record::replay;
 use vesaray::ray::RaySvga;
 use vesaray::run::notice::note;
 use vesaray::run::output::{commit_all, Plan};
@@ -52,7 +52,7 @@ fn parse_moment(s: &str) -> Result<Moment, String> {
 }
 
 fn failure(code: u8) -> impl Fn(String) -> Failure {
-    move |message| Failure { message, code }
+    move |message| Failure::with_code(code, message)
 }
 
 /// Runs `vesaray replay`: the recording is read as it is played, one
@@ -87,7 +87,8 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         written.extend(gif);
         let paths: Vec<PathBuf> = written.iter().map(|f| f.path().to_path_buf()).collect();
         commit_all(written).map_err(|e| failure(1)(e.to_string()))?;
-        print_line(&format!("Colors used : {colors}"))?;
+        Report::new(paths.iter().map(PathBuf::as_path))
+            .print_line(&format!("Colors used : {colors}"))?;
         for p in paths {
             note(&format!("wrote {}", p.display()));
         }
@@ -95,9 +96,8 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     }
     // A first reading checks the whole file before a window opens, and
     // finds the window's size, the rows and the total work.
-    let summary = RecordReader::open(&args.file)
-        .and_then(RecordReader::summarize)
-        .map_err(Failure::from)?;
+    let recording = Recording::rereadable(&args.file)?;
+    let summary = recording.open()?.summarize().map_err(Failure::from)?;
     let label = format!("replay {}", args.file.display());
     let title = format!("vesaray {label}");
     let display = open_display(summary.width, summary.height, &title, args.show.scale()).map_err(
@@ -106,7 +106,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
                 "replay",
                 &reason,
                 &format!(
-                    "`vesaray replay {} --screen-png screen.png` (the last screen, as PNG)",
+                    "`vesaray replay {} --screen-png screen.png` (the finished picture, before the palette bands, as PNG)",
                     vesaray::scene::quote::quote(&args.file.display().to_string())
                 ),
             )
@@ -119,7 +119,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         display,
         args.show.options(label, summary.traced_rows, total),
     );
-    let mut reader = RecordReader::open(&args.file).map_err(Failure::from)?;
+    let mut reader = recording.open()?;
     let colors = replay(
         &mut reader,
         &mut live,

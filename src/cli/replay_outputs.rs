@@ -2,8 +2,9 @@
 //! (`--screen-png --at`), the call log (`--log`), the run as an animated
 //! GIF (`--gif`).
 
-use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 use super::args::Failure;
 use super::stdout::print;
@@ -16,9 +17,57 @@ use vesaray::ray::RaySvga;
 use vesaray::run::output::PendingFile;
 use vesaray::run::render::encode_screen_png;
 
+/// A recording to read: a file, or standard input (`-`), copied to an
+/// anonymous temporary file when it is to be read more than once.
+#[derive(Debug)]
+pub struct Recording {
+    path: PathBuf,
+    spooled: Option<File>,
+}
+
+impl Recording {
+    /// The recording `path`, to be read once.
+    pub fn once(path: &Path) -> Recording {
+        Recording {
+            path: path.to_path_buf(),
+            spooled: None,
+        }
+    }
+
+    /// The recording `path`, to be read more than once: standard input is
+    /// copied first.
+    pub fn rereadable(path: &Path) -> Result<Recording, Failure> {
+        let spooled = if vesaray::input::is_stdio(path) {
+            let file = vesaray::input::spool_stdin()
+                .map_err(|e| Failure::io(format!("standard input: {e}")))?;
+            Some(file)
+        } else {
+            None
+        };
+        Ok(Recording {
+            path: path.to_path_buf(),
+            spooled,
+        })
+    }
+
+    /// A reader from the start of the recording.
+    pub fn open(&self) -> Result<RecordReader<BufReader<File>>, Failure> {
+        let file = match &self.spooled {
+            Some(file) => file.try_clone().and_then(|mut f| {
+                f.seek(SeekFrom::Start(0))?;
+                Ok(f)
+            }),
+            None => vesaray::input::open(&self.path),
+        };
+        let file = file.map_err(|e| Failure::io(format!("{}: {e}", self.path.display())))?;
+        RecordReader::new(BufReader::with_capacity(1 << 16, file), &self.path)
+            .map_err(Failure::from)
+    }
+}
+
 /// Prints the calls of `recording`, one line each (`--log`).
 pub fn log(recording: &Path) -> Result<(), Failure> {
-    let mut reader = RecordReader::open(recording).map_err(Failure::from)?;
+    let mut reader = Recording::once(recording).open()?;
     list_calls(&mut reader, 1 << 16, print)
 }
 
@@ -34,7 +83,7 @@ pub fn headless(
     speed: Option<Speed>,
     fps: u32,
 ) -> Result<u32, Failure> {
-    let mut reader = RecordReader::open(recording).map_err(Failure::from)?;
+    let mut reader = Recording::once(recording).open()?;
     let (png, moment) = match png {
         Some((file, moment)) => (Some(file), Some(MomentWatch::new(reader.card(), moment))),
         None => (None, None),

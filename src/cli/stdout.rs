@@ -42,3 +42,36 @@ fn failure(e: &io::Error) -> Failure {
     };
     Failure::io(format!("writing to standard output: {reason}"))
 }
+
+/// Where a command's report goes (`Colors used`, `--json`, `--text`, a
+/// table): standard output, or standard error when one of the command's
+/// output files is standard output (`-`), so that data never shares its
+/// stream with messages.
+#[derive(Debug, Clone, Copy)]
+pub struct Report {
+    to_stderr: bool,
+}
+
+impl Report {
+    /// The report of a command writing `outputs`.
+    pub fn new<'a>(outputs: impl IntoIterator<Item = &'a std::path::Path>) -> Report {
+        Report {
+            to_stderr: outputs.into_iter().any(vesaray::input::is_stdio),
+        }
+    }
+
+    /// Writes `text` (standard error cannot fail a command).
+    pub fn print(self, text: &str) -> Result<(), Failure> {
+        if self.to_stderr {
+            vesaray::run::notice::raw(text.as_bytes());
+            Ok(())
+        } else {
+            print(text)
+        }
+    }
+
+    /// Writes `line` and a newline.
+    pub fn print_line(self, line: &str) -> Result<(), Failure> {
+        self.print(&format!("{line}\n"))
+    }
+}

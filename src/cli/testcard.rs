@@ -6,19 +6,22 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::args::{CardArgs, Failure};
-use super::stdout::print_line;
+use super::stdout::Report;
 use std::io::Write;
+use vesaray::run::notice::note;
 
 use vesaray::run::output::{commit_all, Plan};
 use vesaray::run::render::encode_png;
 use vesaray::study::testcard::draw;
+use vesaray::vesa::mode_number::parse_mode_number;
 use vesaray::vesa::modes::MemoryModel;
 use vesaray::vesa::screen::frame;
 use vesaray::vesa::{Card, Machine, VesaMode};
 
 #[derive(Args, Debug)]
 pub struct TestcardArgs {
-    /// VESA mode 0x100 to 0x107 (hex or decimal), 16-colour ones included.
+    /// VESA mode 0x100 to 0x107 (also written 102h, or 258 in decimal),
+    /// 16-colour ones included.
     #[arg(long, value_parser = parse_any_mode)]
     mode: u16,
     /// Write what the screen shows as PNG.
@@ -38,18 +41,12 @@ pub struct TestcardArgs {
     card: CardArgs,
 }
 
-/// Parses a mode number, hex (`0x102`) or decimal: any of 0x100-0x107.
+/// Parses `--mode`: any of 0x100-0x107, as `0x102`, `102h` or `258`
+/// ([`parse_mode_number`]).
 fn parse_any_mode(s: &str) -> Result<u16, String> {
-    let t = s.trim();
-    let value = match t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
-        Some(hex) => u16::from_str_radix(hex, 16),
-        None => t.parse::<u16>(),
-    }
-    .map_err(|_| format!("`{s}` is not a mode number (e.g. 0x102)"))?;
-    match VesaMode::find(value) {
-        Some(m) if m.number == value => Ok(value),
-        _ => Err(format!("{value:#x} is not a VESA mode 0x100-0x107")),
-    }
+    parse_mode_number(s)
+        .map(|m| m.number)
+        .map_err(|e| e.to_string())
 }
 
 /// Video memory of `mode` from offset 0, `YResolution` rows of
@@ -81,6 +78,8 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     if let Some(path) = &args.dac {
         plan.output("--dac", path);
     }
+    let outputs = [&args.screen_png, &args.vram, &args.dac];
+    let report = Report::new(outputs.into_iter().flatten().map(|p| p.as_path()));
     let mut files = plan.open()?;
     let mut png = files.take("--screen-png");
     let mut vram = files.take("--vram");
@@ -104,7 +103,10 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     // All the files or none.
     commit_all([png, vram, dac].into_iter().flatten()).map_err(Failure::io)?;
     // After the PNG: a closed standard output must not lose the file.
-    print_line(&format!(
+    if outputs.iter().all(|o| o.is_none()) {
+        note("wrote no file; name one with --screen-png FILE, --vram FILE or --dac FILE");
+    }
+    report.print_line(&format!(
         "Test card in mode {:#x} ({}x{}, {} colours): {} window {}",
         m.number,
         m.width,

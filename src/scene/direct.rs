@@ -499,7 +499,11 @@ impl<'s> Reader<'s> {
                     return;
                 };
                 match &*key {
-                    "mode" => once(&mut r.mode, v.int()),
+                    "mode" => once(
+                        &mut r.mode,
+                        v.int()
+                            .map(|m| Spanned::new(m.span(), ModeValue::Int(*m.get_ref()))),
+                    ),
                     "bw" => once(&mut r.bw, v.bool()),
                     "spread" => once(&mut r.spread, v.int()),
                     "search" => once(&mut r.search, v.int()),

@@ -32,6 +32,39 @@ impl<'de> Deserialize<'de> for Num {
     }
 }
 
+/// The `mode` key: a TOML integer (`0x101`, `257`) or a string as the
+/// VESA documents write mode numbers (`"101h"`); its text in the file is
+/// what is read ([`super::parse_ray_mode`]).
+#[derive(Debug, Clone)]
+pub(super) enum ModeValue {
+    /// An integer, by its value.
+    Int(i64),
+    /// A string.
+    Text,
+}
+
+impl<'de> Deserialize<'de> for ModeValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl de::Visitor<'_> for V {
+            type Value = ModeValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a mode number (0x101, or a string such as \"101h\")")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ModeValue, E> {
+                Ok(ModeValue::Int(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ModeValue, E> {
+                Ok(ModeValue::Int(i64::try_from(v).unwrap_or(i64::MAX)))
+            }
+            fn visit_str<E: de::Error>(self, _: &str) -> Result<ModeValue, E> {
+                Ok(ModeValue::Text)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// Three numbers (a point, a direction, a colour) and where they stand.
 pub(super) type Triple = Spanned<[Num; 3]>;
 
@@ -57,7 +90,7 @@ pub(super) struct FileScene {
 #[derive(Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct FileRender {
-    pub(super) mode: Option<Spanned<i64>>,
+    pub(super) mode: Option<Spanned<ModeValue>>,
     pub(super) bw: Option<bool>,
     pub(super) spread: Option<Spanned<i64>>,
     pub(super) search: Option<Spanned<i64>>,

@@ -23,6 +23,7 @@ use crate::ray::palette::AssociativePalette;
 use crate::ray::real::Real;
 use crate::ray::trace::{Color, Features, Light, Object, Shape, World, MAX_LIGHT};
 use crate::scene::quote::{quote, sanitize};
+use crate::vesa::mode_number::{parse_mode_number, ModeNumberError};
 use crate::vesa::VesaMode;
 
 mod direct;
@@ -180,6 +181,29 @@ pub enum ModeError {
     /// Not a mode of the table.
     #[error("mode {0:#x} is not a VESA mode 0x100-0x107 (RAY draws in 0x100, 0x101, 0x103, 0x105, 0x107)")]
     NotVesa(i64),
+    /// Not a mode number as [`parse_mode_number`] reads them.
+    #[error(transparent)]
+    Number(#[from] ModeNumberError),
+}
+
+/// The mode `text` names (`0x101`, `101h`, `257`), one of RAY's
+/// 256-colour modes: the parser of `--mode` and of the file's `mode`.
+pub fn parse_ray_mode(text: &str) -> Result<u16, ModeError> {
+    let mode = parse_mode_number(text)?;
+    check_mode(i64::from(mode.number))
+}
+
+/// The file's `mode` (`text`, as the file writes it): a TOML integer
+/// (`0x101`, `257`) or string (`"101h"`) read by [`parse_ray_mode`]; an
+/// integer written in another of TOML's notations (`0o401`) by its value.
+fn file_mode(value: &ModeValue, text: &str) -> Result<u16, ModeError> {
+    let unquoted = text.trim().trim_matches(['"', '\'']);
+    match (parse_ray_mode(unquoted), value) {
+        (Err(ModeError::Number(ModeNumberError::NotANumber(_))), ModeValue::Int(v)) => {
+            check_mode(*v)
+        }
+        (result, _) => result,
+    }
 }
 
 /// `mode` as the number of one of RAY's 256-colour modes.
@@ -359,8 +383,9 @@ impl Scene {
         let mut render = RenderSettings::default();
         if let Some(r) = &parsed.render {
             if let Some(m) = &r.mode {
+                let text = src.get(m.span()).unwrap_or_default();
                 render.mode =
-                    check_mode(*m.get_ref()).map_err(|e| err(Some(m.span()), e.to_string()))?;
+                    file_mode(m.get_ref(), text).map_err(|e| err(Some(m.span()), e.to_string()))?;
             }
             if let Some(bw) = r.bw {
                 render.bw = bw;

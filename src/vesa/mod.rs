@@ -56,6 +56,7 @@ pub mod graphics;
 mod indexed;
 pub mod info;
 pub mod machine;
+pub mod mode_number;
 pub mod modes;
 pub mod probe;
 pub mod screen;

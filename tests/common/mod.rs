@@ -56,3 +56,23 @@ pub fn names(dir: &Path) -> Vec<String> {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Records Figure 1 into `path` as `play --record` does (each row's 486
+/// cost measured), ending as `ending` says.
+pub fn record_figure1(path: &Path, ending: vesaray::ray::raytrace::Ending) {
+    use vesaray::live::cost::{MeteredRows, WorkSlot};
+    use vesaray::live::record::Recorder;
+    use vesaray::ray::trace::World;
+    let scene = vesaray::scene::Scene::figure1();
+    let card = vesaray::vesa::CardConfig::default();
+    let world: World<f32> = scene.world();
+    let slot = WorkSlot::default();
+    let file = vesaray::run::output::PendingFile::create(path).unwrap();
+    let screen = vesaray::ray::RaySvga::new(card);
+    let mut rec = Recorder::new(screen, Some(file), card).with_work(slot.clone());
+    let mut rows = MeteredRows::new(&scene, &world, move |w| slot.set(Some(w)));
+    let summary =
+        vesaray::ray::raytrace::ray_trace(&scene.render, &mut rows, &mut rec, &mut (), ending)
+            .unwrap();
+    rec.finish(summary.colors_used).unwrap();
+}

@@ -72,7 +72,9 @@ pub enum PlanError {
 }
 
 fn alias_message(first: &str, first_path: &Path, second: &str, second_path: &Path) -> String {
-    if first_path == second_path {
+    if crate::input::is_stdio(first_path) && crate::input::is_stdio(second_path) {
+        format!("{first} and {second} both name standard output (`-`): at most one output may")
+    } else if first_path == second_path {
         format!("{first} and {second} both name {}", first_path.display())
     } else {
         format!(
@@ -117,12 +119,16 @@ enum Destination {
     Create { target: PathBuf },
     /// An existing file that is not a regular file, written in place.
     InPlace { id: Identity },
+    /// Standard output (the name `-`), written in place.
+    Stdout { id: Identity },
 }
 
 impl Destination {
     fn identity(&self) -> Identity {
         match self {
-            Destination::Replace { id, .. } | Destination::InPlace { id } => id.clone(),
+            Destination::Replace { id, .. }
+            | Destination::InPlace { id }
+            | Destination::Stdout { id } => id.clone(),
             Destination::Create { target } => Identity::Name(target.clone()),
         }
     }
@@ -132,8 +138,13 @@ fn invalid(message: &str) -> io::Error {
     io::Error::new(io::ErrorKind::InvalidInput, message.to_string())
 }
 
-/// Finds what `path` names.
+/// Finds what `path` names (`-`: standard output).
 fn resolve(path: &Path) -> io::Result<Destination> {
+    if crate::input::is_stdio(path) {
+        return Ok(Destination::Stdout {
+            id: stdout::identity()?,
+        });
+    }
     match fs::metadata(path) {
         Ok(meta) => {
             let id = Identity::Inode(meta.dev(), meta.ino());
@@ -223,7 +234,7 @@ impl Plan {
         let inputs: Vec<(&String, &PathBuf, Identity)> = self
             .inputs
             .iter()
-            .filter_map(|(what, path)| Some((what, path, resolve(path).ok()?.identity())))
+            .filter_map(|(what, path)| Some((what, path, input_identity(path).ok()?)))
             .collect();
         let mut resolved: Vec<Destination> = Vec::with_capacity(self.outputs.len());
         for (option, path) in &self.outputs {
@@ -257,6 +268,14 @@ impl Plan {
         }
         Ok(OutputFiles { files })
     }
+}
+
+/// What the input `path` is (`-`: standard input).
+fn input_identity(path: &Path) -> io::Result<Identity> {
+    if crate::input::is_stdio(path) {
+        return stdout::stdin_identity();
+    }
+    Ok(resolve(path)?.identity())
 }
 
 /// The outputs of an opened [`Plan`], each taken by its option.
@@ -337,6 +356,8 @@ enum Sink {
     Temp(Temp),
     /// Written to the destination itself (not a regular file).
     InPlace(BufWriter<File>),
+    /// Written to standard output.
+    Stdout(stdout::StdoutSink),
 }
 
 /// An output file being written.
@@ -367,6 +388,7 @@ impl PendingFile {
                 let file = OpenOptions::new().write(true).open(path).map_err(fail)?;
                 Sink::InPlace(BufWriter::with_capacity(BUFFER, file))
             }
+            Destination::Stdout { .. } => Sink::Stdout(stdout::StdoutSink::new(BUFFER)),
             Destination::Replace { target, mode, .. } => {
                 let temp = create_temp(&target, None, true).map_err(fail)?;
                 if let Err(e) = temp
@@ -420,6 +442,7 @@ impl PendingFile {
         match self.sink.as_mut().expect("file present until commit") {
             Sink::Temp(t) => &mut t.file,
             Sink::InPlace(f) => f,
+            Sink::Stdout(out) => out,
         }
     }
 }
@@ -533,6 +556,7 @@ impl PendingFile {
     fn close(&mut self, closed: &mut Vec<Closed>) -> Result<(), OutputError> {
         match self.sink.take() {
             Some(Sink::InPlace(mut f)) => f.flush().map_err(|e| self.error(e)),
+            Some(Sink::Stdout(mut out)) => out.flush().map_err(|e| self.error(e)),
             Some(Sink::Temp(Temp {
                 file,
                 temp,
@@ -591,12 +615,14 @@ impl Drop for PendingFile {
                 unregister(t.id, t.temp);
             }
             Some(Sink::InPlace(f)) => drop(f.into_parts()),
+            Some(Sink::Stdout(out)) => drop(out),
             None => {}
         }
     }
 }
 
 mod exchange;
+mod stdout;
 pub use exchange::swap_names;
 #[cfg(test)]
 mod tests;

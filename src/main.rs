@@ -71,12 +71,28 @@ enum Command {
     /// The shell completion script for bash, zsh or fish, on standard
     /// output (e.g. `vesaray completions bash > ~/.local/share/bash-completion/completions/vesaray`).
     Completions(cli::docs::CompletionsArgs),
-    /// The man page (roff) on standard output (e.g. `vesaray man | man -l -`).
-    Man(cli::docs::ManArgs),
+    /// The man pages (roff): one on standard output (e.g. `vesaray man |
+    /// man -l -`), or with --dir DIR all of them, `vesaray.1` and one per
+    /// command (`vesaray-render.1`, ...).
+    Man(cli::man::ManArgs),
+}
+
+/// The command line as clap sees it, with the help that differs between
+/// commands sharing an option: `replay --speed` paces a recording (it
+/// traces nothing) and, unlike `play`, has a `--gif`.
+fn command() -> clap::Command {
+    Cli::command().mut_subcommand("replay", |c| {
+        c.mut_arg("speed", |a| {
+            a.help(
+                "Pace: instant (no waiting), 486dx33, 486sx25, or Nx (N times the 486DX-33 \
+                 estimate, e.g. 4x). Default: 486dx33 in the window, 20x in a --gif.",
+            )
+        })
+    })
 }
 
 fn main() -> ExitCode {
-    let matches = Cli::command().get_matches();
+    let matches = command().get_matches();
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match &cli.command {
         None => cli::play::run_default(),
@@ -90,15 +106,15 @@ fn main() -> ExitCode {
         Some(Command::Bench(args)) => cli::bench::run(args),
         Some(Command::BiosScript(args)) => cli::bios_script::run(args),
         Some(Command::Estimate(args)) => cli::estimate::run(args),
-        Some(Command::Completions(args)) => cli::docs::completions(args, Cli::command()),
-        Some(Command::Man(args)) => cli::docs::man(args, Cli::command()),
+        Some(Command::Completions(args)) => cli::docs::completions(args, command()),
+        Some(Command::Man(args)) => cli::man::man(args, command()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) if f.usage => {
             // As clap reports its own errors: the message, the command's
             // usage line, `--help`, exit status 2.
-            let mut command = Cli::command();
+            let mut command = command();
             command.build();
             let mut command = match matches.subcommand_name() {
                 Some(name) => command.find_subcommand(name).cloned().unwrap_or(command),

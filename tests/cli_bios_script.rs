@@ -8,8 +8,8 @@ use vesaray::vesa::script::{Op, Script};
 use vesaray::vesa::{CardConfig, Machine};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("vesaray-bios-script-{}-{name}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("vesaray-bios-script-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -156,4 +156,67 @@ fn a_result_onto_the_script_or_an_endless_script_is_refused() {
     );
     assert!(!result.exists());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `fixtures/bios/NAME`.
+fn bios_fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/bios")
+        .join(name)
+}
+
+#[test]
+fn compare_applies_the_documented_rows() {
+    // DOSBox's stored result of the VBE info script differs only where
+    // rows of docs/bios-conformance.md allow it: each differing record is
+    // named with its row, and the exit status is 0.
+    let script = bios_fixture("vbe-modes.bin");
+    let dosbox = bios_fixture("vbe-modes.dosbox.bin");
+    let o = vesaray(&[script.as_os_str(), "--compare".as_ref(), dosbox.as_os_str()]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{}{out}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("allowed by row 10 (reads at B0000h-BFFFFh in VESA modes)"),
+        "{out}"
+    );
+    assert!(!out.contains("allowed by no row"), "{out}");
+    assert!(out.lines().any(|l| l.starts_with("record ")), "{out}");
+    assert!(out.contains("not allowed: 0"), "{out}");
+}
+
+#[test]
+fn compare_fails_on_a_difference_no_row_allows() {
+    let dir = scratch("compare");
+    let script = bios_fixture("vbe-modes.bin");
+    let mut result = std::fs::read(bios_fixture("vbe-modes.dosbox.bin")).unwrap();
+    // The first record's AX: a failed call where DOSBox succeeded.
+    let parsed = Script::parse(&std::fs::read(&script).unwrap()).unwrap();
+    let first = parsed
+        .steps()
+        .into_iter()
+        .find(|s| matches!(s.op, Op::Int10 { .. }))
+        .unwrap();
+    result[first.range.start + 1] ^= 0x01;
+    let bad = dir.join("bad.bin");
+    std::fs::write(&bad, &result).unwrap();
+    let o = vesaray(&[script.as_os_str(), "--compare".as_ref(), bad.as_os_str()]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{err}{out}");
+    assert!(
+        out.contains(&format!("record {}: ", first.record))
+            && out.contains("allowed by no row: +0x1"),
+        "{out}"
+    );
+    assert!(err.contains("bad.bin: 1 records differ"), "{err}");
+    // A result of another script: its length says so.
+    std::fs::write(&bad, &result[..10]).unwrap();
+    let o = vesaray(&[script.as_os_str(), "--compare".as_ref(), bad.as_os_str()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a result of this script"));
+    std::fs::remove_dir_all(dir).unwrap();
 }

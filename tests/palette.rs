@@ -72,7 +72,8 @@ fn own_row_is_the_reference_screen_and_its_error() {
 
 #[test]
 fn cli_json_and_sheet() {
-    let dir = std::env::temp_dir().join(format!("vesaray-palette-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("vesaray-palette-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let sheet = dir.join("sheet.png");
     let out = Command::new(env!("CARGO_BIN_EXE_vesaray"))

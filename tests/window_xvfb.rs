@@ -169,7 +169,8 @@ fn play_shows_figure1_exactly_during_the_hold() {
         return;
     };
     let (_server, display) = start_xvfb(&xvfb, "1024x768x24");
-    let dir = std::env::temp_dir().join(format!("vesaray-xvfb-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("vesaray-xvfb-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut child = play_instant(&display, &dir, "2");
     let stderr = child.stderr.take().unwrap();
@@ -274,7 +275,8 @@ fn play_to_a_closed_or_full_stdout(display: &str, dir: &Path) {
 /// neither the recording nor its temporary file, and exits with status
 /// 128 + the signal.
 fn play_record_stopped_by_a_signal_leaves_no_file(display: &str) {
-    let dir = std::env::temp_dir().join(format!("vesaray-xvfb-rec-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("vesaray-xvfb-rec-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     for (signal, number) in [("TERM", 15), ("INT", 2)] {
@@ -410,7 +412,8 @@ fn play_doubles_the_screen_names_its_window_and_ends_at_the_dos_prompt() {
     }
     // 1280x960 (640x480 doubled) fits this screen: the default scale is 2.
     let (_server, display) = start_xvfb(&xvfb, "1600x1200x24");
-    let dir = std::env::temp_dir().join(format!("vesaray-xvfb-dos-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("vesaray-xvfb-dos-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut child = play_instant(&display, &dir, "3");
     let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();

@@ -28,9 +28,9 @@ pub struct SceneArgs {
     pub scene: Option<PathBuf>,
     /// VESA mode: 0x100, 0x101, 0x103, 0x105 or 0x107 (also written 101h,
     /// or 257 in decimal).
-    #[arg(long, value_parser = parse_mode)]
+    #[arg(long, value_parser = super::hints::ray_mode(), hide_possible_values = true)]
     pub mode: Option<u16>,
-    /// Grey scale: the BW palette and a type-1 (colour-mapped) TGA.
+    /// Grey scale: RAY's BW palette of 256 grey levels.
     #[arg(long)]
     pub bw: bool,
     /// Spread of the associative palette (0 to 255).

@@ -11,6 +11,7 @@ use super::args::{CardArgs, Failure};
 use super::stdout::Report;
 use vesaray::input::{read_at_most, InputError};
 use vesaray::run::output::Plan;
+use vesaray::vesa::script::conformance::{self, Comparison, Row};
 use vesaray::vesa::script::{Op, Script};
 use vesaray::vesa::Machine;
 
@@ -25,6 +26,12 @@ pub struct BiosScriptArgs {
     /// Print each op with its result, one per line.
     #[arg(long, group = "output")]
     text: bool,
+    /// Compare the model's result with RESULT (from DOSBox or a real
+    /// machine), record by record, allowing exactly the documented rows of
+    /// docs/bios-conformance.md; names each differing record and the row
+    /// that allows it. Exit status 1 on a difference no row allows.
+    #[arg(long, value_name = "RESULT", group = "output")]
+    compare: Option<PathBuf>,
     #[command(flatten)]
     card: CardArgs,
 }
@@ -79,11 +86,96 @@ fn read_script(path: &Path) -> Result<Vec<u8>, Failure> {
     })
 }
 
+/// Reads the result to compare: at most one byte more than the model's
+/// result (`len`), which is enough to tell that the lengths differ.
+fn read_result(path: &Path, len: usize) -> Result<Vec<u8>, Failure> {
+    match read_at_most(path, len as u64 + 1) {
+        Ok(bytes) => Ok(bytes),
+        Err(InputError::Io(e)) => Err(Failure::io(format!("{}: {e}", path.display()))),
+        Err(InputError::TooLarge) => Err(Failure::io(format!(
+            "{}: longer than the model's result of {len} bytes: not a result of this script",
+            path.display()
+        ))),
+    }
+}
+
+/// `--compare`: prints each differing record of `other` (the result file
+/// `path`) against the model's, with the rows that allow it, and fails
+/// (exit status 1) when a difference is allowed by no row.
+fn compare(
+    script: &Script,
+    machine: Machine,
+    path: &Path,
+    other: &[u8],
+    report: Report,
+) -> Result<(), Failure> {
+    let name = path.display();
+    let records = match conformance::compare(script, machine, other) {
+        Comparison::Length { model, other } => {
+            return Err(Failure::io(format!(
+                "{name}: {other} bytes, but the model's result of this script has {model}: not a result of this script"
+            )))
+        }
+        Comparison::Records(records) => records,
+    };
+    let mut text = String::new();
+    let mut bad = 0;
+    let mut rows = Vec::new();
+    for r in &records {
+        let undocumented: Vec<String> = r
+            .undocumented()
+            .map(|b| {
+                format!(
+                    "+{:#x}: model {:02X}, {name} {:02X}",
+                    b.offset, b.model, b.other
+                )
+            })
+            .collect();
+        let allowed = r.rows();
+        rows.extend(allowed.iter().copied());
+        let _ = write!(text, "record {}: {}:", r.record, r.op);
+        if !allowed.is_empty() {
+            let names: Vec<String> = allowed.iter().map(Row::to_string).collect();
+            let _ = write!(text, " allowed by {}", names.join(", "));
+        }
+        if !undocumented.is_empty() {
+            bad += 1;
+            let sep = if allowed.is_empty() { "" } else { ";" };
+            let _ = write!(text, "{sep} allowed by no row: {}", undocumented.join(", "));
+        }
+        text.push('\n');
+    }
+    rows.sort();
+    rows.dedup();
+    let used: Vec<String> = rows.iter().map(|r| r.number().to_string()).collect();
+    let _ = writeln!(
+        text,
+        "{} of {} records differ; rows used: {}; not allowed: {bad}",
+        records.len(),
+        script.ops.len(),
+        if used.is_empty() {
+            "none".to_string()
+        } else {
+            used.join(", ")
+        },
+    );
+    report.print(&text)?;
+    if bad > 0 {
+        return Err(Failure::io(format!(
+            "{name}: {bad} records differ in ways no row of docs/bios-conformance.md allows"
+        )));
+    }
+    Ok(())
+}
+
 /// Runs `vesaray bios-script`.
 pub fn run(args: &BiosScriptArgs) -> Result<(), Failure> {
     let config = args.card.config()?;
     let mut plan = Plan::new();
     plan.input("the script", &args.script);
+    if let Some(other) = &args.compare {
+        plan.input("the result to compare", other);
+    }
     if let Some(out) = &args.out {
         plan.output("--out", out);
     }
@@ -96,6 +188,12 @@ pub fn run(args: &BiosScriptArgs) -> Result<(), Failure> {
     if let Some(file) = out {
         file.write_all_and_commit(&result).map_err(Failure::io)?;
     }
+    let report = Report::new(args.out.as_deref());
+    if let Some(other) = &args.compare {
+        // Read after the script: both may not be standard input.
+        let bytes = read_result(other, script.result_len())?;
+        compare(&script, Machine::new(config), other, &bytes, report)?;
+    }
     if args.text {
         let mut text = String::new();
         for step in script.steps() {
@@ -103,7 +201,7 @@ pub fn run(args: &BiosScriptArgs) -> Result<(), Failure> {
             text.push('\n');
         }
         // After the result file: a closed standard output must not lose it.
-        Report::new(args.out.as_deref()).print(&text)?;
+        report.print(&text)?;
     }
     Ok(())
 }

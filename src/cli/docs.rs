@@ -1,6 +1,7 @@
-//! `vesaray completions SHELL` and `vesaray man [COMMAND]`: the shell
-//! completion script (clap_complete) and the man page (clap_mangen) of
-//! the command line, written to standard output.
+//! `vesaray completions SHELL`: the shell completion script of the
+//! command line (clap_complete), written to standard output. Options
+//! complete their values (modes, speeds, scales, moments, precisions)
+//! from the lists their parsers name (`cli::hints`).
 
 use clap::Args;
 use clap_complete::Shell;
@@ -15,46 +16,31 @@ pub struct CompletionsArgs {
     shell: Shell,
 }
 
-#[derive(Args, Debug)]
-pub struct ManArgs {
-    /// The page of this command (e.g. `render`) instead of the page of
-    /// `vesaray`.
-    #[arg(value_name = "COMMAND")]
-    command: Option<String>,
-}
-
 /// Runs `vesaray completions`: the script for `args.shell` of `cli`.
 pub fn completions(args: &CompletionsArgs, mut cli: clap::Command) -> Result<(), Failure> {
     let name = cli.get_name().to_string();
     let mut script = Vec::new();
     clap_complete::generate(args.shell, &mut cli, name, &mut script);
-    print(&String::from_utf8_lossy(&script))
+    let mut script = String::from_utf8_lossy(&script).into_owned();
+    if args.shell == Shell::Zsh {
+        script = zsh_value_colons(&script);
+    }
+    print(&script)
 }
 
-/// Runs `vesaray man`: the roff page of `cli`, or of one of its commands.
-pub fn man(args: &ManArgs, cli: clap::Command) -> Result<(), Failure> {
-    let mut cli = cli;
-    cli.build();
-    let page = match &args.command {
-        None => cli,
-        Some(name) => {
-            let names: Vec<String> = cli
-                .get_subcommands()
-                .map(|c| c.get_name().to_string())
-                .collect();
-            let found = cli.find_subcommand(name).cloned();
-            found.ok_or_else(|| {
-                Failure::input(format!(
-                    "no command `{}`; the commands are {}",
-                    vesaray::scene::quote::quote(name),
-                    names.join(", ")
-                ))
-            })?
-        }
-    };
-    let mut roff = Vec::new();
-    clap_mangen::Man::new(page)
-        .render(&mut roff)
-        .map_err(Failure::io)?;
-    print(&String::from_utf8_lossy(&roff))
+/// clap_complete's zsh script quotes a `:` in a value of a `((value:
+/// description))` list once, for `_arguments`' spec, but the list needs
+/// it quoted again: zsh would offer `row` for `row:`. The values of
+/// [`super::hints::MOMENTS`] that hold one are quoted twice here.
+fn zsh_value_colons(script: &str) -> String {
+    let mut script = script.to_string();
+    for (value, _) in super::hints::MOMENTS
+        .iter()
+        .filter(|(v, _)| v.contains(':'))
+    {
+        let once = format!("\n{}\\:\"", value.replace(':', "\\:"));
+        let twice = format!("\n{}\\:\"", value.replace(':', "\\\\\\:"));
+        script = script.replace(&once, &twice);
+    }
+    script
 }

@@ -6,6 +6,7 @@ use std::time::Duration;
 use clap::Args;
 
 use super::args::{parse_seconds, CardArgs, Failure, SceneArgs};
+use super::hints::{hinted, SCALES, SPEEDS};
 use vesaray::live::cost::MeteredRows;
 use vesaray::live::pace::Speed;
 use vesaray::live::play::{
@@ -26,9 +27,8 @@ use vesaray::vesa::CardConfig;
 #[derive(Args, Debug, Clone)]
 pub struct ShowArgs {
     /// Pace: instant (as fast as it traces), 486dx33, 486sx25, or Nx (N
-    /// times the 486DX-33 estimate, e.g. 4x). Default: 486dx33 in the
-    /// window, 20x in a --gif.
-    #[arg(long, value_parser = parse_speed)]
+    /// times the 486DX-33 estimate, e.g. 4x). Default: 486dx33.
+    #[arg(long, value_parser = hinted(parse_speed, SPEEDS), hide_possible_values = true)]
     pub speed: Option<Speed>,
     /// Replace each key wait at the end by a pause of this many seconds.
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
@@ -37,7 +37,8 @@ pub struct ShowArgs {
     /// factor the display holds). Default: the largest that fits, at most
     /// 2 (640x480 and below doubled when that fits); below 1 (every k-th
     /// pixel) only when the mode does not fit the display at all.
-    #[arg(long, value_name = "N|fit", value_parser = parse_scale)]
+    #[arg(long, value_name = "N|fit", value_parser = hinted(parse_scale, SCALES),
+          hide_possible_values = true)]
     pub scale: Option<Scale>,
 }
 

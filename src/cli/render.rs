@@ -47,7 +47,9 @@ pub struct RenderArgs {
     gif: Option<PathBuf>,
     /// The pace of --gif: instant, 486dx33, 486sx25 or Nx (N times the
     /// 486DX-33 estimate).
-    #[arg(long, default_value = "20x", requires = "gif", value_parser = super::play::parse_speed)]
+    #[arg(long, default_value = "20x", requires = "gif",
+          value_parser = super::hints::hinted(super::play::parse_speed, super::hints::SPEEDS),
+          hide_possible_values = true)]
     speed: Speed,
     /// Frames per second of --gif.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_FPS, requires = "gif",

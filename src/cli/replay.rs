@@ -30,7 +30,8 @@ pub struct ReplayArgs {
     /// the palette bands), palette, row:N (after screen row N) or call:N
     /// (after the call on line N of --log).
     #[arg(long, value_name = "MOMENT", default_value = "picture", requires = "screen_png",
-          value_parser = parse_moment)]
+          value_parser = super::hints::hinted(parse_moment, super::hints::MOMENTS),
+          hide_possible_values = true)]
     at: Moment,
     /// Print the calls of the recording, one line each, as the reference
     /// call log writes them (no window).

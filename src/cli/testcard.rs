@@ -22,7 +22,7 @@ use vesaray::vesa::{Card, Machine, VesaMode};
 pub struct TestcardArgs {
     /// VESA mode 0x100 to 0x107 (also written 102h, or 258 in decimal),
     /// 16-colour ones included.
-    #[arg(long, value_parser = parse_any_mode)]
+    #[arg(long, value_parser = super::hints::any_mode(parse_any_mode), hide_possible_values = true)]
     mode: u16,
     /// Write what the screen shows as PNG.
     #[arg(long, value_name = "FILE")]

@@ -32,7 +32,7 @@ pub fn fixture(path: &str) -> PathBuf {
 /// A fresh scratch directory for one test, named after the test file
 /// and `name`.
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!(
         "vesaray-{}-{}-{name}",
         env!("CARGO_CRATE_NAME"),
         std::process::id()

@@ -468,5 +468,6 @@ impl Script {
     }
 }
 
+pub mod conformance;
 #[cfg(test)]
 mod tests;

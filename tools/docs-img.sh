@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Regenerates the pictures of docs/img/ that vesaray makes deterministically
+# (the same bytes on every machine), or with --check makes them in a
+# scratch directory and fails if any differs from the one in docs/img/
+# (.ci/run does this, so the pictures stay what the tool now draws).
+#
+#   tools/docs-img.sh [--check] [--bench]
+#
+# --bench also redraws docs/img/bench.png from a new `vesaray bench` run
+# (about a minute and a half; its times are this machine's, so it is never
+# checked). The quirk crops and the window screenshot are not made here:
+# tests/quirks.rs checks the pixels the crops show, and play-mid-trace.png
+# needs a display.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+check=0
+bench=0
+for a in "$@"; do
+    case "$a" in
+        --check) check=1 ;;
+        --bench) bench=1 ;;
+        *) echo "usage: tools/docs-img.sh [--check] [--bench]" >&2; exit 2 ;;
+    esac
+done
+cargo build --release --quiet
+vesaray="$PWD/target/release/vesaray"
+out=docs/img
+if [ "$check" = 1 ]; then
+    out="$(mktemp -d)"
+    trap 'rm -rf "$out"' EXIT
+fi
+"$vesaray" render --png "$out/figure1.png" --screen-png "$out/figure1-screen.png" >/dev/null
+"$vesaray" testcard --mode 0x102 --screen-png "$out/testcard-0x102.png" >/dev/null
+"$vesaray" palette --sheet "$out/palette-sheet.png" >/dev/null 2>&1
+if [ "$bench" = 1 ] && [ "$check" = 0 ]; then
+    "$vesaray" bench --plot "$out/bench.png"
+fi
+if [ "$check" = 1 ]; then
+    status=0
+    for f in figure1.png figure1-screen.png testcard-0x102.png palette-sheet.png; do
+        if ! cmp -s "$out/$f" "docs/img/$f"; then
+            echo "docs/img/$f is not what vesaray makes now: run tools/docs-img.sh" >&2
+            status=1
+        fi
+    done
+    exit "$status"
+fi

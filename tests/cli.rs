@@ -433,3 +433,36 @@ fn help_explains_the_options() {
         assert!(text.contains(opt), "{opt} missing from --help");
     }
 }
+
+#[test]
+fn bench_says_how_long_it_will_take_and_quick_is_quick() {
+    let dir = scratch("bench-quick");
+    let o = bin()
+        .current_dir(&dir)
+        .args(["bench", "--quick", "--plot", "q.png"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("bench: 4 measurements (1 scene(s) x 4 path(s)), each at most 3 runs"),
+        "{err}"
+    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("figure1 ")).count(),
+        4,
+        "{out}"
+    );
+    // The plot again from the printed table: the same picture.
+    fs::write(dir.join("table.txt"), &o.stdout).unwrap();
+    let again = bin()
+        .current_dir(&dir)
+        .args(["bench", "--from-table", "table.txt", "--plot", "again.png"])
+        .output()
+        .unwrap();
+    assert!(again.status.success(), "{}", stderr(&again));
+    let size = |f: &str| image::open(dir.join(f)).unwrap().to_rgb8().dimensions();
+    assert_eq!(size("again.png"), size("q.png"));
+    fs::remove_dir_all(dir).unwrap();
+}

@@ -6,9 +6,10 @@
 #
 #   tools/docs-img.sh [--check] [--bench]
 #
-# --bench also redraws docs/img/bench.png from a new `vesaray bench` run
-# (about a minute and a half; its times are this machine's, so it is never
-# checked). The quirk crops and the window screenshot are not made here:
+# docs/img/bench.png is drawn from the bench table in README.md
+# (`vesaray bench --from-table`), so it shows the numbers the README gives.
+# --bench runs `vesaray bench` first (about a minute and a half) and puts
+# its table into README.md, for a new measurement. The quirk crops and the window screenshot are not made here:
 # tests/quirks.rs checks the pixels the crops show, and play-mid-trace.png
 # needs a display.
 set -euo pipefail
@@ -33,11 +34,24 @@ fi
 "$vesaray" testcard --mode 0x102 --screen-png "$out/testcard-0x102.png" >/dev/null
 "$vesaray" palette --sheet "$out/palette-sheet.png" >/dev/null 2>&1
 if [ "$bench" = 1 ] && [ "$check" = 0 ]; then
-    "$vesaray" bench --plot "$out/bench.png"
+    table="$(mktemp)"
+    "$vesaray" bench > "$table"
+    python3 - "$table" <<'PY'
+import re, sys
+table = open(sys.argv[1]).read().rstrip("\n")
+readme = open("README.md").read()
+pattern = re.compile(r"^scene +path +median_ms.*?(?=^```)", re.S | re.M)
+open("README.md", "w").write(pattern.sub(lambda m: table + "\n", readme, count=1))
+PY
+    rm -f "$table"
 fi
+table="$(mktemp)"
+sed -n '/^scene  *path  *median_ms/,/^```/p' README.md | grep -v '^```' > "$table"
+"$vesaray" bench --from-table "$table" --plot "$out/bench.png"
+rm -f "$table"
 if [ "$check" = 1 ]; then
     status=0
-    for f in figure1.png figure1-screen.png testcard-0x102.png palette-sheet.png; do
+    for f in figure1.png figure1-screen.png testcard-0x102.png palette-sheet.png bench.png; do
         if ! cmp -s "$out/$f" "docs/img/$f"; then
             echo "docs/img/$f is not what vesaray makes now: run tools/docs-img.sh" >&2
             status=1

@@ -10,6 +10,7 @@ use super::args::{parse_seconds, Failure};
 use super::progress::Progress;
 use super::stdout::Report;
 use vesaray::paths::engine::TracePath;
+use vesaray::run::notice::note;
 use vesaray::run::output::Plan;
 use vesaray::run::render::write_png;
 use vesaray::scene::quote::quote;
@@ -48,6 +49,66 @@ pub struct BenchArgs {
     /// core).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
     threads: Option<u16>,
+    /// A quick look, in a few seconds: Figure 1 only (unless scenes are
+    /// named), at most 3 runs per path, no new run after 0.5 s.
+    #[arg(long, conflicts_with = "sweep")]
+    quick: bool,
+    /// Draw --plot from TABLE, the table of an earlier run (as bench
+    /// prints it), instead of running anything.
+    #[arg(long, value_name = "TABLE", requires = "plot", conflicts_with_all = ["sweep", "quick", "json"])]
+    from_table: Option<PathBuf>,
+}
+
+/// `--from-table`: the plot of a table printed earlier.
+fn replot(table: &Path, plot: &Path) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(table)
+        .map_err(|e| Failure::io(format!("{}: {e}", table.display())))?;
+    let ms = bench::parse_table(&text)
+        .map_err(|e| Failure::input(format!("{}: {e}", table.display())))?;
+    if ms.is_empty() {
+        return Err(Failure::input(format!(
+            "{}: no row of a bench table",
+            table.display()
+        )));
+    }
+    let mut plan = Plan::new();
+    plan.input("the table", table).output("--plot", plot);
+    let file = plan.open()?.take("--plot").expect("the plot was planned");
+    let img = bench::plot(&ms).map_err(Failure::io)?;
+    write_png(file, img.as_raw(), img.width(), img.height()).map_err(Failure::io)
+}
+
+/// `--quick`'s most runs per path and scene.
+const QUICK_RUNS: u32 = 3;
+/// `--quick`'s budget per path and scene, seconds.
+const QUICK_BUDGET: f64 = 0.5;
+
+/// Says, before the work, how long it will take: every path on every
+/// scene runs until `runs` runs or `budget` seconds, whichever comes
+/// first, so the whole takes at most the budgets plus the run under way
+/// as each one ends.
+fn announce(scenes: usize, paths: usize, runs: u32, budget: f64, quick: bool) {
+    let n = scenes * paths;
+    let hint = if quick {
+        ""
+    } else {
+        "; --quick looks in a few seconds"
+    };
+    note(&format!(
+        "bench: {n} measurements ({scenes} scene(s) x {paths} path(s)), each at most {runs} runs \
+         and no new run after {budget} s: about {} s or less, plus one run each where a \
+         budget ends mid-run (the plain path on the large scenes: seconds){hint}",
+        round_seconds(n as f64 * budget)
+    ));
+}
+
+/// Seconds for a message: whole above 10, one decimal below.
+fn round_seconds(s: f64) -> String {
+    if s >= 10.0 {
+        format!("{s:.0}")
+    } else {
+        format!("{s:.1}")
+    }
 }
 
 /// The default scenes: Figure 1, then `scenes/many-*.toml` (in the
@@ -108,6 +169,9 @@ fn run_failure(e: impl ToString) -> Failure {
 
 /// Runs `vesaray bench`.
 pub fn run(args: &BenchArgs) -> Result<(), Failure> {
+    if let (Some(table), Some(plot)) = (&args.from_table, &args.plot) {
+        return replot(table, plot);
+    }
     let paths: Vec<TracePath> = args
         .paths
         .split(',')
@@ -125,7 +189,13 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
                 })
         })
         .collect::<Result<_, _>>()?;
-    let (scenes, read) = if args.scenes.is_empty() {
+    let (scenes, read) = if args.scenes.is_empty() && args.quick {
+        let figure1 = BenchScene {
+            name: "figure1".into(),
+            scene: Scene::figure1(),
+        };
+        (vec![figure1], Vec::new())
+    } else if args.scenes.is_empty() {
         default_scenes()?
     } else {
         let scenes = args
@@ -191,9 +261,15 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         }
         return Ok(());
     }
+    let (runs, budget) = if args.quick {
+        (args.runs.min(QUICK_RUNS), args.budget.min(QUICK_BUDGET))
+    } else {
+        (args.runs, args.budget)
+    };
+    announce(scenes.len(), paths.len(), runs, budget, args.quick);
     let repeats = Repeats {
-        runs: args.runs as usize,
-        budget: Duration::from_secs_f64(args.budget),
+        runs: runs as usize,
+        budget: Duration::from_secs_f64(budget),
         threads,
     };
     if !args.json {

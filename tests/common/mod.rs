@@ -59,6 +59,7 @@ pub fn stderr(o: &Output) -> String {
 
 /// Records Figure 1 into `path` as `play --record` does (each row's 486
 /// cost measured), ending as `ending` says.
+#[allow(dead_code)] // not every test file records
 pub fn record_figure1(path: &Path, ending: vesaray::ray::raytrace::Ending) {
     use vesaray::live::cost::{MeteredRows, WorkSlot};
     use vesaray::live::record::Recorder;

@@ -17,7 +17,7 @@ use crate::scene::{LightDesc, ObjectDesc, Scene, ShapeDesc};
 use crate::vesa::CardConfig;
 
 mod plot;
-pub use plot::{place_labels, plot, PlotError, ERROR_FLOOR, PLOT_SIZE};
+pub use plot::{place_labels, plot, plot_size, PlotError, ERROR_FLOOR, PANEL_SIZE};
 
 /// The paths the bench runs, in report order.
 pub const BENCH_PATHS: [TracePath; 4] = [
@@ -239,6 +239,40 @@ pub fn table_row(m: &Measurement) -> String {
         m.differing_pixels * 100.0,
         m.psnr_db.map_or("inf".to_string(), |p| format!("{p:.2}")),
     )
+}
+
+/// The measurements of a table as [`table_row`] writes its rows (the
+/// header and other lines are skipped): a run printed earlier, plotted
+/// again. A row that does not read is an error naming its line.
+pub fn parse_table(text: &str) -> Result<Vec<Measurement>, String> {
+    let mut ms = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        if w.len() != 10 || w[0] == "scene" || TracePath::from_name(w[1]).is_none() {
+            continue;
+        }
+        let bad = || format!("line {}: not a row of a bench table: {line}", n + 1);
+        let num = |s: &str| s.parse::<f64>().map_err(|_| bad());
+        let int = |s: &str| s.parse::<usize>().map_err(|_| bad());
+        let percent = w[8].strip_suffix('%').ok_or_else(bad)?;
+        ms.push(Measurement {
+            scene: w[0].to_string(),
+            path: w[1].to_string(),
+            median_s: num(w[2])? / 1e3,
+            min_s: num(w[3])? / 1e3,
+            max_s: num(w[4])? / 1e3,
+            runs: int(w[5])?,
+            max_diff: w[6].parse().map_err(|_| bad())?,
+            mean_abs_diff: num(w[7])?,
+            differing_pixels: num(percent)? / 100.0,
+            psnr_db: if w[9] == "inf" {
+                None
+            } else {
+                Some(num(w[9])?)
+            },
+        });
+    }
+    Ok(ms)
 }
 
 /// The measurements as a JSON array, one object per path and scene.

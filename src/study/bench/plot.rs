@@ -1,7 +1,8 @@
 //! The bench plot (`vesaray bench --plot`), drawn with plotters' bitmap
-//! backend: median run time (log scale) against error, one marker shape
-//! and colour per path, each scene's points joined by a grey line and
-//! named beside its slowest point, the legend beside the chart.
+//! backend: one panel per scene, median run time (log scale) against
+//! error, one marker shape and colour per path in a fixed order, every
+//! point labelled with its path and time, points of equal error joined by
+//! a dashed line, the legend beside the panels.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -9,9 +10,6 @@ use plotters::prelude::*;
 use super::{Measurement, BENCH_PATHS, PLOT_COLORS};
 use crate::paths::engine::TracePath;
 use crate::study::font::{self, FontError, FAMILY};
-
-/// The plot's size, pixels.
-pub const PLOT_SIZE: (u32, u32) = (900, 600);
 
 /// Width of the legend column at the right, pixels.
 const LEGEND_WIDTH: u32 = 130;
@@ -96,7 +94,7 @@ fn round3(v: f64) -> String {
     }
 }
 
-/// The height of a scene name, pixels.
+/// The height of a label, pixels.
 const LABEL_LINE: i32 = 15;
 
 /// Places names beside points: each `(name, point, text width)` gets the
@@ -129,81 +127,134 @@ pub fn place_labels(
     out
 }
 
-/// Draws the plot of `ms` into an image of [`PLOT_SIZE`] (R, G, B).
+/// The size of one scene's panel, pixels.
+pub const PANEL_SIZE: (u32, u32) = (440, 300);
+
+/// Panels side by side, at most.
+const COLUMNS: u32 = 2;
+
+/// Panels side by side for `scenes` panels.
+fn columns(scenes: usize) -> u32 {
+    (scenes as u32).clamp(1, COLUMNS)
+}
+
+/// The height of the title row, pixels.
+const TITLE_HEIGHT: u32 = 40;
+
+/// The plot's size for `scenes` panels: two panels a row, the
+/// title above, the legend at the right.
+pub fn plot_size(scenes: usize) -> (u32, u32) {
+    let rows = (scenes as u32).div_ceil(columns(scenes)).max(1);
+    (
+        columns(scenes) * PANEL_SIZE.0 + LEGEND_WIDTH,
+        TITLE_HEIGHT + rows * PANEL_SIZE.1,
+    )
+}
+
+/// The scenes of `ms`, in the order measured.
+fn scenes(ms: &[Measurement]) -> Vec<&str> {
+    let mut scenes: Vec<&str> = Vec::new();
+    for m in ms {
+        if !scenes.contains(&m.scene.as_str()) {
+            scenes.push(&m.scene);
+        }
+    }
+    scenes
+}
+
+/// Draws the plot of `ms` (R, G, B, [`plot_size`]): one panel per scene,
+/// its paths' median run times (log scale, the scene's own range) against
+/// their error (log scale, the same range in every panel), every point
+/// labelled with its path and time, and points of equal error (plain and
+/// fast give the same bytes) joined by a dashed line.
 pub fn plot(ms: &[Measurement]) -> Result<image::RgbImage, PlotError> {
     font::register()?;
-    let (w, h) = PLOT_SIZE;
+    let names = scenes(ms);
+    let (w, h) = plot_size(names.len());
     let mut buf = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_error)?;
-        let (chart_area, legend_area) = root.split_horizontally(w - LEGEND_WIDTH);
-        draw_chart(&chart_area, ms)?;
+        let (charts, legend_area) = root.split_horizontally(w - LEGEND_WIDTH);
+        let (title, panels) = charts.split_vertically(TITLE_HEIGHT);
+        title
+            .draw(&Text::new(
+                "vesaray bench: median run time against error, one panel per scene",
+                (12, 12),
+                TextStyle::from((FAMILY, 18).into_font()).color(&BLACK),
+            ))
+            .map_err(draw_error)?;
+        let errors = log_range(ms.iter().map(|m| ERROR_FLOOR + m.mean_abs_diff));
+        let columns = columns(names.len());
+        let rows = (names.len() as u32).div_ceil(columns).max(1) as usize;
+        let cells = panels.split_evenly((rows, columns as usize));
+        for (scene, cell) in names.iter().zip(cells.iter()) {
+            let of_scene: Vec<&Measurement> = ms.iter().filter(|m| m.scene == *scene).collect();
+            draw_panel(cell, scene, &of_scene, errors)?;
+        }
         draw_legend(&legend_area)?;
         root.present().map_err(draw_error)?;
     }
     image::RgbImage::from_raw(w, h, buf).ok_or_else(|| PlotError::Draw("buffer size".into()))
 }
 
-fn draw_chart(
+/// One scene's panel: its points, labelled, on a log-log chart.
+fn draw_panel(
     area: &DrawingArea<BitMapBackend, Shift>,
-    ms: &[Measurement],
+    scene: &str,
+    ms: &[&Measurement],
+    (e0, e1): (f64, f64),
 ) -> Result<(), PlotError> {
     let (t0, t1) = log_range(ms.iter().map(|m| m.median_s.max(1e-6)));
-    let (e0, e1) = log_range(ms.iter().map(|m| ERROR_FLOOR + m.mean_abs_diff));
+    // Room on the right for the labels of the slowest points.
+    let t1 = t1 * 10f64.powf(0.35 * (t1 / t0).log10().max(1.0));
     let mut chart = ChartBuilder::on(area)
-        .caption(
-            "vesaray bench: run time against error",
-            (FAMILY, 20).into_font(),
-        )
-        .margin(12)
-        .x_label_area_size(48)
-        .y_label_area_size(72)
+        .caption(scene, (FAMILY, 16).into_font())
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(56)
         .build_cartesian_2d((t0..t1).log_scale(), (e0..e1).log_scale())
         .map_err(draw_error)?;
     chart
         .configure_mesh()
-        .x_desc("median run time (log scale)")
-        .y_desc("mean abs. channel difference vs f64, + 1e-4 (log)")
+        .x_desc("median run time")
+        .y_desc("mean abs. difference vs f64, + 1e-4")
+        .x_labels(5)
+        .y_labels(5)
         .x_label_formatter(&time_label)
         .y_label_formatter(&|e| format!("{e:.0e}"))
-        .label_style((FAMILY, 13))
-        .axis_desc_style((FAMILY, 15))
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(215, 215, 215))
+        .label_style((FAMILY, 12))
+        .axis_desc_style((FAMILY, 13))
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(RGBColor(220, 220, 220))
         .draw()
         .map_err(draw_error)?;
     let point = |m: &Measurement| (m.median_s.max(1e-6), ERROR_FLOOR + m.mean_abs_diff);
-    let mut scenes: Vec<&str> = ms.iter().map(|m| m.scene.as_str()).collect();
-    scenes.dedup();
-    let grey = RGBColor(175, 175, 175);
-    let mut labels = Vec::new();
-    for s in &scenes {
-        let mut pts: Vec<(f64, f64)> = ms.iter().filter(|m| m.scene == *s).map(point).collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart
-            .draw_series(LineSeries::new(pts.iter().copied(), grey.stroke_width(1)))
-            .map_err(draw_error)?;
-        if let Some(&last) = pts.last() {
-            labels.push((s.to_string(), chart.backend_coord(&last)));
+    // Points of equal error, joined: the same error, seen at a glance.
+    let grey = RGBColor(150, 150, 150);
+    for (i, a) in ms.iter().enumerate() {
+        for b in &ms[i + 1..] {
+            if a.mean_abs_diff == b.mean_abs_diff {
+                let line = DashedLineSeries::new([point(a), point(b)], 4, 3, grey.stroke_width(1));
+                chart.draw_series(line).map_err(draw_error)?;
+            }
         }
     }
-    // The chart's area starts at the backend's origin: its pixels are
-    // the backend's.
+    let style = TextStyle::from((FAMILY, 12).into_font()).color(&RGBColor(50, 50, 50));
+    // The chart gives the backend's pixels; the panel draws in its own.
+    let (bx, by) = area.get_base_pixel();
+    let mut labels = Vec::new();
     for m in ms {
-        let path = TracePath::from_name(&m.path);
-        draw_marker(area, path, chart.backend_coord(&point(m)))?;
-    }
-    // Scene names beside their slowest point, none over another.
-    let style = TextStyle::from((FAMILY, 13).into_font()).color(&RGBColor(70, 70, 70));
-    let mut sized = Vec::new();
-    for (name, at) in labels {
-        let (tw, _) = area.estimate_text_size(&name, &style).map_err(draw_error)?;
-        sized.push((name, at, tw as i32));
+        let (x, y) = chart.backend_coord(&point(m));
+        let at = (x - bx, y - by);
+        draw_marker(area, TracePath::from_name(&m.path), at)?;
+        let text = format!("{} {}", m.path, time_label(&m.median_s));
+        let (tw, _) = area.estimate_text_size(&text, &style).map_err(draw_error)?;
+        labels.push((text, at, tw as i32));
     }
     let right = area.dim_in_pixel().0 as i32;
-    for (name, corner) in place_labels(sized, LABEL_LINE, right) {
-        area.draw(&Text::new(name, corner, style.clone()))
+    for (text, corner) in place_labels(labels, LABEL_LINE, right) {
+        area.draw(&Text::new(text, corner, style.clone()))
             .map_err(draw_error)?;
     }
     Ok(())
@@ -211,17 +262,20 @@ fn draw_chart(
 
 fn draw_legend(area: &DrawingArea<BitMapBackend, Shift>) -> Result<(), PlotError> {
     let style = TextStyle::from((FAMILY, 14).into_font()).color(&BLACK);
-    area.draw(&Text::new("path", (10, 40), style.clone()))
+    area.draw(&Text::new("path", (10, 60), style.clone()))
         .map_err(draw_error)?;
     for (k, p) in BENCH_PATHS.iter().enumerate() {
-        let y = 68 + 24 * k as i32;
+        let y = 88 + 24 * k as i32;
         draw_marker(area, Some(*p), (18, y))?;
         area.draw(&Text::new(p.name(), (34, y - 8), style.clone()))
             .map_err(draw_error)?;
     }
     let note = TextStyle::from((FAMILY, 12).into_font()).color(&RGBColor(90, 90, 90));
-    for (k, text) in ["grey lines join", "a scene's paths"].iter().enumerate() {
-        area.draw(&Text::new(*text, (10, 180 + 16 * k as i32), note.clone()))
+    for (k, text) in ["dashed: the same", "error (plain and", "fast: same bytes)"]
+        .iter()
+        .enumerate()
+    {
+        area.draw(&Text::new(*text, (10, 200 + 16 * k as i32), note.clone()))
             .map_err(draw_error)?;
     }
     Ok(())

@@ -74,8 +74,8 @@ fn measurement(path: TracePath, scene: &str, median_s: f64, mean_abs_diff: f64) 
 }
 
 /// The plot of the README's table (two scenes with nearly the same
-/// points, Figure 1 and many-4): every path's marker in its colour, text
-/// in the legend column, the size documented.
+/// points, Figure 1 and many-4): a panel per scene, every path's marker in
+/// its colour, text in the legend column, the size documented.
 #[test]
 fn plot_has_a_marker_per_path_and_a_legend() {
     let rows = [
@@ -102,8 +102,12 @@ fn plot_has_a_marker_per_path_and_a_legend() {
         }
     }
     let img = plot(&ms).unwrap();
-    assert_eq!((img.width(), img.height()), PLOT_SIZE);
-    let legend_x = PLOT_SIZE.0 - 130;
+    assert_eq!((img.width(), img.height()), plot_size(3));
+    assert_eq!(
+        plot_size(3),
+        (2 * PANEL_SIZE.0 + 130, 40 + 2 * PANEL_SIZE.1)
+    );
+    let legend_x = plot_size(3).0 - 130;
     for (k, c) in PLOT_COLORS.iter().enumerate() {
         let in_chart = img
             .enumerate_pixels()
@@ -146,4 +150,29 @@ fn labels_are_placed_apart() {
     // The name at the right edge goes to the left of its point.
     let edge = placed.iter().find(|(n, _)| n == "edge").unwrap();
     assert!(edge.1 .0 + 40 <= 760);
+}
+
+/// A table as `bench` prints it reads back as the same measurements (to
+/// the digits printed): `--from-table` plots a run printed earlier.
+#[test]
+fn a_printed_table_reads_back() {
+    let ms = vec![
+        measurement(TracePath::Plain, "figure1", 0.0318, 0.00017),
+        measurement(TracePath::F64, "many-4096", 9.19, 0.0),
+    ];
+    let mut text = table_header();
+    for m in &ms {
+        text.push('\n');
+        text.push_str(&table_row(m));
+    }
+    let back = parse_table(&text).unwrap();
+    assert_eq!(back.len(), 2);
+    for (a, b) in ms.iter().zip(&back) {
+        assert_eq!((&a.scene, &a.path, a.runs), (&b.scene, &b.path, b.runs));
+        assert!((a.median_s - b.median_s).abs() < 1e-5);
+        assert!((a.mean_abs_diff - b.mean_abs_diff).abs() < 1e-5);
+        assert_eq!(a.psnr_db.is_none(), b.psnr_db.is_none());
+    }
+    let bad = text.replace("figure1        plain ", "figure1        plain x");
+    assert!(parse_table(&bad).unwrap_err().starts_with("line 2:"));
 }

@@ -85,7 +85,7 @@ fn command() -> clap::Command {
         c.mut_arg("speed", |a| {
             a.help(
                 "Pace: instant (no waiting), 486dx33, 486sx25, or Nx (N times the 486DX-33 \
-                 estimate, e.g. 4x). Default: 486dx33 in the window, 20x in a --gif.",
+                 estimate, e.g. 4x). Default: 486dx33 in the window, 20x in a --gif",
             )
         })
     })

@@ -65,15 +65,7 @@ fn compare(name: &str, script: &Script, dosbox: &[u8]) -> (Vec<Row>, Vec<String>
     let mut bad = Vec::new();
     for r in &records {
         used.extend(r.rows());
-        let diffs: Vec<String> = r
-            .undocumented()
-            .map(|b| {
-                format!(
-                    "+{:#x}: model {:02X} DOSBox {:02X}",
-                    b.offset, b.model, b.other
-                )
-            })
-            .collect();
+        let diffs: Vec<String> = r.undocumented().map(|b| b.describe("DOSBox")).collect();
         if !diffs.is_empty() {
             bad.push(format!(
                 "{name} record {} ({}): {}",

@@ -39,6 +39,20 @@ fn ok(out: &Output) {
     assert!(out.status.success(), "{}", stderr(out));
 }
 
+/// Runs `args` with `input` and checks that standard output holds the
+/// bytes of `file` and `Colors used` went to standard error; returns them.
+fn stdout_is_file(dir: &Path, args: &[&str], input: &[u8], file: &Path) -> Vec<u8> {
+    let out = run_with_input(dir, args, input);
+    ok(&out);
+    assert_eq!(out.stdout, fs::read(file).unwrap(), "{args:?}");
+    assert!(
+        stderr(&out).contains("Colors used : 255"),
+        "{}",
+        stderr(&out)
+    );
+    out.stdout
+}
+
 /// `render --OPTION -` writes on standard output the bytes `render
 /// --OPTION FILE` writes into FILE, and `Colors used` goes to standard
 /// error.
@@ -49,15 +63,7 @@ fn same_as_file(dir: &Path, option: &str, extra: &[&str]) -> Vec<u8> {
     ok(&run_with_input(dir, &args, b""));
     let mut args = vec!["render", option, "-"];
     args.extend_from_slice(extra);
-    let out = run_with_input(dir, &args, b"");
-    ok(&out);
-    assert_eq!(out.stdout, fs::read(&file).unwrap(), "{option}");
-    assert!(
-        stderr(&out).contains("Colors used : 255"),
-        "{}",
-        stderr(&out)
-    );
-    out.stdout
+    stdout_is_file(dir, &args, b"", &file)
 }
 
 #[test]
@@ -247,14 +253,7 @@ fn replay_reads_and_writes_streams() {
         // The recording from standard input, the output to standard output.
         let mut args = vec!["replay", "-", option, "-"];
         args.extend_from_slice(&extra);
-        let out = run_with_input(&dir, &args, &recording);
-        ok(&out);
-        assert_eq!(out.stdout, fs::read(&file).unwrap(), "{option}");
-        assert!(
-            stderr(&out).contains("Colors used : 255"),
-            "{}",
-            stderr(&out)
-        );
+        stdout_is_file(&dir, &args, &recording, &file);
     }
     // The call log of a recording on standard input.
     let out = run_with_input(&dir, &["replay", "-", "--log"], &recording);

@@ -222,44 +222,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         report: Report::new(args.plot.as_deref()),
     };
     if args.sweep {
-        let scene = &scenes[0];
-        out.line(&format!(
-            "scale sweep of {} (share of pixels differing from f64, max channel difference)",
-            scene.name
-        ))?;
-        let names: Vec<&str> = paths.iter().map(|p| p.name()).collect();
-        out.line(&format!(
-            "{:>8}  {}",
-            "scale",
-            names.iter().map(|n| format!("{n:>20}")).collect::<String>()
-        ))?;
-        let mut failed = None;
-        let mut progress =
-            Progress::new("bench --sweep", bench::SWEEP_SCALES.len() as u64, "scales").at_once();
-        let mut done = 0;
-        let rows = bench::sweep(&scene.scene, &bench::SWEEP_SCALES, &paths, threads, |row| {
-            done += 1;
-            progress.set(done);
-            if args.json {
-                return ControlFlow::Continue(());
-            }
-            let cells: String = row
-                .paths
-                .iter()
-                .map(|(_, share, max)| format!("{:>14.4}% {:>4}", share * 100.0, max))
-                .collect();
-            let line = format!("{:>8}  {cells}", row.scale);
-            stop_on(progress.suspend(|| out.line(&line)), &mut failed)
-        })
-        .map_err(run_failure)?;
-        progress.finish();
-        if let Some(f) = failed {
-            return Err(f);
-        }
-        if args.json {
-            out.line(&serde_json::to_string_pretty(&rows).unwrap_or_default())?;
-        }
-        return Ok(());
+        return sweep(args, &scenes[0], &paths, threads, &mut out);
     }
     let (runs, budget) = if args.quick {
         (args.runs.min(QUICK_RUNS), args.budget.min(QUICK_BUDGET))
@@ -301,6 +264,53 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     if let Some(file) = plot_file {
         let img = bench::plot(&ms).map_err(Failure::io)?;
         write_png(file, img.as_raw(), img.width(), img.height()).map_err(Failure::io)?;
+    }
+    Ok(())
+}
+
+/// `bench --sweep`: the scale sweep of `scene`, a row per scale.
+fn sweep(
+    args: &BenchArgs,
+    scene: &BenchScene,
+    paths: &[TracePath],
+    threads: Option<usize>,
+    out: &mut Printer,
+) -> Result<(), Failure> {
+    out.line(&format!(
+        "scale sweep of {} (share of pixels differing from f64, max channel difference)",
+        scene.name
+    ))?;
+    let names: Vec<&str> = paths.iter().map(|p| p.name()).collect();
+    out.line(&format!(
+        "{:>8}  {}",
+        "scale",
+        names.iter().map(|n| format!("{n:>20}")).collect::<String>()
+    ))?;
+    let mut failed = None;
+    let mut progress =
+        Progress::new("bench --sweep", bench::SWEEP_SCALES.len() as u64, "scales").at_once();
+    let mut done = 0;
+    let rows = bench::sweep(&scene.scene, &bench::SWEEP_SCALES, paths, threads, |row| {
+        done += 1;
+        progress.set(done);
+        if args.json {
+            return ControlFlow::Continue(());
+        }
+        let cells: String = row
+            .paths
+            .iter()
+            .map(|(_, share, max)| format!("{:>14.4}% {:>4}", share * 100.0, max))
+            .collect();
+        let line = format!("{:>8}  {cells}", row.scale);
+        stop_on(progress.suspend(|| out.line(&line)), &mut failed)
+    })
+    .map_err(run_failure)?;
+    progress.finish();
+    if let Some(f) = failed {
+        return Err(f);
+    }
+    if args.json {
+        out.line(&serde_json::to_string_pretty(&rows).unwrap_or_default())?;
     }
     Ok(())
 }

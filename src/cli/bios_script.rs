@@ -122,15 +122,8 @@ fn compare(
     let mut bad = 0;
     let mut rows = Vec::new();
     for r in &records {
-        let undocumented: Vec<String> = r
-            .undocumented()
-            .map(|b| {
-                format!(
-                    "+{:#x}: model {:02X}, {name} {:02X}",
-                    b.offset, b.model, b.other
-                )
-            })
-            .collect();
+        let who = name.to_string();
+        let undocumented: Vec<String> = r.undocumented().map(|b| b.describe(&who)).collect();
         let allowed = r.rows();
         rows.extend(allowed.iter().copied());
         let _ = write!(text, "record {}: {}:", r.record, r.op);

@@ -173,6 +173,7 @@ fn a_printed_table_reads_back() {
         assert!((a.mean_abs_diff - b.mean_abs_diff).abs() < 1e-5);
         assert_eq!(a.psnr_db.is_none(), b.psnr_db.is_none());
     }
-    let bad = text.replace("figure1        plain ", "figure1        plain x");
+    let bad = text.replace("31.80", "3x.80");
+    assert_ne!(bad, text);
     assert!(parse_table(&bad).unwrap_err().starts_with("line 2:"));
 }

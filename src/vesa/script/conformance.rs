@@ -407,6 +407,17 @@ pub struct ByteDifference {
     pub row: Option<Row>,
 }
 
+impl ByteDifference {
+    /// `+0x1: model 00, OTHER 01`: the byte, the model's value and the
+    /// other machine's (named `other`).
+    pub fn describe(&self, other: &str) -> String {
+        format!(
+            "+{:#x}: model {:02X}, {other} {:02X}",
+            self.offset, self.model, self.other
+        )
+    }
+}
+
 /// A record whose result differs.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RecordDifference {

@@ -338,7 +338,7 @@ fn mode_numbers_as_the_vesa_documents_write_them() {
             "{command}: {err}"
         );
         assert!(
-            err.contains("0x100 640x400 256 colours"),
+            err.contains("0x100 640x400, 0x101 640x480"),
             "{command}: {err}"
         );
     }
@@ -435,7 +435,7 @@ fn help_explains_the_options() {
 }
 
 #[test]
-fn bench_says_how_long_it_will_take_and_quick_is_quick() {
+fn bench_quick_measures_figure1_and_its_table_replots() {
     let dir = scratch("bench-quick");
     let o = bin()
         .current_dir(&dir)
@@ -443,11 +443,6 @@ fn bench_says_how_long_it_will_take_and_quick_is_quick() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let err = stderr(&o);
-    assert!(
-        err.contains("bench: 4 measurements (1 scene(s) x 4 path(s)), each at most 3 runs"),
-        "{err}"
-    );
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(
         out.lines().filter(|l| l.starts_with("figure1 ")).count(),

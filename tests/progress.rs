@@ -109,6 +109,27 @@ fn on_a_terminal(mut cmd: Command) -> (String, String) {
     (reader.join().unwrap(), stdout)
 }
 
+/// `bench` says on a terminal, before it starts, how long it will take.
+#[test]
+fn bench_says_how_long_it_will_take() {
+    let dir = scratch("bench-tty");
+    let mut cmd = bin();
+    cmd.current_dir(&dir).args(["bench", "--quick"]);
+    let (terminal, stdout) = on_a_terminal(cmd);
+    assert!(
+        terminal.contains(
+            "bench: 4 measurements (1 scene(s) x 4 path(s)), each at most 3 runs \
+             and no new run after 0.5 s: about 2.0 s or less"
+        ),
+        "{terminal:?}"
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("figure1 ")).count(),
+        4
+    );
+    fs::remove_dir_all(dir).unwrap();
+}
+
 /// A run of a few seconds with stderr a terminal shows a bar of rows,
 /// then clears it; stdout is unchanged.
 #[test]

@@ -121,7 +121,10 @@ fn bench_with_a_plot_writes_it_though_stdout_is_closed() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_eq!(stderr(&o), "");
     let plot = image::open(dir.join("plot.png")).unwrap();
-    assert_eq!((plot.width(), plot.height()), (900, 600));
+    assert_eq!(
+        (plot.width(), plot.height()),
+        vesaray::study::bench::plot_size(1)
+    );
     fs::remove_dir_all(dir).unwrap();
 }
 

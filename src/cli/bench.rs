@@ -86,8 +86,13 @@ const QUICK_BUDGET: f64 = 0.5;
 /// Says, before the work, how long it will take: every path on every
 /// scene runs until `runs` runs or `budget` seconds, whichever comes
 /// first, so the whole takes at most the budgets plus the run under way
-/// as each one ends.
+/// as each one ends. For a person watching, as the progress bar: only
+/// when standard error is a terminal.
 fn announce(scenes: usize, paths: usize, runs: u32, budget: f64, quick: bool) {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return;
+    }
     let n = scenes * paths;
     let hint = if quick {
         ""

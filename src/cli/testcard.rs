@@ -103,9 +103,6 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
     // All the files or none.
     commit_all([png, vram, dac].into_iter().flatten()).map_err(Failure::io)?;
     // After the PNG: a closed standard output must not lose the file.
-    if outputs.iter().all(|o| o.is_none()) {
-        note("wrote no file; name one with --screen-png FILE, --vram FILE or --dac FILE");
-    }
     report.print_line(&format!(
         "Test card in mode {:#x} ({}x{}, {} colours): {} window {}",
         m.number,
@@ -118,5 +115,10 @@ pub fn run(args: &TestcardArgs) -> Result<(), Failure> {
         } else {
             "moves"
         }
-    ))
+    ))?;
+    // After standard output, as `render`: a closed pipe ends the run quietly.
+    if outputs.iter().all(|o| o.is_none()) {
+        note("wrote no file; name one with --screen-png FILE, --vram FILE or --dac FILE");
+    }
+    Ok(())
 }

@@ -14,7 +14,7 @@ use super::modes::{VesaMode, MODES};
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ModeNumberError {
     /// Not a number in any of the three notations.
-    #[error("`{}` is not a mode number: write it as 0x101, 101h or 257 (the modes: {})", .0.escape_debug(), mode_list())]
+    #[error("`{}` is not a mode number: write it as 0x101, 101h or 257 (the modes: {})", shown(.0), mode_list())]
     NotANumber(String),
     /// Decimal digits that are no mode, but are one read as hexadecimal.
     #[error("`{text}` is decimal {value} ({value:#x}), not a VESA mode; did you mean {meant:#x} ({meant:X}h)? (the modes: {})", mode_list())]
@@ -27,7 +27,7 @@ pub enum ModeNumberError {
         meant: u16,
     },
     /// A number, but not a mode of the table.
-    #[error("`{}` is {value:#x}, not a VESA mode (the modes: {})", .text.escape_debug(), mode_list())]
+    #[error("`{}` is {value:#x}, not a VESA mode (the modes: {})", shown(.text), mode_list())]
     NotVesa {
         /// The text as given.
         text: String,
@@ -36,21 +36,30 @@ pub enum ModeNumberError {
     },
 }
 
-/// The modes of the table, for messages: `0x100 640x400 256 colours, ...`.
+/// The modes of the table, for messages, short: `0x100 640x400, ...;
+/// 0x102, 0x104, 0x106: 16 colours`.
 pub fn mode_list() -> String {
-    MODES
+    let packed: Vec<String> = MODES
         .iter()
-        .map(|m| {
-            format!(
-                "{:#x} {}x{} {} colours",
-                m.number,
-                m.width,
-                m.height,
-                m.colors()
-            )
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
+        .filter(|m| m.colors() == 256)
+        .map(|m| format!("{:#x} {}x{}", m.number, m.width, m.height))
+        .collect();
+    let planar: Vec<String> = MODES
+        .iter()
+        .filter(|m| m.colors() != 256)
+        .map(|m| format!("{:#x}", m.number))
+        .collect();
+    format!("{}; {}: 16 colours", packed.join(", "), planar.join(", "))
+}
+
+/// `text` for a message: at most 24 characters, escaped.
+fn shown(text: &str) -> String {
+    let head: String = text.chars().take(24).collect();
+    let mut s = head.escape_debug().to_string();
+    if text.chars().count() > 24 {
+        s.push_str("...");
+    }
+    s
 }
 
 /// The value of `text` in the notation it is written in, and whether it
@@ -127,7 +136,11 @@ mod tests {
         );
         let message = e.to_string();
         assert!(message.contains("did you mean 0x101 (101h)?"), "{message}");
-        assert!(message.contains("0x107 1280x1024 256 colours"), "{message}");
+        assert!(
+            message.contains("0x107 1280x1024; 0x102, 0x104, 0x106: 16 colours"),
+            "{message}"
+        );
+        assert!(message.len() < 200, "{message}");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! May use: [`crate::scene`] for the scene it traces and [`crate::vesa`] through BIOS calls and ports only ([`raysvga`], on a [`crate::vesa::PcBus`]); [`crate::tga`] for the file `RayTrace` writes.
 
 pub mod calls;
+pub mod num;
 pub mod palette;
 pub mod raysvga;
 pub mod raytrace;

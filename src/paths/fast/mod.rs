@@ -70,6 +70,8 @@ pub mod pencil;
 pub mod rows;
 pub mod tiles;
 pub mod tracer;
+#[cfg(target_arch = "x86_64")]
+mod wide;
 
 pub use tracer::FastTracer;
 

@@ -171,3 +171,70 @@ fn feature_names_round_trip() {
     assert_eq!(Features::all().names().len(), 4);
     assert_eq!(Features::from_feature_name("glossy"), None);
 }
+
+/// Edge values of the ends of `Sphere::Intersect` and `Plane::Intersect`:
+/// zeros of both signs, 1, NaN, infinities, the least subnormal, a
+/// value near the square root's rounding.
+const END_EDGES: [f32; 9] = [
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    f32::NAN,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    1e-45,
+    3.0,
+];
+
+/// The one-ray (branching) and lane (selecting) forms of the ends of
+/// `Sphere::Intersect` and `Plane::Intersect`, and the shadow test in
+/// lanes, give the same bits in every lane: on every pair of edge values
+/// and on random bit patterns, in `f32` and `f64`.
+#[test]
+fn sphere_and_plane_ends_agree() {
+    use crate::ray::num::Num;
+    fn check<R: Real + Num<Truth = bool>>(a: [R; 8], b: [R; 8], bits: impl Fn(R) -> u64) {
+        let (s, p, h) = (
+            sphere_t_lanes(a, b),
+            plane_t_lanes(a, b),
+            blocks_within(a, b),
+        );
+        for k in 0..8 {
+            assert_eq!(
+                bits(s[k]),
+                bits(sphere_t(a[k], b[k])),
+                "{:?} {:?}",
+                a[k],
+                b[k]
+            );
+            assert_eq!(
+                bits(p[k]),
+                bits(plane_t(a[k], b[k])),
+                "{:?} {:?}",
+                a[k],
+                b[k]
+            );
+            assert_eq!(h[k], blocks_within(a[k], b[k]), "{:?} {:?}", a[k], b[k]);
+            // The listing: the caster at `t` is the blocker when `t` is
+            // below `NO_INTERSECTION`, and the point is lit when there is
+            // none or `tshadow > Dist`.
+            let t = s[k];
+            let lit = t >= <R as Real>::NO_INTERSECTION || t > b[k];
+            assert_eq!(blocks_within(t, b[k]), !lit, "{:?} {:?}", t, b[k]);
+        }
+    }
+    for (i, &x) in END_EDGES.iter().enumerate() {
+        let a = [x; 8];
+        let b: [f32; 8] = std::array::from_fn(|k| END_EDGES[(i + k) % END_EDGES.len()]);
+        check(a, b, |v: f32| v.to_bits() as u64);
+        check(a.map(f64::from), b.map(f64::from), f64::to_bits);
+    }
+    let mut rng = crate::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+    for _ in 0..100_000 {
+        let a: [f32; 8] = std::array::from_fn(|_| f32::from_bits(rng.next_u64() as u32));
+        let b: [f32; 8] = std::array::from_fn(|_| f32::from_bits(rng.next_u64() as u32));
+        check(a, b, |v: f32| v.to_bits() as u64);
+        check(a.map(f64::from), b.map(f64::from), f64::to_bits);
+    }
+}

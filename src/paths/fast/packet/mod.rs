@@ -13,10 +13,14 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::pencil::{Pencil, NOT_SERVED};
-use super::tracer::{blocks_within, FastTracer, Primary, TreeIsa};
+use super::tracer::{FastTracer, Primary, TreeIsa};
 use super::Listing;
+use crate::ray::num::dot3;
 use crate::ray::real::not_greater;
-use crate::ray::trace::{Color, Shape, Vector};
+use crate::ray::trace::{
+    blocks_within, plane_num, plane_t_lanes, sphere_oc, sphere_t_lanes, sphere_tdc2,
+    sphere_tpp_tdc2, Color, Shape, Vector,
+};
 
 pub mod bytes;
 pub mod isa;
@@ -47,6 +51,16 @@ struct Rays {
 }
 
 impl Rays {
+    /// The origins `X, Y, Z`.
+    #[inline(always)]
+    fn origin(&self) -> [L; 3] {
+        [self.x, self.y, self.z]
+    }
+    /// The directions `dX, dY, dZ`.
+    #[inline(always)]
+    fn direction(&self) -> [L; 3] {
+        [self.dx, self.dy, self.dz]
+    }
     /// `Vector::Length`.
     #[inline(always)]
     fn length(&self) -> L {
@@ -642,20 +656,14 @@ impl FastTracer<f32, Listing> {
         for i in candidates {
             let t = match self.primary[i] {
                 Primary::Sphere { oc, oc2, r2 } => {
-                    let tpp = add(
-                        add(mul(splat(oc[0]), v.dx), mul(splat(oc[1]), v.dy)),
-                        mul(splat(oc[2]), v.dz),
-                    );
-                    let tdc2 = sub(splat(r2), sub(splat(oc2), mul(tpp, tpp)));
-                    sphere_t(tpp, tdc2, &EVERY_LANE)
+                    let tpp = dot3(oc.map(splat), v.direction());
+                    sphere_t(tpp, sphere_tdc2(tpp, splat(oc2), splat(r2)), &EVERY_LANE)
                 }
-                Primary::Plane { normal, num } => {
-                    let denom = add(
-                        add(mul(splat(normal[0]), v.dx), mul(splat(normal[1]), v.dy)),
-                        mul(splat(normal[2]), v.dz),
-                    );
-                    plane_t(splat(num), denom, &EVERY_LANE)
-                }
+                Primary::Plane { normal, num } => plane_t(
+                    splat(num),
+                    dot3(normal.map(splat), v.direction()),
+                    &EVERY_LANE,
+                ),
             };
             if let Some(t) = t {
                 closer(&t, &mut tmin, &mut hit, i as u32);
@@ -929,19 +937,7 @@ fn sphere_t(tpp: L, tdc2: L, care: &M) -> Option<L> {
     if !may_hit {
         return None;
     }
-    let s = map1(tdc2, f32::sqrt);
-    let mut t = [f32::INFINITY; LANES];
-    for k in 0..LANES {
-        let a = tpp[k] - s[k];
-        let b = tpp[k] + s[k];
-        let m = if a < b { a } else { b };
-        t[k] = if (tdc2[k] > 0.0) & (m > 0.0) {
-            m
-        } else {
-            f32::INFINITY
-        };
-    }
-    Some(t)
+    Some(sphere_t_lanes(tpp, tdc2))
 }
 
 /// The end of `Plane::Intersect`: `Denom == 0` misses; `t = num/Denom`;
@@ -962,16 +958,7 @@ fn plane_t(num: L, denom: L, care: &M) -> Option<L> {
     if !may_hit {
         return None;
     }
-    let q = div(num, denom);
-    let mut t = [f32::INFINITY; LANES];
-    for k in 0..LANES {
-        t[k] = if (denom[k] != 0.0) & (q[k] > 0.0) {
-            q[k]
-        } else {
-            f32::INFINITY
-        };
-    }
-    Some(t)
+    Some(plane_t_lanes(num, denom))
 }
 
 /// `Sphere::Intersect` / `Plane::Intersect` for a packet of rays (lanes
@@ -980,29 +967,14 @@ fn plane_t(num: L, denom: L, care: &M) -> Option<L> {
 fn shape_t(shape: &Shape<f32>, v: &Rays, care: &M) -> Option<L> {
     match *shape {
         Shape::Sphere { center, radius } => {
-            let oc = Rays {
-                dx: sub(splat(center[0]), v.x),
-                dy: sub(splat(center[1]), v.y),
-                dz: sub(splat(center[2]), v.z),
-                ..*v
-            };
-            let tpp = oc.dot(v);
-            let tdc2 = sub(splat(radius * radius), sub(oc.dot(&oc), mul(tpp, tpp)));
+            let oc = sphere_oc(center.map(splat), v.origin());
+            let (tpp, tdc2) = sphere_tpp_tdc2(oc, v.direction(), splat(radius * radius));
             sphere_t(tpp, tdc2, care)
         }
         Shape::Plane { normal, d } => {
-            let denom = add(
-                add(mul(splat(normal[0]), v.dx), mul(splat(normal[1]), v.dy)),
-                mul(splat(normal[2]), v.dz),
-            );
-            let num = add(
-                add(
-                    add(mul(splat(normal[0]), v.x), mul(splat(normal[1]), v.y)),
-                    mul(splat(normal[2]), v.z),
-                ),
-                splat(d),
-            );
-            plane_t(map1(num, |x| -x), denom, care)
+            let normal = normal.map(splat);
+            let denom = dot3(normal, v.direction());
+            plane_t(plane_num(normal, splat(d), v.origin()), denom, care)
         }
     }
 }

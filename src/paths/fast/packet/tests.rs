@@ -184,30 +184,15 @@ fn edge_value(rng: &mut crate::test_rng::XorShift) -> f32 {
     }
 }
 
-/// `sphere_t` and `plane_t` without their skips: the listing's formula in
-/// every lane.
+/// `sphere_t` and `plane_t` without their skips: the port's one-ray
+/// forms ([`crate::ray::trace::sphere_t`], [`crate::ray::trace::plane_t`])
+/// in every lane.
 fn sphere_t_every_lane(tpp: L, tdc2: L) -> L {
-    let mut t = [f32::INFINITY; LANES];
-    for k in 0..LANES {
-        let s = tdc2[k].sqrt();
-        let (a, b) = (tpp[k] - s, tpp[k] + s);
-        let m = if a < b { a } else { b };
-        if tdc2[k] > 0.0 && m > 0.0 {
-            t[k] = m;
-        }
-    }
-    t
+    std::array::from_fn(|k| crate::ray::trace::sphere_t(tpp[k], tdc2[k]))
 }
 
 fn plane_t_every_lane(num: L, denom: L) -> L {
-    let mut t = [f32::INFINITY; LANES];
-    for k in 0..LANES {
-        let q = num[k] / denom[k];
-        if denom[k] != 0.0 && q > 0.0 {
-            t[k] = q;
-        }
-    }
-    t
+    std::array::from_fn(|k| crate::ray::trace::plane_t(num[k], denom[k]))
 }
 
 /// The tests skip the square root or the division only where no lane that

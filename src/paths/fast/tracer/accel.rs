@@ -1,7 +1,8 @@
 //! The acceleration structures a `FastTracer` holds: sphere groups (a BVH each, or a test each), leaf spheres in lanes, the planes.
 
 use super::*;
-use crate::ray::real::not_greater;
+use crate::ray::num::Truth;
+use crate::ray::trace::{sphere_oc, sphere_t_lanes, sphere_tpp_tdc2};
 
 /// A set of objects to intersect (all objects, or the shadow casters).
 #[derive(Debug, Clone)]
@@ -76,21 +77,9 @@ impl<R: FastReal> LeafSpheres<R> {
                 .unwrap()
         };
         let (x, y, z, r2) = (lane(&s.x), lane(&s.y), lane(&s.z), lane(&s.r2));
-        let mut t = [R::NO_INTERSECTION; N];
-        for k in 0..N {
-            let (ox, oy, oz) = (x[k] - v.x, y[k] - v.y, z[k] - v.z);
-            let tpp = (ox * v.dx + oy * v.dy) + oz * v.dz;
-            let tdc2 = r2[k] - (((ox * ox + oy * oy) + oz * oz) - tpp * tpp);
-            let s = tdc2.sqrt();
-            let m = c_min(tpp - s, tpp + s);
-            // `&` rather than `&&`: no branch, so the lanes vectorise.
-            t[k] = if (tdc2 > R::ZERO) & (m > R::ZERO) {
-                m
-            } else {
-                R::NO_INTERSECTION
-            };
-        }
-        t
+        let oc = sphere_oc([x, y, z], [[v.x; N], [v.y; N], [v.z; N]]);
+        let (tpp, tdc2) = sphere_tpp_tdc2(oc, [[v.dx; N], [v.dy; N], [v.dz; N]], r2);
+        sphere_t_lanes(tpp, tdc2)
     }
 }
 
@@ -550,15 +539,6 @@ pub(in crate::paths::fast) fn sphere_balls<R: Real>(
         .collect()
 }
 
-/// Whether a caster's `t` blocks a shadow ray to a light at `dist`, as
-/// the listing's shadow test decides: a hit (`t > 0`, `t <
-/// NO_INTERSECTION`) not beyond the light (`!(t > dist)`).
-#[inline(always)]
-pub(in crate::paths::fast) fn blocks_within<R: FastReal>(t: R, dist: R) -> bool {
-    // `&`, not `&&`: no branches where it is tested in lanes.
-    (t > R::ZERO) & (t < R::NO_INTERSECTION) & not_greater(t, dist)
-}
-
 #[cfg(target_arch = "x86_64")]
 impl Accel<f32> {
     /// [`Accel::any_sphere_hit_in`] with the listing's kernel, eight
@@ -578,21 +558,14 @@ impl Accel<f32> {
         dist: f32,
         candidates: [&[u32]; 2],
     ) -> bool {
+        use super::super::wide::{F32x8, Mask8};
         use std::arch::x86_64::*;
         let s = &self.sphere_lanes;
-        let (ox, oy, oz) = (
-            _mm256_set1_ps(v.x),
-            _mm256_set1_ps(v.y),
-            _mm256_set1_ps(v.z),
-        );
-        let (dx, dy, dz) = (
-            _mm256_set1_ps(v.dx),
-            _mm256_set1_ps(v.dy),
-            _mm256_set1_ps(v.dz),
-        );
-        let zero = _mm256_setzero_ps();
-        let infinity = _mm256_set1_ps(f32::INFINITY);
-        let dist = _mm256_set1_ps(dist);
+        // SAFETY (the splats): the CPU has AVX2 (this function's contract).
+        let splat = |x: f32| unsafe { F32x8::splat(x) };
+        let origin = [v.x, v.y, v.z].map(splat);
+        let direction = [v.dx, v.dy, v.dz].map(splat);
+        let dist = splat(dist);
         let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         for list in candidates {
             for chunk in list.chunks(8) {
@@ -604,39 +577,12 @@ impl Accel<f32> {
                 // SAFETY: every position is below `sphere_count` (this
                 // function's contract), the length of each component, and
                 // 0 is one when `chunk` is not empty.
-                let gather = |a: &[f32]| unsafe { _mm256_i32gather_ps::<4>(a.as_ptr(), at) };
-                let (x, y, z, r2) = (gather(&s.x), gather(&s.y), gather(&s.z), gather(&s.r2));
-                // `Sphere::Intersect`: OC = centre - origin, tpp = OC*V,
-                // tdc2 = R*R - (OC*OC - tpp*tpp), t = min(tpp - s,
-                // tpp + s) (`vminps` takes the second on NaN, as `c_min`).
-                let (cx, cy, cz) = (
-                    _mm256_sub_ps(x, ox),
-                    _mm256_sub_ps(y, oy),
-                    _mm256_sub_ps(z, oz),
-                );
-                let tpp = _mm256_add_ps(
-                    _mm256_add_ps(_mm256_mul_ps(cx, dx), _mm256_mul_ps(cy, dy)),
-                    _mm256_mul_ps(cz, dz),
-                );
-                let oc2 = _mm256_add_ps(
-                    _mm256_add_ps(_mm256_mul_ps(cx, cx), _mm256_mul_ps(cy, cy)),
-                    _mm256_mul_ps(cz, cz),
-                );
-                let tdc2 = _mm256_sub_ps(r2, _mm256_sub_ps(oc2, _mm256_mul_ps(tpp, tpp)));
-                let root = _mm256_sqrt_ps(tdc2);
-                let t = _mm256_min_ps(_mm256_sub_ps(tpp, root), _mm256_add_ps(tpp, root));
-                // A hit (`tdc2 > 0`, `t > 0`) that blocks: `t <
-                // NO_INTERSECTION` and `!(t > dist)`.
-                let hit = _mm256_and_ps(
-                    _mm256_cmp_ps::<_CMP_GT_OQ>(tdc2, zero),
-                    _mm256_cmp_ps::<_CMP_GT_OQ>(t, zero),
-                );
-                let blocks = _mm256_and_ps(
-                    _mm256_cmp_ps::<_CMP_LT_OQ>(t, infinity),
-                    _mm256_cmp_ps::<_CMP_NGT_UQ>(t, dist),
-                );
-                let found = _mm256_and_ps(_mm256_and_ps(hit, blocks), _mm256_castsi256_ps(live));
-                if _mm256_movemask_ps(found) != 0 {
+                let gather = |a: &[f32]| unsafe { F32x8::gather(a, at) };
+                let center = [gather(&s.x), gather(&s.y), gather(&s.z)];
+                let oc = sphere_oc(center, origin);
+                let (tpp, tdc2) = sphere_tpp_tdc2(oc, direction, gather(&s.r2));
+                let t = sphere_t_lanes(tpp, tdc2);
+                if blocks_within(t, dist).and(Mask8::from_bits(live)).any() {
                     return true;
                 }
             }

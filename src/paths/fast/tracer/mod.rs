@@ -10,14 +10,15 @@ use super::outliers::split;
 use super::pencil::Pencil;
 use super::tiles::{Tiles, SCALAR_WIDTH};
 use super::{FastReal, Kernel};
-use crate::ray::real::{c_max, c_min, Real};
+use crate::ray::num::dot3;
+use crate::ray::real::{c_max, Real};
 use crate::ray::trace::{
-    diffuse_term, highlight, plane_intersect, plane_t, reflected, specular_term, sphere_t,
-    towards_light, Color, Object, Shape, Vector, World,
+    blocks_within, diffuse_term, highlight, plane_intersect, plane_num, plane_t, reflected,
+    specular_term, sphere_oc, sphere_t, sphere_tdc2, towards_light, Color, Object, Shape, Vector,
+    World,
 };
 
 mod accel;
-pub(in crate::paths::fast) use accel::blocks_within;
 use accel::*;
 
 /// Scenes with at least this many spheres (in a set: all objects, or the
@@ -177,30 +178,22 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             }
             (all, casters, join(pencils), join(mirrors), tiles)
         });
-        let [cx, cy, cz] = world.camera;
         let primary = if K::LISTING_SPHERE {
             world
                 .objects
                 .iter()
                 .map(|o| match o.shape {
                     Shape::Sphere { center, radius } => {
-                        let oc = Vector::new(
-                            center[0],
-                            center[1],
-                            center[2],
-                            center[0] - cx,
-                            center[1] - cy,
-                            center[2] - cz,
-                        );
+                        let oc = sphere_oc(center, world.camera);
                         Primary::Sphere {
-                            oc: [oc.dx, oc.dy, oc.dz],
-                            oc2: oc.dot(oc),
+                            oc,
+                            oc2: dot3(oc, oc),
                             r2: radius * radius,
                         }
                     }
                     Shape::Plane { normal, d } => Primary::Plane {
                         normal,
-                        num: -(((normal[0] * cx + normal[1] * cy) + normal[2] * cz) + d),
+                        num: plane_num(normal, d, world.camera),
                     },
                 })
                 .collect()
@@ -489,13 +482,10 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         for i in candidates {
             let t = match self.primary[i] {
                 Primary::Sphere { oc, oc2, r2 } => {
-                    let tpp = (oc[0] * v.dx + oc[1] * v.dy) + oc[2] * v.dz;
-                    sphere_t(tpp, r2 - (oc2 - tpp * tpp))
+                    let tpp = dot3(oc, [v.dx, v.dy, v.dz]);
+                    sphere_t(tpp, sphere_tdc2(tpp, oc2, r2))
                 }
-                Primary::Plane { normal, num } => plane_t(
-                    num,
-                    (normal[0] * v.dx + normal[1] * v.dy) + normal[2] * v.dz,
-                ),
+                Primary::Plane { normal, num } => plane_t(num, dot3(normal, [v.dx, v.dy, v.dz])),
             };
             if t < tmin && t > R::ZERO {
                 tmin = t;

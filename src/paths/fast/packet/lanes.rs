@@ -40,3 +40,9 @@ pub(super) fn div(a: L, b: L) -> L {
 pub(super) fn splat(x: f32) -> L {
     [x; LANES]
 }
+/// `splat` of each of three values (spelled out: `.map(splat)` was
+/// sometimes left a call, outside the packet code's vector registers).
+#[inline(always)]
+pub(super) fn splat3(x: [f32; 3]) -> [L; 3] {
+    [splat(x[0]), splat(x[1]), splat(x[2])]
+}

@@ -563,8 +563,9 @@ impl Accel<f32> {
         let s = &self.sphere_lanes;
         // SAFETY (the splats): the CPU has AVX2 (this function's contract).
         let splat = |x: f32| unsafe { F32x8::splat(x) };
-        let origin = [v.x, v.y, v.z].map(splat);
-        let direction = [v.dx, v.dy, v.dz].map(splat);
+        // Spelled out: `.map(splat)` may be left a call.
+        let origin = [splat(v.x), splat(v.y), splat(v.z)];
+        let direction = [splat(v.dx), splat(v.dy), splat(v.dz)];
         let dist = splat(dist);
         let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         for list in candidates {

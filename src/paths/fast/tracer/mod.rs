@@ -11,15 +11,18 @@ use super::pencil::Pencil;
 use super::tiles::{Tiles, SCALAR_WIDTH};
 use super::{FastReal, Kernel};
 use crate::ray::num::dot3;
+use crate::ray::raytrace::RowBytes;
 use crate::ray::real::{c_max, Real};
 use crate::ray::trace::{
     blocks_within, diffuse_term, highlight, plane_intersect, plane_num, plane_t, reflected,
-    specular_term, sphere_oc, sphere_t, sphere_tdc2, towards_light, Color, Object, Shape, Vector,
-    World,
+    specular_term, sphere_oc, sphere_t, sphere_tdc2, towards_light, Color, Object, Shape, Tracer,
+    Vector, World,
 };
 
 mod accel;
+mod routes;
 use accel::*;
+pub(in crate::paths::fast) use routes::Route;
 
 /// Scenes with at least this many spheres (in a set: all objects, or the
 /// shadow casters) get a BVH in an `f64` tracer; below it, the linear
@@ -359,115 +362,6 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
         }
     }
 
-    /// The listing's shadow test for a shadow ray `v` towards a light at
-    /// distance `dist`: `true` when the point is in shadow.
-    pub fn shadowed(&self, v: &Vector<R>, dist: R) -> bool {
-        self.casters.any_hit::<K>(v, dist)
-    }
-
-    /// [`FastTracer::shadowed`] for a shadow ray towards light `light`
-    /// from a hit point at distance `dist` (`us.Length()`), through the
-    /// light's [`Pencil`] when it serves the ray.
-    #[inline]
-    pub(super) fn shadowed_towards(&self, light: usize, v: &Vector<R>, dist: R) -> bool {
-        // SAFETY: without AVX.
-        unsafe { self.shadowed_towards_with::<false>(light, v, dist) }
-    }
-
-    /// [`FastTracer::shadowed_towards`]; `AVX`: the trees' box tests in
-    /// 256-bit registers (the same results), for callers compiled with
-    /// AVX2, into which this is inlined.
-    ///
-    /// # Safety
-    ///
-    /// With `AVX`, the CPU must support AVX.
-    #[inline(always)]
-    pub(super) unsafe fn shadowed_towards_with<const AVX: bool>(
-        &self,
-        light: usize,
-        v: &Vector<R>,
-        dist: R,
-    ) -> bool {
-        if let Some(first) = self.light_pencil(light) {
-            let (o, d) = origin_direction(v);
-            if let Some(c) = first.candidates(o, d) {
-                return self.casters.any_hit_in::<K>(v, dist, c);
-            }
-        }
-        // SAFETY: passed on from this function's contract.
-        unsafe { self.shadowed_past_first_with::<AVX>(light, v, dist) }
-    }
-
-    /// The first pencil of light `light`'s shadow rays, if it has one.
-    #[inline(always)]
-    pub(super) fn light_pencil(&self, light: usize) -> Option<&Pencil> {
-        self.pencils.get(light)?.first()
-    }
-
-    /// The first of light `light`'s wider pencils ([`Pencil::wider`])
-    /// that serves the shadow ray `v`, with the ray's candidate lists.
-    #[inline(always)]
-    pub(super) fn wider_light_lists(
-        &self,
-        light: usize,
-        v: &Vector<R>,
-    ) -> Option<(&Pencil, [&[u32]; 2])> {
-        let [_, wider @ ..] = self.pencils.get(light)?.as_slice() else {
-            return None;
-        };
-        let (o, d) = origin_direction(v);
-        wider_serving(wider, o, d)
-    }
-
-    /// [`FastTracer::shadowed_towards_with`] of a ray that the light's
-    /// first pencil ([`FastTracer::light_pencil`]) does not serve: through
-    /// a wider pencil that serves it, else the trees.
-    ///
-    /// # Safety
-    ///
-    /// With `AVX`, the CPU must support AVX.
-    #[inline(always)]
-    pub(super) unsafe fn shadowed_past_first_with<const AVX: bool>(
-        &self,
-        light: usize,
-        v: &Vector<R>,
-        dist: R,
-    ) -> bool {
-        if let Some((_, c)) = self.wider_light_lists(light, v) {
-            return self.casters.any_hit_in::<K>(v, dist, c);
-        }
-        self.casters.any_hit_with::<K, AVX>(v, dist)
-    }
-
-    /// `ClosestIntersect` of the reflection ray `v` off object `from`,
-    /// through the object's mirror [`Pencil`] when it serves the ray.
-    #[inline]
-    pub(super) fn reflection_closest(&self, from: usize, v: &Vector<R>) -> (R, Option<usize>) {
-        // SAFETY: without AVX.
-        unsafe { self.reflection_closest_with::<false>(from, v) }
-    }
-
-    /// [`FastTracer::reflection_closest`]; `AVX` as for
-    /// [`FastTracer::shadowed_towards_with`].
-    ///
-    /// # Safety
-    ///
-    /// With `AVX`, the CPU must support AVX.
-    #[inline(always)]
-    pub(super) unsafe fn reflection_closest_with<const AVX: bool>(
-        &self,
-        from: usize,
-        v: &Vector<R>,
-    ) -> (R, Option<usize>) {
-        if let Some(Some(pencil)) = self.mirrors.get(from) {
-            let (o, d) = origin_direction(v);
-            if let Some(c) = pencil.candidates(o, d) {
-                return self.all.closest_in::<K>(v, c);
-            }
-        }
-        self.all.closest_with::<K, AVX>(v)
-    }
-
     /// `ClosestIntersect` for a ray from the camera, from hoisted values,
     /// over the objects `candidates` (indices in declaration order; all
     /// objects that can give a valid `t` must be among them).
@@ -588,6 +482,27 @@ impl<R: FastReal, K: Kernel<R>> FastTracer<R, K> {
             self.shade(0, v, R::ONE, &mut i, t, hit);
         }
         i
+    }
+}
+
+/// The fast path as a [`Tracer`] of `RayTrace`: pixels, rows (a packet at
+/// a time where the kernel has one, [`Kernel::trace_row_prepared`]).
+impl<R: FastReal, K: Kernel<R>> Tracer<R> for FastTracer<R, K> {
+    #[inline]
+    fn pixel(&self, x: i32, z: i32) -> Color<R> {
+        FastTracer::pixel(self, x, z)
+    }
+    fn row_into(&self, z: i32, row: &mut [Color<R>]) {
+        FastTracer::row_into(self, z, row)
+    }
+    fn row_into_prepared(&self, z: i32, row: &mut [Color<R>], bytes: RowBytes<'_>) {
+        K::trace_row_prepared(self, z, row, bytes)
+    }
+    /// Without `#define Diffuse` every pixel is `I = Ambient`: `Scene::Ray`
+    /// adds nothing to it ([`Plan::diffuse`]; `pixel` and
+    /// the packets return the ambient as it is).
+    fn uniform(&self) -> Option<Color<R>> {
+        (!self.plan().diffuse).then(|| self.world().ambient)
     }
 }
 

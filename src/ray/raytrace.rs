@@ -343,43 +343,7 @@ pub fn ray_trace<R: Real>(
                     && matches!(p.kind,
                 Prepare::Color(i) if i.size_and_visibility() == (settings.palette_size, settings.visibility)) =>
             {
-                if p.uniform && settings.spread >= 0 && w > 0 {
-                    // One colour: the first pixel's byte is every pixel's,
-                    // and the others would call nothing ([`color_row`]:
-                    // a pixel with the `(int)` channels of the colour
-                    // associated before it).
-                    let index = palette.associate_at(
-                        p.cells[0] as usize,
-                        &colors[0],
-                        settings.spread,
-                        settings.search,
-                        screen,
-                    );
-                    screen_line.fill(index);
-                } else {
-                    // The cells that hold an index give it (no call, no
-                    // change to the table); the others are associated in
-                    // order, each after the calls before it.
-                    palette.look_up(p.cells, &mut screen_line);
-                    // A full palette answers each empty cell by its cell
-                    // alone (no calls): all of them at once.
-                    let done = palette.answer_full(p.cells, settings.search, &mut screen_line);
-                    // Otherwise the empty ones are few once the palette
-                    // has filled up: they are found with `memchr`, not a
-                    // test per pixel.
-                    let mut x = if done { w } else { 0 };
-                    while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
-                        x += k;
-                        screen_line[x] = palette.associate_at(
-                            p.cells[x] as usize,
-                            &colors[x],
-                            settings.spread,
-                            settings.search,
-                            screen,
-                        );
-                        x += 1;
-                    }
-                }
+                prepared_color_row(&mut palette, &p, colors, &mut screen_line, settings, screen);
                 // The next row that comes without its bytes starts afresh.
                 last = None;
                 screen.write_pixel(0, y, &screen_line);
@@ -419,6 +383,57 @@ pub fn ray_trace<R: Real>(
     Ok(RunSummary {
         colors_used: palette.allocated(),
     })
+}
+
+/// The screen bytes of a colour-mode row whose cells came with it
+/// ([`PreparedRow`]): `Color::Associate` of each pixel, in order, through
+/// the palette's look-ups where a cell already holds an index.
+fn prepared_color_row<R: Real>(
+    palette: &mut AssociativePalette,
+    p: &PreparedRow<'_>,
+    colors: &[Color<R>],
+    screen_line: &mut [u8],
+    settings: &RenderSettings,
+    screen: &mut impl RayScreen,
+) {
+    let w = screen_line.len();
+    if p.uniform && settings.spread >= 0 && w > 0 {
+        // One colour: the first pixel's byte is every pixel's,
+        // and the others would call nothing ([`color_row`]:
+        // a pixel with the `(int)` channels of the colour
+        // associated before it).
+        let index = palette.associate_at(
+            p.cells[0] as usize,
+            &colors[0],
+            settings.spread,
+            settings.search,
+            screen,
+        );
+        screen_line.fill(index);
+    } else {
+        // The cells that hold an index give it (no call, no
+        // change to the table); the others are associated in
+        // order, each after the calls before it.
+        palette.look_up(p.cells, screen_line);
+        // A full palette answers each empty cell by its cell
+        // alone (no calls): all of them at once.
+        let done = palette.answer_full(p.cells, settings.search, screen_line);
+        // Otherwise the empty ones are few once the palette
+        // has filled up: they are found with `memchr`, not a
+        // test per pixel.
+        let mut x = if done { w } else { 0 };
+        while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
+            x += k;
+            screen_line[x] = palette.associate_at(
+                p.cells[x] as usize,
+                &colors[x],
+                settings.spread,
+                settings.search,
+                screen,
+            );
+            x += 1;
+        }
+    }
 }
 
 /// One colour-mode row: the TGA bytes (`TGALine[3*X] = min(255,(int)

@@ -4,6 +4,31 @@
 //! The fast path: the same floating-point operations as the faithful port
 //! ([`crate::ray::trace`]), organised for speed, and byte-identical to it.
 //!
+//! ## Where each expression of the listing is written
+//!
+//! Each is written once, generic over [`crate::ray::num::Num`] (one ray:
+//! `f32`, `f64`, the cost model's counting type; lanes: `[f32; N]`,
+//! `[f64; N]`, the AVX register type of `wide`), and called by the plain
+//! port, the one-ray fast tracer and the packets. Where a second form
+//! stays for speed, the one definition's doc says why and a test pins the
+//! two forms to each other.
+//!
+//! | Listing | Written in | Pinned by |
+//! |---|---|---|
+//! | `Sphere::Intersect` (`OC`, `tpp`, `tdc2`) | [`crate::ray::trace::sphere_oc`], [`crate::ray::trace::sphere_tpp_tdc2`], [`crate::ray::trace::sphere_tdc2`] | fixtures (`tests/fixtures.rs`), `tests/fast_path.rs`, `ray::trace::tests` |
+//! | its end (`tdc2 > 0`, `min`, `t > 0`) | [`crate::ray::trace::sphere_t`] (one ray, branches) and [`crate::ray::trace::sphere_t_lanes`] (lanes, selects) | `sphere_and_plane_ends_agree`, `avx_lanes_are_the_one_ray_forms`, `skipped_sphere_and_plane_tests_are_misses` |
+//! | `Plane::Intersect` (`Denom`, numerator) | [`crate::ray::trace::plane_num`], [`crate::ray::num::dot3`] | as `Sphere::Intersect` |
+//! | its end (`Denom == 0`, `t > 0`) | [`crate::ray::trace::plane_t`] and [`crate::ray::trace::plane_t_lanes`] | as the sphere's end |
+//! | the shadow test `blocker == None \|\| tshadow > Dist` as an any-hit test | [`crate::ray::trace::blocks_within`] | `sphere_and_plane_ends_agree`, `avx_lanes_are_the_one_ray_forms` |
+//! | `US`, the diffuse and specular terms, `UR`, `Spec`, `UW` (one ray) | [`crate::ray::trace::towards_light`], [`crate::ray::trace::diffuse_term`], [`crate::ray::trace::highlight`], [`crate::ray::trace::specular_term`], [`crate::ray::trace::reflected`] | fixtures; the packets' lane forms (`packet::light`, not yet generic) by `packets_equal_the_listing_on_figure1`, `packets_equal_the_listing_on_edge_scenes` |
+//! | `pow(max(0,Spec),20)` | [`crate::ray::real::Real::pow20`]; call-free [`pow20_call_free`] | `pow20_fast_is_pow20`, `pow20_lanes_is_pow20_lane_by_lane` |
+//! | the pencil cell (the fast path's own) | [`pencil::Pencil::candidates`] (branches), [`pencil::Pencil::cell`] (selects), `Pencil::cells_avx2` | `cells_of_rays_in_lanes_are_the_branching_cells` |
+//!
+//! The routes of secondary rays are written once too, in `tracer::routes`:
+//! the shadow router (the light's first pencil, its wider pencil, the
+//! trees) and the mirror router (the mirror pencil, the trees), taken by
+//! the one-ray tracer and by each lane of the packets.
+//!
 //! What makes it fast, and why each step keeps every bit:
 //!
 //! - [`rows::pipelined`] traces blocks of rows ahead on all cores (worker

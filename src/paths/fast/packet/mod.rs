@@ -35,9 +35,8 @@ use hits::*;
 mod rays;
 use rays::*;
 
-/// Lanes per packet. 32 measured faster than 8 and 16 (whole process,
-/// CPU time: Figure 1 17.7 ms with 8 lanes, 14.1 with 16, 12.2 with 32;
-/// many-16 28.5, 23.1, 17.2): with AVX2 each step is four independent
+/// Lanes per packet. 32 measured faster than 8 and 16
+/// (docs/measurements.md): with AVX2 each step is four independent
 /// 8-lane operations, which keep the divider and the square root unit
 /// busy while one result is awaited, and an object's values are loaded
 /// once for more rays. Every row width of the five modes is a multiple.

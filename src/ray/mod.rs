@@ -1,5 +1,5 @@
 //! RAY itself, the port of the listing: the float type, the light model of `Scene::Ray`, the associative palette, the `RayTrace` loop, RAYSVGA (`RayScreen`) and its calls as values ([`calls`]).
-//! May use: [`crate::scene`] for the scene it traces and [`crate::vesa`] through BIOS calls and ports only ([`raysvga`], on a [`crate::vesa::PcBus`]); [`crate::tga`] for the file `RayTrace` writes.
+//! May use: [`crate::vesa`] through BIOS calls and ports only (and its mode table for `RayTrace`'s `Mode`) ([`raysvga`], on a [`crate::vesa::PcBus`]); [`crate::tga`] for the file `RayTrace` writes.
 
 pub mod calls;
 pub mod num;

@@ -6,9 +6,9 @@ use std::io;
 
 use crate::ray::palette::{AssociativePalette, CellIndexer, PaletteError};
 use crate::ray::real::Real;
-use crate::ray::trace::{Color, Tracer};
+use crate::ray::trace::{Color, Features, Tracer};
 use crate::ray::{RayScreen, SetModeError};
-use crate::scene::RenderSettings;
+use crate::vesa::VesaMode;
 
 /// Computes the true colours of one screen row. Every [`Tracer`] is one
 /// (the port, [`World`](crate::ray::trace::World), pixel by pixel, in
@@ -294,6 +294,55 @@ impl RunSummary {
     /// The line the original prints at the end.
     pub fn colors_line(&self) -> String {
         format!("Colors used : {}", self.colors_used)
+    }
+}
+
+/// `RayTrace`'s arguments and RAY.H's constants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// `Mode` (its resolution gives `GetMaxX`, `GetMaxY`).
+    pub mode: u16,
+    /// `BW`: grey scale and a type-1 TGA.
+    pub bw: bool,
+    /// `Spread`.
+    pub spread: i32,
+    /// `Search`.
+    pub search: i32,
+    /// RAY.H's `#define`s.
+    pub features: Features,
+    /// `A`.
+    pub palette_size: usize,
+    /// `A0`.
+    pub visibility: usize,
+}
+
+impl Default for RenderSettings {
+    /// The original's defaults: mode 0x101, colour, `Spread=0`, `Search=1`
+    /// (RayTrace's default arguments), all four features, `A=63`, `A0=10`.
+    fn default() -> Self {
+        RenderSettings {
+            mode: 0x101,
+            bw: false,
+            spread: 0,
+            search: 1,
+            features: Features::all(),
+            palette_size: AssociativePalette::DEFAULT_A,
+            visibility: AssociativePalette::DEFAULT_A0,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The VESA mode and its resolution.
+    pub fn vesa_mode(&self) -> Option<VesaMode> {
+        VesaMode::find(self.mode).filter(|m| m.number == self.mode)
+    }
+
+    /// `(GetMaxX, GetMaxY)`.
+    pub fn resolution(&self) -> (u16, u16) {
+        self.vesa_mode()
+            .map(|m| (m.width, m.height))
+            .unwrap_or((0, 0))
     }
 }
 

@@ -1,6 +1,6 @@
 //! Holds: the scene model, its TOML schema (`file`), the direct reader of plain files (`direct`),
 //! the parallel piece reader (`pieces`), [`mod@quote`].
-//! May use: [`crate::ray`] for the types a scene becomes (`World`, `Color`, the palette); nothing else.
+//! May use: [`crate::ray`] for the types a scene becomes (`World`, `Color`, `RayTrace`'s [`RenderSettings`]), [`crate::vesa`]'s mode table (a mode number is checked as it is read), [`crate::input`]; nothing else.
 //!
 //! Scene files (TOML, DESIGN section 7) and the built-in Figure 1 scene.
 //!
@@ -19,66 +19,19 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::input::{read_at_most, InputError};
-use crate::ray::palette::AssociativePalette;
 use crate::ray::real::Real;
 use crate::ray::trace::{Color, Features, Light, Object, Shape, World, MAX_LIGHT};
 use crate::scene::quote::{quote, sanitize};
 use crate::vesa::VesaMode;
+
+/// `RayTrace`'s arguments, the port's own (a scene file names them).
+pub use crate::ray::raytrace::RenderSettings;
 
 mod direct;
 mod file;
 mod pieces;
 use file::*;
 use pieces::*;
-
-/// `RayTrace`'s arguments and RAY.H's constants.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct RenderSettings {
-    /// `Mode` (its resolution gives `GetMaxX`, `GetMaxY`).
-    pub mode: u16,
-    /// `BW`: grey scale and a type-1 TGA.
-    pub bw: bool,
-    /// `Spread`.
-    pub spread: i32,
-    /// `Search`.
-    pub search: i32,
-    /// RAY.H's `#define`s.
-    pub features: Features,
-    /// `A`.
-    pub palette_size: usize,
-    /// `A0`.
-    pub visibility: usize,
-}
-
-impl Default for RenderSettings {
-    /// The original's defaults: mode 0x101, colour, `Spread=0`, `Search=1`
-    /// (RayTrace's default arguments), all four features, `A=63`, `A0=10`.
-    fn default() -> Self {
-        RenderSettings {
-            mode: 0x101,
-            bw: false,
-            spread: 0,
-            search: 1,
-            features: Features::all(),
-            palette_size: AssociativePalette::DEFAULT_A,
-            visibility: AssociativePalette::DEFAULT_A0,
-        }
-    }
-}
-
-impl RenderSettings {
-    /// The VESA mode and its resolution.
-    pub fn vesa_mode(&self) -> Option<VesaMode> {
-        VesaMode::find(self.mode).filter(|m| m.number == self.mode)
-    }
-
-    /// `(GetMaxX, GetMaxY)`.
-    pub fn resolution(&self) -> (u16, u16) {
-        self.vesa_mode()
-            .map(|m| (m.width, m.height))
-            .unwrap_or((0, 0))
-    }
-}
 
 /// The geometry of an object as read: the tracer's [`Shape`] with the
 /// file's numbers (`double`s), before they pass through `Coord`.

@@ -305,12 +305,16 @@ impl Scene {
         Scene::check(&parsed, src, file)
     }
 
-    /// The scene `parsed` from `src` describes, after checking its values;
-    /// `file` names it in errors.
-    fn check(parsed: &FileScene, src: &str, file: &str) -> Result<Scene, SceneError> {
+    /// The `[render]` table's values (`RayTrace`'s arguments), checked;
+    /// the defaults where there is none.
+    fn check_render(
+        render_table: Option<&FileRender>,
+        src: &str,
+        file: &str,
+    ) -> Result<RenderSettings, SceneError> {
         let err = |span: Option<Range<usize>>, message: String| invalid(src, file, span, message);
         let mut render = RenderSettings::default();
-        if let Some(r) = &parsed.render {
+        if let Some(r) = render_table {
             if let Some(m) = &r.mode {
                 render.mode =
                     check_mode(*m.get_ref()).map_err(|e| err(Some(m.span()), e.to_string()))?;
@@ -350,7 +354,14 @@ impl Scene {
                 render.features = f;
             }
         }
+        Ok(render)
+    }
 
+    /// The scene `parsed` from `src` describes, after checking its values;
+    /// `file` names it in errors.
+    fn check(parsed: &FileScene, src: &str, file: &str) -> Result<Scene, SceneError> {
+        let err = |span: Option<Range<usize>>, message: String| invalid(src, file, span, message);
+        let render = Scene::check_render(parsed.render.as_ref(), src, file)?;
         if parsed.light.len() > MAX_LIGHT {
             return Err(err(
                 Some(parsed.light[MAX_LIGHT].span()),

@@ -6,9 +6,9 @@ use std::io;
 
 use crate::ray::palette::{AssociativePalette, CellIndexer, PaletteError};
 use crate::ray::real::Real;
-use crate::ray::trace::{Color, Tracer};
+use crate::ray::trace::{Color, Features, Tracer};
 use crate::ray::{RayScreen, SetModeError};
-use crate::scene::RenderSettings;
+use crate::vesa::VesaMode;
 
 /// Computes the true colours of one screen row. Every [`Tracer`] is one
 /// (the port, [`World`](crate::ray::trace::World), pixel by pixel, in
@@ -297,6 +297,55 @@ impl RunSummary {
     }
 }
 
+/// `RayTrace`'s arguments and RAY.H's constants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// `Mode` (its resolution gives `GetMaxX`, `GetMaxY`).
+    pub mode: u16,
+    /// `BW`: grey scale and a type-1 TGA.
+    pub bw: bool,
+    /// `Spread`.
+    pub spread: i32,
+    /// `Search`.
+    pub search: i32,
+    /// RAY.H's `#define`s.
+    pub features: Features,
+    /// `A`.
+    pub palette_size: usize,
+    /// `A0`.
+    pub visibility: usize,
+}
+
+impl Default for RenderSettings {
+    /// The original's defaults: mode 0x101, colour, `Spread=0`, `Search=1`
+    /// (RayTrace's default arguments), all four features, `A=63`, `A0=10`.
+    fn default() -> Self {
+        RenderSettings {
+            mode: 0x101,
+            bw: false,
+            spread: 0,
+            search: 1,
+            features: Features::all(),
+            palette_size: AssociativePalette::DEFAULT_A,
+            visibility: AssociativePalette::DEFAULT_A0,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The VESA mode and its resolution.
+    pub fn vesa_mode(&self) -> Option<VesaMode> {
+        VesaMode::find(self.mode).filter(|m| m.number == self.mode)
+    }
+
+    /// `(GetMaxX, GetMaxY)`.
+    pub fn resolution(&self) -> (u16, u16) {
+        self.vesa_mode()
+            .map(|m| (m.width, m.height))
+            .unwrap_or((0, 0))
+    }
+}
+
 /// Port of `Scene::RayTrace(Mode, GetMaxX, GetMaxY, BW, FileName, Spread,
 /// Search)`.
 pub fn ray_trace<R: Real>(
@@ -343,43 +392,7 @@ pub fn ray_trace<R: Real>(
                     && matches!(p.kind,
                 Prepare::Color(i) if i.size_and_visibility() == (settings.palette_size, settings.visibility)) =>
             {
-                if p.uniform && settings.spread >= 0 && w > 0 {
-                    // One colour: the first pixel's byte is every pixel's,
-                    // and the others would call nothing ([`color_row`]:
-                    // a pixel with the `(int)` channels of the colour
-                    // associated before it).
-                    let index = palette.associate_at(
-                        p.cells[0] as usize,
-                        &colors[0],
-                        settings.spread,
-                        settings.search,
-                        screen,
-                    );
-                    screen_line.fill(index);
-                } else {
-                    // The cells that hold an index give it (no call, no
-                    // change to the table); the others are associated in
-                    // order, each after the calls before it.
-                    palette.look_up(p.cells, &mut screen_line);
-                    // A full palette answers each empty cell by its cell
-                    // alone (no calls): all of them at once.
-                    let done = palette.answer_full(p.cells, settings.search, &mut screen_line);
-                    // Otherwise the empty ones are few once the palette
-                    // has filled up: they are found with `memchr`, not a
-                    // test per pixel.
-                    let mut x = if done { w } else { 0 };
-                    while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
-                        x += k;
-                        screen_line[x] = palette.associate_at(
-                            p.cells[x] as usize,
-                            &colors[x],
-                            settings.spread,
-                            settings.search,
-                            screen,
-                        );
-                        x += 1;
-                    }
-                }
+                prepared_color_row(&mut palette, &p, colors, &mut screen_line, settings, screen);
                 // The next row that comes without its bytes starts afresh.
                 last = None;
                 screen.write_pixel(0, y, &screen_line);
@@ -419,6 +432,57 @@ pub fn ray_trace<R: Real>(
     Ok(RunSummary {
         colors_used: palette.allocated(),
     })
+}
+
+/// The screen bytes of a colour-mode row whose cells came with it
+/// ([`PreparedRow`]): `Color::Associate` of each pixel, in order, through
+/// the palette's look-ups where a cell already holds an index.
+fn prepared_color_row<R: Real>(
+    palette: &mut AssociativePalette,
+    p: &PreparedRow<'_>,
+    colors: &[Color<R>],
+    screen_line: &mut [u8],
+    settings: &RenderSettings,
+    screen: &mut impl RayScreen,
+) {
+    let w = screen_line.len();
+    if p.uniform && settings.spread >= 0 && w > 0 {
+        // One colour: the first pixel's byte is every pixel's,
+        // and the others would call nothing ([`color_row`]:
+        // a pixel with the `(int)` channels of the colour
+        // associated before it).
+        let index = palette.associate_at(
+            p.cells[0] as usize,
+            &colors[0],
+            settings.spread,
+            settings.search,
+            screen,
+        );
+        screen_line.fill(index);
+    } else {
+        // The cells that hold an index give it (no call, no
+        // change to the table); the others are associated in
+        // order, each after the calls before it.
+        palette.look_up(p.cells, screen_line);
+        // A full palette answers each empty cell by its cell
+        // alone (no calls): all of them at once.
+        let done = palette.answer_full(p.cells, settings.search, screen_line);
+        // Otherwise the empty ones are few once the palette
+        // has filled up: they are found with `memchr`, not a
+        // test per pixel.
+        let mut x = if done { w } else { 0 };
+        while let Some(k) = memchr::memchr(0, &screen_line[x..]) {
+            x += k;
+            screen_line[x] = palette.associate_at(
+                p.cells[x] as usize,
+                &colors[x],
+                settings.spread,
+                settings.search,
+                screen,
+            );
+            x += 1;
+        }
+    }
 }
 
 /// One colour-mode row: the TGA bytes (`TGALine[3*X] = min(255,(int)

@@ -35,6 +35,10 @@
 //!   against modern quantisers (`vesaray palette`), run time against error
 //!   (`vesaray bench`), a test card.
 
+// A panic is never an answer to input: an unwrap or expect outside the
+// tests is denied, or carries an `#[allow]` with the reason it cannot fail.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 pub mod input;
 pub mod live;
 mod pages;

@@ -1,6 +1,10 @@
 //! `vesaray`: the command line. Thin: it parses arguments, calls the
 //! library, and maps errors to exit statuses (2 bad input, 1 I/O).
 
+// A panic is never an answer to input: an unwrap or expect outside the
+// tests is denied, or carries an `#[allow]` with the reason it cannot fail.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 use std::process::ExitCode;
 use vesaray::run::notice::note;
 

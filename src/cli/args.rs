@@ -1,6 +1,7 @@
 //! Options shared by several commands, and how failures are reported.
 
 use std::path::PathBuf;
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -249,7 +250,7 @@ impl SceneArgs {
             return Ok(());
         }
         let name = match &self.scene {
-            Some(path) => path.display().to_string(),
+            Some(path) => quote_path(path),
             None => "Figure 1, the built-in scene".to_string(),
         };
         let origin = match (self.mode, &self.scene) {

@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -71,10 +72,10 @@ pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
 /// (an endless device included) before it is held in memory.
 fn read_script(path: &Path) -> Result<Vec<u8>, Failure> {
     read_at_most(path, MAX_SCRIPT_BYTES).map_err(|e| match e {
-        InputError::Io(e) => Failure::io(format!("{}: {e}", path.display())),
+        InputError::Io(e) => Failure::io(format!("{}: {e}", quote_path(path))),
         InputError::TooLarge => Failure::input(format!(
             "{}: larger than {MAX_SCRIPT_BYTES} bytes, the most a script may have",
-            path.display()
+            quote_path(path)
         )),
     })
 }
@@ -89,7 +90,7 @@ pub fn run(args: &BiosScriptArgs) -> Result<(), Failure> {
     }
     let bytes = read_script(&args.script)?;
     let script = Script::parse(&bytes)
-        .map_err(|e| Failure::input(format!("{}: {e}", args.script.display())))?;
+        .map_err(|e| Failure::input(format!("{}: {e}", quote_path(&args.script))))?;
     let out = plan.open()?.take("--out");
     let mut machine = Machine::new(config);
     let result = script.run(&mut machine);

@@ -5,6 +5,7 @@
 //! ([`CostModel::seconds`]).
 
 use clap::Args;
+use vesaray::scene::quote::quote_path;
 
 use super::args::{Failure, SceneArgs};
 use super::stdout::print_line;
@@ -69,7 +70,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), Failure> {
         )));
     };
     let name = match &args.scene.scene {
-        Some(p) => p.display().to_string(),
+        Some(p) => quote_path(p),
         None => "Figure 1".to_string(),
     };
     let work = picture_work(&scene);

@@ -1,6 +1,7 @@
 //! `vesaray palette`: the associative palette against modern quantisers.
 
 use std::path::{Path, PathBuf};
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -78,7 +79,7 @@ pub fn run(args: &PaletteArgs) -> Result<(), Failure> {
             .collect();
         text.push_str(&format!(
             "\ncontact sheet {} (left to right, top to bottom): {}\n",
-            Path::new(path).display(),
+            quote_path(Path::new(path)),
             names.join("; ")
         ));
     }

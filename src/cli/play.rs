@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use std::time::Duration;
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -159,7 +160,7 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
     let card = args.card.config()?;
     args.scene.check_card(&scene, &card)?;
     let label = match &args.scene.scene {
-        Some(p) => p.display().to_string(),
+        Some(p) => quote_path(p),
         None => "Figure 1".to_string(),
     };
     if scene.render.vesa_mode().is_none() {
@@ -256,7 +257,7 @@ pub fn play<D: Display>(
     let mut live = screen.finish(summary.colors_used).map_err(Failure::io)?;
     print_line(&summary.colors_line())?;
     if let Some(path) = record {
-        note(&format!("recorded the run to {}", path.display()));
+        note(&format!("recorded the run to {}", quote_path(&path)));
     }
     live.back_at_dos(&summary.colors_line());
     Ok(())

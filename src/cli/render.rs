@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -201,7 +202,11 @@ fn summary_json(
 ) -> serde_json::Value {
     let files: Vec<serde_json::Value> = named
         .iter()
-        .map(|(option, path)| serde_json::json!({ "option": option, "path": path }))
+        // A name that is not UTF-8 is shown with U+FFFD for its bad bytes
+        // (JSON strings are Unicode); serializing the path would fail.
+        .map(|(option, path)| {
+            serde_json::json!({ "option": option, "path": path.to_string_lossy() })
+        })
         .collect();
     let precision = engine.path.precision();
     let activations = (precision == Precision::F32).then_some(work.activations + 2);
@@ -230,7 +235,7 @@ pub fn run_default() -> Result<(), Failure> {
     let path = PathBuf::from("ray1.tga");
     note(&format!(
         "rendering Figure 1 of the article (Listing Two) to {}",
-        path.display()
+        quote_path(&path)
     ));
     let outputs = Outputs {
         tga: Some(path.clone()),
@@ -239,6 +244,6 @@ pub fn run_default() -> Result<(), Failure> {
     let rendered =
         render(&Scene::figure1(), CardConfig::default(), &outputs).map_err(Failure::from)?;
     print_line(&rendered.summary.colors_line())?;
-    note(&format!("wrote {}", path.display()));
+    note(&format!("wrote {}", quote_path(&path)));
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `vesaray replay`: a recording played back, in the window or to a PNG.
 
 use std::path::PathBuf;
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -89,7 +90,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         commit_all(written).map_err(|e| failure(1)(e.to_string()))?;
         print_line(&format!("Colors used : {colors}"))?;
         for p in paths {
-            note(&format!("wrote {}", p.display()));
+            note(&format!("wrote {}", quote_path(&p)));
         }
         return Ok(());
     }
@@ -98,7 +99,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     let summary = RecordReader::open(&args.file)
         .and_then(RecordReader::summarize)
         .map_err(Failure::from)?;
-    let label = format!("replay {}", args.file.display());
+    let label = format!("replay {}", quote_path(&args.file));
     let title = format!("vesaray {label}");
     let display = open_display(summary.width, summary.height, &title, args.show.scale()).map_err(
         |reason| {
@@ -107,7 +108,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
                 &reason,
                 &format!(
                     "`vesaray replay {} --screen-png screen.png` (the last screen, as PNG)",
-                    vesaray::scene::quote::quote(&args.file.display().to_string())
+                    quote_path(&args.file)
                 ),
             )
         },

@@ -4,6 +4,7 @@
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
+use vesaray::scene::quote::quote_path;
 
 use super::args::Failure;
 use super::stdout::print;
@@ -77,9 +78,9 @@ pub fn headless(
 
 /// Ends the GIF of `animation` (written to `path`) and flushes it.
 pub fn finish_gif<W: Write>(animation: Animation<W>, path: &Path) -> Result<RaySvga, Failure> {
-    let gif_failure = |e: AnimationError| Failure::io(format!("{}: {e}", path.display()));
+    let gif_failure = |e: AnimationError| Failure::io(format!("{}: {e}", quote_path(path)));
     let (svga, mut out) = animation.finish().map_err(gif_failure)?;
     out.flush()
-        .map_err(|e| Failure::io(format!("{}: {e}", path.display())))?;
+        .map_err(|e| Failure::io(format!("{}: {e}", quote_path(path))))?;
     Ok(svga)
 }

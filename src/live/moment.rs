@@ -11,6 +11,7 @@
 //! before the screen is handed back, so a damaged recording writes
 //! nothing.
 
+use crate::scene::quote::quote_path;
 use std::fmt;
 use std::io::BufRead;
 use std::path::PathBuf;
@@ -81,7 +82,10 @@ pub enum MomentError {
     #[error(transparent)]
     Record(#[from] RecordError),
     /// The run never reaches the moment.
-    #[error("{}: no screen at --at {moment}: the recording {why}", path.display())]
+    #[error(
+        "{}: no screen at --at {moment}: the recording {why}",
+        quote_path(path)
+    )]
     Never {
         /// The recording.
         path: PathBuf,

@@ -57,6 +57,7 @@ fn screen_size() -> Option<(usize, usize)> {
 /// connection of its own: properties live on the server, so any client
 /// may set them. Nothing happens if the display cannot be opened.
 #[cfg(all(unix, not(target_os = "macos")))]
+#[allow(clippy::expect_used, reason = "a constant without NUL")]
 fn set_wm_class(id: std::os::raw::c_ulong) {
     let Ok(xlib) = x11_dl::xlib::Xlib::open() else {
         return;

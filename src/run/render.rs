@@ -6,6 +6,7 @@
 //! that none of them is an input or another output) and they are renamed
 //! into place together, only when the whole run has succeeded.
 
+use crate::scene::quote::quote_path;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -86,7 +87,7 @@ pub enum RenderError {
     #[error(transparent)]
     Plan(#[from] PlanError),
     /// Encoding a PNG failed.
-    #[error("{path}: {message}")]
+    #[error("{}: {message}", quote_path(path))]
     Png {
         /// The PNG file.
         path: PathBuf,
@@ -153,6 +154,10 @@ pub fn render_reading(
 
 /// [`render_reading`] telling `on_row` the number of rows done after
 /// each row of the run (for a progress display).
+#[allow(
+    clippy::expect_used,
+    reason = "RayTrace always closes the screen, which leaves the capture"
+)]
 pub fn render_observed(
     scene: &Scene,
     card: CardConfig,

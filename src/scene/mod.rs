@@ -22,7 +22,7 @@ use crate::input::{read_at_most, InputError};
 use crate::ray::palette::AssociativePalette;
 use crate::ray::real::Real;
 use crate::ray::trace::{Color, Features, Light, Object, Shape, World, MAX_LIGHT};
-use crate::scene::quote::{quote, sanitize};
+use crate::scene::quote::{quote, quote_path, sanitize};
 use crate::vesa::VesaMode;
 
 mod direct;
@@ -141,7 +141,7 @@ pub const MAX_SCENE_BYTES: u64 = 64 * 1024 * 1024;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SceneError {
     /// The file could not be read.
-    #[error("{path}: cannot read scene file: {message}")]
+    #[error("{}: cannot read scene file: {message}", quote_path(path))]
     Io {
         /// The file.
         path: PathBuf,
@@ -149,7 +149,7 @@ pub enum SceneError {
         message: String,
     },
     /// The file is larger than [`MAX_SCENE_BYTES`].
-    #[error("{path}: the scene file is larger than {} MiB, the limit of a scene file", limit >> 20)]
+    #[error("{}: the scene file is larger than {} MiB, the limit of a scene file", quote_path(path), limit >> 20)]
     TooLarge {
         /// The file.
         path: PathBuf,
@@ -308,7 +308,7 @@ impl Scene {
                 limit: MAX_SCENE_BYTES,
             },
         })?;
-        let name = path.display().to_string();
+        let name = quote_path(path);
         let src =
             String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error(), &name))?;
         Scene::parse(&src, &name)

@@ -30,6 +30,53 @@ pub fn quote(text: &str) -> String {
     out
 }
 
+/// A file name is cut after this many characters (Linux's `PATH_MAX`):
+/// longer names cannot be opened, but a message may still echo one.
+pub const MAX_PATH_CHARS: usize = 4096;
+
+/// A file name (or any user string that names a file) to show in a
+/// message: escaped as [`quote`] escapes text, so a control character,
+/// an escape sequence or a line break in a name cannot reach the terminal,
+/// each byte that is not UTF-8 written `\xNN`, quotes left as they are
+/// (the name stands alone in the message), cut only after
+/// [`MAX_PATH_CHARS`].
+pub fn quote_path(path: &std::path::Path) -> String {
+    let mut out = String::new();
+    let mut shown = 0;
+    for chunk in path_bytes(path).utf8_chunks() {
+        for c in chunk.valid().chars() {
+            if shown == MAX_PATH_CHARS {
+                out.push(ELLIPSIS);
+                return out;
+            }
+            match c {
+                '"' | '\'' => out.push(c),
+                _ => out.extend(c.escape_debug()),
+            }
+            shown += 1;
+        }
+        for b in chunk.invalid() {
+            out.push_str(&format!("\\x{b:02x}"));
+            shown += 1;
+        }
+    }
+    out
+}
+
+/// The bytes of a file name as the system holds them.
+#[cfg(unix)]
+fn path_bytes(path: &std::path::Path) -> std::borrow::Cow<'_, [u8]> {
+    use std::os::unix::ffi::OsStrExt;
+    std::borrow::Cow::Borrowed(path.as_os_str().as_bytes())
+}
+
+/// The bytes of a file name as the system holds them (as UTF-8 where
+/// names are not bytes).
+#[cfg(not(unix))]
+fn path_bytes(path: &std::path::Path) -> std::borrow::Cow<'_, [u8]> {
+    std::borrow::Cow::Owned(path.to_string_lossy().into_owned().into_bytes())
+}
+
 /// Whether `c` is written as is in a sanitized message.
 fn printable(c: char) -> bool {
     matches!(c, '\\' | '"' | '\'') || c.escape_debug().len() == 1
@@ -131,6 +178,18 @@ mod tests {
         let long = "x".repeat(100_000);
         assert_eq!(quote(&long), format!("{}…", "x".repeat(60)));
         assert_eq!(quote(&"x".repeat(60)), "x".repeat(60));
+    }
+
+    #[test]
+    fn quote_path_escapes_controls_and_bytes_that_are_not_utf8() {
+        use std::os::unix::ffi::OsStrExt;
+        let p = |b: &[u8]| quote_path(std::path::Path::new(std::ffi::OsStr::from_bytes(b)));
+        assert_eq!(p(b"scenes/it's \"a\".toml"), "scenes/it's \"a\".toml");
+        assert_eq!(p(b"\xff.tga"), r"\xff.tga");
+        assert_eq!(p(b"a\x1b]0;t\x07\rb\\"), r"a\u{1b}]0;t\u{7}\rb\\");
+        assert_eq!(p("é中".as_bytes()), "é中");
+        let long = vec![b'x'; 10_000];
+        assert_eq!(p(&long), format!("{}…", "x".repeat(MAX_PATH_CHARS)));
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! window, or a test double) only draws the frames it is given and reports
 //! the keys pressed.
 
+use crate::scene::quote::quote_path;
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -306,7 +307,7 @@ impl<D: Display> Live<D> {
         match result {
             Ok(()) => {
                 let shown = absolute(&path);
-                note(&format!("saved the screen to {}", shown.display()));
+                note(&format!("saved the screen to {}", quote_path(&shown)));
                 self.saved.push(shown);
             }
             Err(e) => note(&format!("could not save the screen: {e}")),

@@ -63,6 +63,7 @@
 //! needs 40 minutes of a 486DX-33 per row). Escape stops a replay at any
 //! time.
 
+use crate::scene::quote::quote_path;
 use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -187,7 +188,7 @@ fn record_name(tag: u8) -> &'static str {
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// The file could not be read.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", quote_path(path))]
     Io {
         /// The file.
         path: PathBuf,
@@ -199,13 +200,19 @@ pub enum RecordError {
     #[error(transparent)]
     Output(#[from] OutputError),
     /// Not a recording.
-    #[error("{}: byte 0: not a vesaray recording (no `VESAREC` header)", path.display())]
+    #[error(
+        "{}: byte 0: not a vesaray recording (no `VESAREC` header)",
+        quote_path(path)
+    )]
     Magic {
         /// The file.
         path: PathBuf,
     },
     /// A version this program does not read.
-    #[error("{}: byte 8: recording format version {version}; this vesaray reads version {VERSION}", path.display())]
+    #[error(
+        "{}: byte 8: recording format version {version}; this vesaray reads version {VERSION}",
+        quote_path(path)
+    )]
     Version {
         /// The file.
         path: PathBuf,
@@ -213,7 +220,7 @@ pub enum RecordError {
         version: u16,
     },
     /// A malformed or impossible record.
-    #[error("{}: byte {offset}: {what}", path.display())]
+    #[error("{}: byte {offset}: {what}", quote_path(path))]
     Malformed {
         /// The file.
         path: PathBuf,
@@ -223,7 +230,7 @@ pub enum RecordError {
         what: String,
     },
     /// A mode set the recorded card cannot make.
-    #[error("{}: byte {offset}: {source}", path.display())]
+    #[error("{}: byte {offset}: {source}", quote_path(path))]
     SetMode {
         /// The file.
         path: PathBuf,

@@ -21,6 +21,7 @@
 //! thread started with the first of them, on SIGINT, SIGTERM, SIGHUP and
 //! SIGQUIT, after which the process exits with status 128 + the signal.
 
+use crate::scene::quote::quote_path;
 use std::collections::BTreeMap;
 use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions, Permissions};
@@ -41,7 +42,7 @@ const MAX_LINKS: usize = 40;
 
 /// An I/O failure on an output file, naming it.
 #[derive(Debug, thiserror::Error)]
-#[error("{}: {source}", path.display())]
+#[error("{}: {source}", quote_path(path))]
 pub struct OutputError {
     /// The destination.
     pub path: PathBuf,
@@ -73,12 +74,12 @@ pub enum PlanError {
 
 fn alias_message(first: &str, first_path: &Path, second: &str, second_path: &Path) -> String {
     if first_path == second_path {
-        format!("{first} and {second} both name {}", first_path.display())
+        format!("{first} and {second} both name {}", quote_path(first_path))
     } else {
         format!(
             "{first} and {second} name the same file ({} and {})",
-            first_path.display(),
-            second_path.display()
+            quote_path(first_path),
+            quote_path(second_path)
         )
     }
 }
@@ -416,6 +417,10 @@ impl PendingFile {
         self.commit()
     }
 
+    #[allow(
+        clippy::expect_used,
+        reason = "the sink is taken only by commit, which consumes self"
+    )]
     fn sink(&mut self) -> &mut dyn Write {
         match self.sink.as_mut().expect("file present until commit") {
             Sink::Temp(t) => &mut t.file,

@@ -399,6 +399,10 @@ impl Run {
 
     /// [`Run::new`] on the tracer `path`; `on_row` is told the number of
     /// rows done after each row (for a progress display).
+    #[allow(
+        clippy::expect_used,
+        reason = "RayTrace always closes the screen, which leaves the capture"
+    )]
     pub fn traced(
         scene: &Scene,
         card: CardConfig,

@@ -19,9 +19,14 @@ pub(super) fn rgb(c: &Color<f32>) -> [f32; 3] {
 }
 
 impl TreeBuilder<'_> {
+    #[allow(clippy::expect_used, reason = "the tracer's events come inside a ray")]
     fn node(&mut self) -> &mut RayStep {
         self.stack.last_mut().expect("events come inside a ray")
     }
+    #[allow(
+        clippy::expect_used,
+        reason = "the tracer calls a light's steps only after its hit and light began"
+    )]
     fn light(&mut self) -> &mut LightStep {
         let hit = self.node().hit.as_mut().expect("lights come after the hit");
         hit.lights.last_mut().expect("a light has begun")
@@ -86,6 +91,10 @@ impl TraceObserver<f32> for TreeBuilder<'_> {
             reflection: None,
         });
     }
+    #[allow(
+        clippy::expect_used,
+        reason = "the tracer calls light only after the hit of its ray"
+    )]
     fn light(&mut self, light: usize, us: &Vector<f32>) {
         let hit = self.node().hit.as_mut().expect("lights come after the hit");
         hit.lights.push(LightStep {
@@ -118,6 +127,10 @@ impl TraceObserver<f32> for TreeBuilder<'_> {
             color_after: rgb(i),
         });
     }
+    #[allow(
+        clippy::expect_used,
+        reason = "the tracer's events nest: ray_done follows its ray"
+    )]
     fn ray_done(&mut self, _n: i32, i: &Color<f32>) {
         let mut node = self.stack.pop().expect("ray_done follows ray");
         node.color_after = rgb(i);
@@ -134,6 +147,10 @@ impl TraceObserver<f32> for TreeBuilder<'_> {
 
 /// Traces the ray tree of the pixel at column `x`, world height `z`, with
 /// the observer, and returns it with the final colour.
+#[allow(
+    clippy::expect_used,
+    reason = "ray_observed always ends the primary ray with ray_done"
+)]
 pub fn trace_pixel(world: &World<f32>, x: i32, z: i32) -> (RayStep, Color<f32>) {
     let mut builder = TreeBuilder {
         world,

@@ -14,6 +14,10 @@ use super::picture::{to_dac, Indexed, Picture};
 /// NeuQuant (`color_quant`, A. Dekker 1994) with sampling factor
 /// `samplefac` (1 best to 30 fastest), mapped through image's `ColorMap`
 /// (`imageops::index_colors`).
+#[allow(
+    clippy::expect_used,
+    reason = "the buffer holds width*height RGBA pixels"
+)]
 pub fn neuquant(picture: &Picture, samplefac: i32) -> Indexed {
     let rgba: Vec<u8> = picture
         .pixels()

@@ -111,6 +111,7 @@ pub struct Pictures {
 /// How many times each quantiser runs; the best time counts.
 const REPEATS: usize = 3;
 
+#[allow(clippy::expect_used, reason = "REPEATS > 0")]
 fn timed<T>(mut f: impl FnMut() -> T) -> (T, Duration) {
     let mut best = Duration::MAX;
     let mut out = None;
@@ -223,6 +224,7 @@ fn params(scene: &Scene, sweep: &Sweep) -> Vec<Params> {
 
 /// [`run`], telling `on_step` the steps done and their number (see
 /// [`steps`]) after each step.
+#[allow(clippy::expect_used, reason = "the scene's own row is always run")]
 pub fn run_observed(
     scene: &Scene,
     sweep: &Sweep,
@@ -332,6 +334,10 @@ pub fn run_observed(
 
 impl Study {
     /// The row of the scene's own settings.
+    #[allow(
+        clippy::expect_used,
+        reason = "the study always runs the scene's settings"
+    )]
     pub fn own_row(&self) -> &Row {
         self.rows
             .iter()

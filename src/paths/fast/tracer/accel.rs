@@ -61,6 +61,10 @@ impl<R: FastReal> LeafSpheres<R> {
     /// `Sphere::Intersect` of ray `v` with the spheres `first ..
     /// first + LEAF` (lanes past the leaf hold other spheres' values).
     #[inline(always)]
+    #[allow(
+        clippy::unwrap_used,
+        reason = "a slice of exactly N elements converts to [R; N]"
+    )]
     fn leaf_t(&self, first: usize, v: &Vector<R>) -> [R; Bvh::LEAF] {
         const N: usize = Bvh::LEAF;
         let s = &self.lanes;

@@ -79,8 +79,40 @@ enum Command {
     Man(cli::docs::ManArgs),
 }
 
+/// The command line, parsed; or, for `--help`, `--version`, `help` and
+/// every usage error, what clap has to say and the exit status. The help
+/// and the version are data on standard output, written as every
+/// command's output is (`cli::stdout`): a full stdout is exit status 1.
+fn parse() -> Result<Cli, ExitCode> {
+    Cli::try_parse().map_err(|e| {
+        if e.use_stderr() {
+            // A usage error (exit 2); a message that cannot be written is
+            // dropped, as every message is (`note`).
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+        let rendered = e.render();
+        let text = if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+            rendered.ansi().to_string()
+        } else {
+            rendered.to_string()
+        };
+        match cli::stdout::print(&text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(f) if f.is_quiet() => ExitCode::SUCCESS,
+            Err(f) => {
+                note(&f.message);
+                ExitCode::from(f.code)
+            }
+        }
+    })
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     let result = match &cli.command {
         None => cli::play::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),

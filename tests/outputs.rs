@@ -357,19 +357,27 @@ fn replaced_files_keep_their_permission_bits_and_new_ones_follow_the_umask() {
     fs::remove_dir_all(dir).unwrap();
 }
 
-/// Waits until something new appears in `dir` (the temporary files).
-fn wait_for_new_entry(dir: &Path, before: &[String], child: &mut std::process::Child) {
+/// Waits until the child has a file open in `dir`: its scratch files,
+/// anonymous (`O_TMPFILE`, shown as `DIR/#INODE (deleted)`) or named.
+fn wait_for_scratch(dir: &Path, child: &mut std::process::Child) {
     let began = Instant::now();
+    let dir = fs::canonicalize(dir).unwrap();
+    let fds = PathBuf::from(format!("/proc/{}/fd", child.id()));
     loop {
-        if names(dir).len() > before.len() {
+        let open_here = fs::read_dir(&fds)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .any(|e| fs::read_link(e.path()).is_ok_and(|target| target.starts_with(&dir)));
+        if open_here {
             return;
         }
         if let Ok(Some(status)) = child.try_wait() {
-            panic!("vesaray ended ({status}) before its temporary files appeared");
+            panic!("vesaray ended ({status}) before its scratch files were opened");
         }
         assert!(
             began.elapsed() < Duration::from_secs(30),
-            "no temporary file appeared"
+            "no scratch file was opened"
         );
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -401,7 +409,7 @@ fn signals_leave_no_temporary_file() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        wait_for_new_entry(&dir, &before, &mut child);
+        wait_for_scratch(&dir, &mut child);
         let sent = Command::new("kill")
             .args(["-s", name, &child.id().to_string()])
             .status()

@@ -453,3 +453,50 @@ fn screen_png_and_gif_read_the_recording_once() {
     assert!(outputs(&fifo, "pipe") == want, "the outputs differ");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An option the chosen outputs would ignore is a usage error (exit 2)
+/// and nothing is written: `--at`, `--speed`, `--hold` and `--scale`
+/// with `--log`; `--hold` and `--scale` without a window; `--speed` with
+/// `--screen-png` alone.
+#[test]
+fn options_the_outputs_ignore_are_usage_errors() {
+    let dir = common::scratch("ignored");
+    let rec = dir.join("file.rec");
+    record(&rec, Ending::File);
+    let png = dir.join("s.png");
+    let cases: [&[&str]; 8] = [
+        &["--log", "--at", "row:3"],
+        &["--log", "--speed", "4x"],
+        &["--log", "--hold", "1"],
+        &["--log", "--scale", "2"],
+        &["--screen-png", "s.png", "--hold", "1"],
+        &["--screen-png", "s.png", "--scale", "2"],
+        &["--screen-png", "s.png", "--speed", "4x"],
+        &["--gif", "s.png", "--scale", "2"],
+    ];
+    for case in cases {
+        let mut args: Vec<&std::ffi::OsStr> = vec!["replay".as_ref(), rec.as_os_str()];
+        args.extend(case.iter().map(std::ffi::OsStr::new));
+        let out = vesaray(&args, &dir);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{case:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(out.stdout.is_empty(), "{case:?}");
+        assert!(!png.exists(), "{case:?} wrote its output");
+    }
+    // The same outputs without the ignored option run.
+    ok(&vesaray(
+        &[
+            "replay".as_ref(),
+            rec.as_os_str(),
+            "--screen-png".as_ref(),
+            png.as_os_str(),
+            "--at".as_ref(),
+            "row:3".as_ref(),
+        ],
+        &dir,
+    ));
+}

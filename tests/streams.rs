@@ -228,3 +228,13 @@ fn messages_to_a_full_or_closed_stderr_are_dropped() {
     assert_eq!(o.status.code(), Some(1), "missing scene, 2>/dev/full");
     fs::remove_dir_all(dir).unwrap();
 }
+
+/// The help and the version are data on standard output like any other:
+/// a full stdout is exit 1, a closed pipe exit 0 and quiet.
+#[test]
+fn help_and_version_to_a_closed_or_full_stdout() {
+    check("help", &["--help"]);
+    check("help-word", &["help"]);
+    check("help-render", &["render", "--help"]);
+    check("version", &["--version"]);
+}

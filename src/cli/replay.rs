@@ -30,12 +30,12 @@ pub struct ReplayArgs {
     /// The moment of --screen-png: picture (the finished picture, before
     /// the palette bands), palette, row:N (after screen row N) or call:N
     /// (after the call on line N of --log).
-    #[arg(long, value_name = "MOMENT", default_value = "picture", requires = "screen_png",
-          value_parser = parse_moment)]
-    at: Moment,
+    /// [default: picture]
+    #[arg(long, value_name = "MOMENT", requires = "screen_png", value_parser = parse_moment)]
+    at: Option<Moment>,
     /// Print the calls of the recording, one line each, as the reference
     /// call log writes them (no window).
-    #[arg(long, conflicts_with_all = ["screen_png", "gif"])]
+    #[arg(long, conflicts_with_all = ["screen_png", "gif", "at", "speed", "hold", "scale"])]
     log: bool,
     /// Write the run as an animated GIF (no window): the screen with the
     /// DAC of each moment, paced by the cost model at --speed (default
@@ -52,6 +52,26 @@ fn parse_moment(s: &str) -> Result<Moment, String> {
     s.parse::<Moment>().map_err(|e| e.to_string())
 }
 
+/// An option the chosen outputs would ignore is a usage error (exit 2):
+/// without a window `--hold` and `--scale` mean nothing, and `--speed`
+/// paces only the window and `--gif`.
+fn check_ignored(args: &ReplayArgs) -> Result<(), Failure> {
+    let headless = args.screen_png.is_some() || args.gif.is_some();
+    let ignored = if headless && args.show.hold.is_some() {
+        Some("--hold (there is no window with --screen-png or --gif)")
+    } else if headless && args.show.scale.is_some() {
+        Some("--scale (there is no window with --screen-png or --gif)")
+    } else if args.screen_png.is_some() && args.gif.is_none() && args.show.speed.is_some() {
+        Some("--speed (--screen-png shows one moment; only a window or --gif is paced)")
+    } else {
+        None
+    };
+    match ignored {
+        Some(what) => Err(failure(2)(format!("{what} would be ignored"))),
+        None => Ok(()),
+    }
+}
+
 fn failure(code: u8) -> impl Fn(String) -> Failure {
     move |message| Failure { message, code }
 }
@@ -59,6 +79,7 @@ fn failure(code: u8) -> impl Fn(String) -> Failure {
 /// Runs `vesaray replay`: the recording is read as it is played, one
 /// record at a time.
 pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
+    check_ignored(args)?;
     if args.log {
         return replay_outputs::log(&args.file);
     }
@@ -79,7 +100,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         let (mut png, mut gif) = (png, gif);
         let colors = replay_outputs::headless(
             &args.file,
-            png.as_mut().map(|f| (f, args.at)),
+            png.as_mut().map(|f| (f, args.at.unwrap_or_default())),
             gif.as_mut(),
             args.show.speed,
             args.fps,

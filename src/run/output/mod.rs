@@ -6,10 +6,12 @@
 //! and inode (symbolic links followed), names that do not exist yet by
 //! their canonical directory and file name.
 //!
-//! Each output is then written to a temporary file in its destination's
-//! directory (created with `O_EXCL` under an unpredictable name of fixed
-//! length, so no planted symbolic link can redirect it and any name the
-//! file system accepts works), and [`commit_all`] renames them into place
+//! Each output is then written to a scratch file in its destination's
+//! directory: an anonymous `O_TMPFILE` file, which no kill can leave
+//! behind, or where the file system has none a named one (created with
+//! `O_EXCL` under an unpredictable name of fixed length, so no planted
+//! symbolic link can redirect it and any name the file system accepts
+//! works; see the private `scratch` module), and [`commit_all`] links and renames them into place
 //! (an existing file is swapped out with `RENAME_EXCHANGE` and removed)
 //! together once every one of them is complete: a failed run leaves every
 //! destination as it was. An existing file that is not a regular file (a
@@ -17,21 +19,22 @@
 //! is written in place instead, never replaced. A replaced file keeps its
 //! permission bits; a new one gets `0666` less the umask.
 //!
-//! The temporary files are removed on every error and, through a signal
+//! The named temporary files are removed on every error and, through a signal
 //! thread started with the first of them, on SIGINT, SIGTERM, SIGHUP and
 //! SIGQUIT, after which the process exits with status 128 + the signal.
 
 use crate::scene::quote::quote_path;
-use std::collections::BTreeMap;
 use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions, Permissions};
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Mutex, MutexGuard, Once};
+use std::sync::atomic::Ordering;
 
-use tempfile::TempPath;
+mod scratch;
+mod signals;
+use scratch::Scratch;
+use signals::{live, watch_signals, NEXT};
 
 /// The size of each output's write buffer.
 const BUFFER: usize = 1 << 16;
@@ -277,52 +280,13 @@ impl OutputFiles {
     }
 }
 
-/// The temporary files in existence, for the signal thread: a number
-/// for each, and its path. Held while files are created and while a set
-/// is renamed into place, so that a signal waits for either to finish.
-static LIVE: Mutex<BTreeMap<u64, PathBuf>> = Mutex::new(BTreeMap::new());
-/// The number of the next temporary file.
-static NEXT: AtomicU64 = AtomicU64::new(0);
-
-fn live() -> MutexGuard<'static, BTreeMap<u64, PathBuf>> {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Starts (once) the thread that removes the temporary files on SIGINT,
-/// SIGTERM, SIGHUP and SIGQUIT and exits with 128 + the signal.
-fn watch_signals() {
-    static STARTED: Once = Once::new();
-    STARTED.call_once(|| {
-        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
-        // Without the handlers the signals keep their default action:
-        // the run still dies, only its temporary files stay behind.
-        let Ok(mut signals) =
-            signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP, SIGQUIT])
-        else {
-            return;
-        };
-        let _ = std::thread::Builder::new()
-            .name("vesaray-signals".into())
-            .spawn(move || {
-                if let Some(signal) = signals.forever().next() {
-                    // The lock is kept until the process ends: no file
-                    // is created or renamed after this.
-                    let files = live();
-                    for path in files.values() {
-                        let _ = fs::remove_file(path);
-                    }
-                    std::process::exit(128 + signal);
-                }
-            });
-    });
-}
-
-/// A temporary file being written, registered for the signal thread.
+/// A scratch file being written, registered for the signal thread when
+/// it has a name.
 #[derive(Debug)]
 struct Temp {
     file: BufWriter<File>,
-    /// Its path (the file is removed when this is dropped).
-    temp: TempPath,
+    /// How it is held (a named one is removed when this is dropped).
+    scratch: Scratch,
     /// Where it goes (the real path of the destination).
     target: PathBuf,
     /// Its number in [`LIVE`].
@@ -369,7 +333,7 @@ impl PendingFile {
                 Sink::InPlace(BufWriter::with_capacity(BUFFER, file))
             }
             Destination::Replace { target, mode, .. } => {
-                let temp = create_temp(&target, None, true).map_err(fail)?;
+                let temp = create_temp(&target, 0o600, true).map_err(fail)?;
                 if let Err(e) = temp
                     .file
                     .get_ref()
@@ -382,7 +346,7 @@ impl PendingFile {
             }
             Destination::Create { target } => {
                 // As `File::create`: 0666, less the umask.
-                Sink::Temp(create_temp(&target, Some(0o666), false).map_err(fail)?)
+                Sink::Temp(create_temp(&target, 0o666, false).map_err(fail)?)
             }
         };
         Ok(PendingFile {
@@ -429,44 +393,25 @@ impl PendingFile {
     }
 }
 
-/// Creates a temporary file for `target` in its directory, registered in
-/// [`LIVE`] (under its lock, so that no signal comes between the two).
-fn create_temp(target: &Path, mode: Option<u32>, replaces: bool) -> io::Result<Temp> {
+/// Creates the scratch file for `target` in its directory, a named one
+/// registered in [`LIVE`] (under its lock, so that no signal comes
+/// between the two).
+fn create_temp(target: &Path, mode: u32, replaces: bool) -> io::Result<Temp> {
     watch_signals();
     let dir = target.parent().unwrap_or(Path::new("."));
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".vesaray-").suffix(".tmp");
-    if let Some(mode) = mode {
-        builder.permissions(Permissions::from_mode(mode));
-    }
     let mut files = live();
-    let (file, temp) = builder.tempfile_in(dir).map_err(plain)?.into_parts();
+    let (file, scratch) = scratch::create(dir, mode)?;
     let id = NEXT.fetch_add(1, Ordering::Relaxed);
-    files.insert(id, temp.to_path_buf());
+    if let Scratch::Named(temp) = &scratch {
+        files.insert(id, temp.to_path_buf());
+    }
     Ok(Temp {
         file: BufWriter::with_capacity(BUFFER, file),
-        temp,
+        scratch,
         target: target.to_path_buf(),
         id,
         replaces,
     })
-}
-
-/// The operating system's error without the temporary file's path that
-/// `tempfile` adds to it (the message names the destination instead).
-fn plain(e: io::Error) -> io::Error {
-    if e.raw_os_error().is_some() {
-        return e;
-    }
-    let os = e
-        .get_ref()
-        .and_then(|inner| inner.source())
-        .and_then(|source| source.downcast_ref::<io::Error>())
-        .and_then(io::Error::raw_os_error);
-    match os {
-        Some(code) => io::Error::from_raw_os_error(code),
-        None => e,
-    }
 }
 
 /// Completes every file of a run and only then puts them into place,
@@ -501,16 +446,9 @@ pub fn commit_all(files: impl IntoIterator<Item = PendingFile>) -> Result<(), Ou
         if failure.is_none() {
             // On an error the temporary file is removed, as the rest are
             // removed unrenamed.
-            let put = if c.replaces {
-                exchange::replace_with(c.temp, &c.target, exchange::swap_names)
-            } else {
-                c.temp.persist(&c.target).map_err(|e| e.error)
-            };
-            if let Err(source) = put {
-                failure = Some(OutputError {
-                    path: c.path,
-                    source,
-                });
+            let path = c.path.clone();
+            if let Err(source) = c.put() {
+                failure = Some(OutputError { path, source });
             }
         }
     }
@@ -518,18 +456,49 @@ pub fn commit_all(files: impl IntoIterator<Item = PendingFile>) -> Result<(), Ou
     failure.map_or(Ok(()), Err)
 }
 
-/// A complete temporary file, closed, waiting to be renamed.
+/// A complete scratch file, flushed, waiting to be put into place.
 struct Closed {
     /// The destination as it was given.
     path: PathBuf,
     /// Its number in [`LIVE`].
     id: u64,
-    /// The file (removed when dropped).
-    temp: TempPath,
+    /// The file, open until it is linked (an anonymous one is gone when
+    /// this is closed unlinked).
+    file: File,
+    /// How it is held (a named one is removed when dropped).
+    scratch: Scratch,
     /// Where it goes.
     target: PathBuf,
     /// Whether it replaces an existing file.
     replaces: bool,
+}
+
+impl Closed {
+    /// Puts the file at its target: an anonymous file is linked in under
+    /// the target's name when that is free, else under a temporary name
+    /// first; then a file that replaces another is swapped in (see
+    /// [`exchange`]) and one that does not is renamed into place.
+    fn put(self) -> io::Result<()> {
+        let temp = match self.scratch {
+            Scratch::Named(temp) => temp,
+            Scratch::Anonymous => {
+                if !self.replaces {
+                    match scratch::link(&self.file, &self.target) {
+                        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {}
+                        done => return done,
+                    }
+                }
+                let dir = self.target.parent().unwrap_or(Path::new("."));
+                scratch::link_named(&self.file, dir)?
+            }
+        };
+        drop(self.file);
+        if self.replaces {
+            exchange::replace_with(temp, &self.target, exchange::swap_names)
+        } else {
+            temp.persist(&self.target).map_err(|e| e.error)
+        }
+    }
 }
 
 impl PendingFile {
@@ -540,19 +509,19 @@ impl PendingFile {
             Some(Sink::InPlace(mut f)) => f.flush().map_err(|e| self.error(e)),
             Some(Sink::Temp(Temp {
                 file,
-                temp,
+                scratch,
                 target,
                 id,
                 replaces,
             })) => match file.into_inner() {
                 Ok(file) => {
-                    // Closed here (a close error is not reported, as
-                    // with `fclose`'s in the original).
-                    drop(file);
+                    // Closed once it is in place (a close error is not
+                    // reported, as with `fclose`'s in the original).
                     closed.push(Closed {
                         path: self.path.clone(),
                         id,
-                        temp,
+                        file,
+                        scratch,
                         target,
                         replaces,
                     });
@@ -561,7 +530,7 @@ impl PendingFile {
                 Err(e) => {
                     let (source, w) = e.into_parts();
                     drop(w.into_parts());
-                    unregister(id, temp);
+                    unregister(id, scratch);
                     Err(self.error(source))
                 }
             },
@@ -570,11 +539,11 @@ impl PendingFile {
     }
 }
 
-/// Removes a temporary file and forgets it.
-fn unregister(id: u64, temp: TempPath) {
+/// Removes a scratch file and forgets it.
+fn unregister(id: u64, scratch: Scratch) {
     let mut files = live();
     files.remove(&id);
-    drop(temp);
+    drop(scratch);
 }
 
 impl Write for PendingFile {
@@ -593,7 +562,7 @@ impl Drop for PendingFile {
         match self.sink.take() {
             Some(Sink::Temp(t)) => {
                 drop(t.file.into_parts());
-                unregister(t.id, t.temp);
+                unregister(t.id, t.scratch);
             }
             Some(Sink::InPlace(f)) => drop(f.into_parts()),
             None => {}

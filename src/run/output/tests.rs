@@ -1,5 +1,7 @@
 use super::*;
 use std::os::unix::fs::symlink;
+use std::sync::atomic::AtomicU64;
+use tempfile::TempPath;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("vesaray-output-{}-{name}", std::process::id()));
@@ -92,7 +94,8 @@ fn a_whole_set_is_committed() {
     assert!(files.take("--a").is_none());
     a.write_all(b"A").unwrap();
     b.write_all(b"B").unwrap();
-    assert_eq!(names(&dir).len(), 2, "two temporary files");
+    // Anonymous (O_TMPFILE) scratch files: nothing in the directory yet.
+    assert_eq!(names(&dir).len(), 0, "two files without a name");
     commit_all([a, b]).unwrap();
     assert_eq!(names(&dir), ["a", "b"]);
     assert_eq!(fs::read(dir.join("b")).unwrap(), b"B");

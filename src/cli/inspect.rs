@@ -101,27 +101,49 @@ pub fn run(args: &InspectArgs) -> Result<(), Failure> {
     let run = Run::traced(&scene, card, path, &mut |n| progress.set(n.into()));
     progress.finish();
     let run = run?;
-    let inspections = pixels
-        .iter()
-        .map(|&(x, y)| run.inspect(x, y))
-        .collect::<Result<Vec<_>, _>>()?;
-    if args.json {
-        let text = match inspections.as_slice() {
-            [one] => serde_json::to_string_pretty(one),
-            many => serde_json::to_string_pretty(many),
-        }
-        .map_err(Failure::io)?;
-        print(&format!("{text}\n"))
+    // Each pixel is inspected, written and dropped in turn: the memory
+    // stays flat in the number of pixels.
+    let list = if args.all {
+        TestList::All
     } else {
-        let list = if args.all {
-            TestList::All
-        } else {
-            TestList::Hits
-        };
-        let texts: Vec<String> = inspections
-            .iter()
-            .map(|i| i.to_text(&run.world, list))
-            .collect();
-        print(&texts.join("\n"))
+        TestList::Hits
+    };
+    if args.json && pixels.len() != 1 {
+        // As `serde_json::to_string_pretty` writes the list, an item at a
+        // time: each item's own lines indented by two spaces.
+        if pixels.is_empty() {
+            return print("[]\n");
+        }
+        print("[\n")?;
+        for (k, &(x, y)) in pixels.iter().enumerate() {
+            let text = serde_json::to_string_pretty(&run.inspect(x, y)?).map_err(Failure::io)?;
+            let mut chunk = String::with_capacity(text.len() + text.len() / 8 + 4);
+            if k > 0 {
+                chunk.push_str(",\n");
+            }
+            for (i, line) in text.lines().enumerate() {
+                if i > 0 {
+                    chunk.push('\n');
+                }
+                chunk.push_str("  ");
+                chunk.push_str(line);
+            }
+            print(&chunk)?;
+        }
+        return print("\n]\n");
     }
+    for (k, &(x, y)) in pixels.iter().enumerate() {
+        let inspection = run.inspect(x, y)?;
+        let text = if args.json {
+            let mut t = serde_json::to_string_pretty(&inspection).map_err(Failure::io)?;
+            t.push('\n');
+            t
+        } else if k > 0 {
+            format!("\n{}", inspection.to_text(&run.world, list))
+        } else {
+            inspection.to_text(&run.world, list)
+        };
+        print(&text)?;
+    }
+    Ok(())
 }

@@ -28,15 +28,16 @@ use vesaray::vesa::CardConfig;
 #[derive(Args, Debug, Clone)]
 pub struct ShowArgs {
     /// Pace: instant (as fast as it traces), 486dx33, 486sx25, or Nx (N
-    /// times the 486DX-33 estimate, e.g. 4x). Default: 486dx33 in the
-    /// window, 20x in a --gif.
+    /// times the 486DX-33 estimate, 0.01 to 1000000, e.g. 4x). Default:
+    /// 486dx33 in the window, 20x in a --gif.
     #[arg(long, value_parser = parse_speed)]
     pub speed: Option<Speed>,
     /// Replace each key wait at the end by a pause of this many seconds.
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub hold: Option<f64>,
-    /// Window size: N (1 to 16) times the mode, or fit (the largest whole
-    /// factor the display holds). Default: the largest that fits, at most
+    /// Window size: N (1 to 16, and at most what keeps the window's
+    /// buffer within 256 MiB: 7 for 1280x1024) times the mode, or fit (the
+    /// largest whole factor the display holds). Default: the largest that fits, at most
     /// 2 (640x480 and below doubled when that fits); below 1 (every k-th
     /// pixel) only when the mode does not fit the display at all.
     #[arg(long, value_name = "N|fit", value_parser = parse_scale)]
@@ -69,6 +70,20 @@ impl ShowArgs {
     /// The pace: `--speed`, by default the 486DX-33.
     pub fn speed(&self) -> Speed {
         self.speed.unwrap_or(Speed::Dx33)
+    }
+
+    /// Refuses (exit 2) a `--scale N` whose window for a `width` x
+    /// `height` mode would pass the window-buffer budget
+    /// (`live::scale::MAX_WINDOW_BYTES`).
+    pub fn check_scale(&self, width: u16, height: u16) -> Result<(), Failure> {
+        let most = vesaray::live::scale::max_scale_for(width.into(), height.into());
+        match self.scale {
+            Some(Scale::Times(n)) if n > most => Err(Failure::input(format!(
+                "--scale {n}: a {width}x{height} mode can be shown at most {most} times larger (the window's buffer is limited to {} MiB)",
+                vesaray::live::scale::MAX_WINDOW_BYTES >> 20
+            ))),
+            _ => Ok(()),
+        }
     }
 
     /// The window's scale: `--scale`, by default [`Scale::Auto`].
@@ -177,6 +192,7 @@ pub fn run(args: &PlayArgs) -> Result<(), Failure> {
     }
     let file = plan.open()?.take("--record");
     let (w, h) = scene.render.resolution();
+    args.show.check_scale(w, h)?;
     // The title's total estimate is measured beside a paced run only (at
     // `instant` it would take a core from the tracing), from before the
     // window opens, so that its first estimate is there for the first frame.

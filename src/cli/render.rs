@@ -43,11 +43,12 @@ pub struct RenderArgs {
     #[arg(long)]
     json: bool,
     /// Write the run as an animated GIF: the screen with the DAC of each
-    /// moment, paced by the cost model at --speed, the picture held 3 s.
+    /// moment, paced by the cost model at --speed, the picture held 3 s
+    /// (at most 10000 frames and 256 MiB, else an error and no file).
     #[arg(long, value_name = "FILE")]
     gif: Option<PathBuf>,
     /// The pace of --gif: instant, 486dx33, 486sx25 or Nx (N times the
-    /// 486DX-33 estimate).
+    /// 486DX-33 estimate, 0.01 to 1000000).
     #[arg(long, default_value = "20x", requires = "gif", value_parser = super::play::parse_speed)]
     speed: Speed,
     /// Frames per second of --gif.

@@ -39,7 +39,8 @@ pub struct ReplayArgs {
     log: bool,
     /// Write the run as an animated GIF (no window): the screen with the
     /// DAC of each moment, paced by the cost model at --speed (default
-    /// 20x), the picture held 3 s.
+    /// 20x), the picture held 3 s (at most 10000 frames and 256 MiB, else
+    /// an error and no file).
     #[arg(long, value_name = "FILE")]
     gif: Option<PathBuf>,
     /// Frames per second of --gif.
@@ -120,6 +121,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     let summary = RecordReader::open(&args.file)
         .and_then(RecordReader::summarize)
         .map_err(Failure::from)?;
+    args.show.check_scale(summary.width, summary.height)?;
     let label = format!("replay {}", quote_path(&args.file));
     let title = format!("vesaray {label}");
     let display = open_display(summary.width, summary.height, &title, args.show.scale()).map_err(

@@ -78,7 +78,13 @@ pub fn headless(
 
 /// Ends the GIF of `animation` (written to `path`) and flushes it.
 pub fn finish_gif<W: Write>(animation: Animation<W>, path: &Path) -> Result<RaySvga, Failure> {
-    let gif_failure = |e: AnimationError| Failure::io(format!("{}: {e}", quote_path(path)));
+    let gif_failure = |e: AnimationError| {
+        let message = format!("{}: {e}", quote_path(path));
+        match e {
+            AnimationError::TooLarge => Failure::input(message),
+            _ => Failure::io(message),
+        }
+    };
     let (svga, mut out) = animation.finish().map_err(gif_failure)?;
     out.flush()
         .map_err(|e| Failure::io(format!("{}: {e}", quote_path(path))))?;

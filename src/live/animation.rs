@@ -54,6 +54,14 @@ pub const DEFAULT_FPS: u32 = 10;
 /// and viewers show delays under 2 as 10.
 pub const MAX_FPS: u32 = 50;
 
+/// The most frames a GIF may have: 10,000 (at the default 10 a second,
+/// over 16 minutes of run).
+pub const MAX_GIF_FRAMES: u64 = 10_000;
+
+/// The most bytes a GIF may have: 256 MiB (checked before each frame, so
+/// a file ends at most one frame past it, and is then not kept).
+pub const MAX_GIF_BYTES: u64 = 256 << 20;
+
 /// Why an animation could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum AnimationError {
@@ -64,6 +72,30 @@ pub enum AnimationError {
     /// The run failed ([`animate_run`]).
     #[error(transparent)]
     Run(#[from] RayTraceError),
+    /// The GIF would pass [`MAX_GIF_FRAMES`] or [`MAX_GIF_BYTES`].
+    #[error(
+        "the GIF would have more than {MAX_GIF_FRAMES} frames or {} MiB, the limits of a GIF: use a higher --speed or a lower --fps",
+        MAX_GIF_BYTES >> 20
+    )]
+    TooLarge,
+}
+
+/// The output of the encoder, counting its bytes.
+#[derive(Debug)]
+struct Counted<W> {
+    inner: W,
+    bytes: u64,
+}
+
+impl<W: Write> Write for Counted<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
 /// The pace of an animation: `--speed` and `--fps`.
@@ -157,7 +189,7 @@ impl Still {
 pub struct Animation<W: Write> {
     svga: RaySvga,
     out: Option<W>,
-    encoder: Option<Encoder<W>>,
+    encoder: Option<Encoder<Counted<W>>>,
     speed: Speed,
     fps: u32,
     mode: Option<VesaMode>,
@@ -171,6 +203,9 @@ pub struct Animation<W: Write> {
     hold_until: Option<u64>,
     frames: u64,
     error: Option<EncodingError>,
+    /// Whether the GIF passed [`MAX_GIF_FRAMES`] or [`MAX_GIF_BYTES`]
+    /// (nothing more is written).
+    too_large: bool,
     work: Option<WorkSlot>,
     /// Whether the screen may have changed since it was taken last.
     dirty: bool,
@@ -205,6 +240,7 @@ impl<W: Write> Animation<W> {
             hold_until: None,
             frames: 0,
             error: None,
+            too_large: false,
             work: None,
             dirty: true,
         }
@@ -299,11 +335,15 @@ impl<W: Write> Animation<W> {
 
     /// Writes `still` shown for `cs` hundredths of a second.
     fn write(&mut self, still: &Still, mut cs: u64) {
-        if self.error.is_some() {
+        if self.error.is_some() || self.too_large {
             return;
         }
         if self.encoder.is_none() {
             let Some(out) = self.out.take() else { return };
+            let out = Counted {
+                inner: out,
+                bytes: 0,
+            };
             let made = Encoder::new(out, still.width, still.height, &[]).and_then(|mut e| {
                 e.set_repeat(Repeat::Infinite)?;
                 Ok(e)
@@ -337,6 +377,10 @@ impl<W: Write> Animation<W> {
             return;
         };
         loop {
+            if self.frames >= MAX_GIF_FRAMES || encoder.get_ref().bytes >= MAX_GIF_BYTES {
+                self.too_large = true;
+                return;
+            }
             let delay = cs.min(u64::from(u16::MAX));
             let frame = gif::Frame {
                 delay: delay as u16,
@@ -374,8 +418,11 @@ impl<W: Write> Animation<W> {
         if let Some(e) = self.error.take() {
             return Err(e.into());
         }
+        if self.too_large {
+            return Err(AnimationError::TooLarge);
+        }
         let out = match (self.encoder.take(), self.out.take()) {
-            (Some(e), _) => e.into_inner()?,
+            (Some(e), _) => e.into_inner()?.inner,
             (None, Some(out)) => out,
             (None, None) => unreachable!("the output is either in the encoder or not yet"),
         };
@@ -496,6 +543,22 @@ mod tests {
         assert!(f.iter().all(|f| red(&f.3)));
         assert_eq!(f[3].3[6..9], [0, 0, 0]);
         assert_eq!(f[4].3[6..9], [0, 255, 0]);
+    }
+
+    #[test]
+    fn more_than_max_gif_frames_is_an_error_and_stops_writing() {
+        let work = max_work();
+        // A row a tick: every row written is a frame.
+        let factor = CostModel::I486DX_33.seconds(&work) / 0.1;
+        let mut a = animation(Speed::Times(factor), 10);
+        a.set_mode(0x100, 640, 400).unwrap();
+        for k in 0..MAX_GIF_FRAMES + 10 {
+            a.cost(&work);
+            a.write_pixel(0, (k % 400) as u16, &[(k / 400 % 250) as u8 + 1; 640]);
+        }
+        assert_eq!(a.frames(), MAX_GIF_FRAMES);
+        a.close();
+        assert!(matches!(a.finish(), Err(AnimationError::TooLarge)));
     }
 
     #[test]

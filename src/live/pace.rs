@@ -20,10 +20,18 @@ pub enum Speed {
     Times(f64),
 }
 
+/// The slowest `Nx`: 0.01 times the 486DX-33 (a GIF's frames and a
+/// window's waits grow as the speed falls; see also
+/// `live::animation::MAX_GIF_FRAMES`).
+pub const MIN_TIMES: f64 = 0.01;
+
+/// The fastest `Nx`: a million times the 486DX-33.
+pub const MAX_TIMES: f64 = 1e6;
+
 /// A `--speed` value that is not one of the accepted forms.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "`{0}` is not a speed: use instant, 486dx33, 486sx25 or Nx (N times the 486DX-33, e.g. 4x)"
+    "`{0}` is not a speed: use instant, 486dx33, 486sx25 or Nx (N times the 486DX-33, from {MIN_TIMES} to {MAX_TIMES}, e.g. 4x)"
 )]
 pub struct SpeedError(pub String);
 
@@ -39,9 +47,9 @@ impl FromStr for Speed {
         }
         t.strip_suffix('x')
             .and_then(|n| n.parse::<f64>().ok())
-            .filter(|n| n.is_finite() && *n > 0.0 && *n <= 1e6)
+            .filter(|n| (MIN_TIMES..=MAX_TIMES).contains(n))
             .map(Speed::Times)
-            .ok_or_else(|| SpeedError(s.to_string()))
+            .ok_or_else(|| SpeedError(crate::scene::quote::quote(s)))
     }
 }
 

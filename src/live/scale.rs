@@ -10,6 +10,21 @@ use crate::vesa::screen::Frame;
 /// The largest factor `--scale N` takes.
 pub const MAX_SCALE: u32 = 16;
 
+/// The most bytes the window's buffer may take (4 bytes a pixel): 256
+/// MiB. `--scale N` is refused when the mode N times larger would pass it
+/// (mode 0x107, 1280x1024, allows at most 7).
+pub const MAX_WINDOW_BYTES: u64 = 256 << 20;
+
+/// The largest whole factor a `width` x `height` mode may be shown at
+/// within [`MAX_WINDOW_BYTES`] (at most [`MAX_SCALE`], at least 1).
+pub fn max_scale_for(width: usize, height: usize) -> u32 {
+    let pixels = (width.max(1) * height.max(1)) as u64;
+    (1..=MAX_SCALE)
+        .rev()
+        .find(|&k| pixels * u64::from(k * k) * 4 <= MAX_WINDOW_BYTES)
+        .unwrap_or(1)
+}
+
 /// What `--scale` asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Scale {
@@ -42,7 +57,7 @@ impl FromStr for Scale {
             .ok()
             .filter(|n| (1..=MAX_SCALE).contains(n))
             .map(Scale::Times)
-            .ok_or_else(|| ScaleError(s.to_string()))
+            .ok_or_else(|| ScaleError(crate::scene::quote::quote(s)))
     }
 }
 
@@ -164,6 +179,18 @@ pub fn resample(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_window_budget_limits_the_scale() {
+        assert_eq!(max_scale_for(1280, 1024), 7);
+        assert_eq!(max_scale_for(1024, 768), 9);
+        assert_eq!(max_scale_for(640, 480), 14);
+        assert_eq!(max_scale_for(320, 200), MAX_SCALE);
+        for (w, h) in [(1280, 1024), (800, 600), (640, 400)] {
+            let k = u64::from(max_scale_for(w, h));
+            assert!((w * h) as u64 * k * k * 4 <= MAX_WINDOW_BYTES);
+        }
+    }
 
     #[test]
     fn factors_are_chosen_for_the_mode_and_the_screen() {

@@ -86,6 +86,15 @@ pub enum RenderError {
     /// An output is an input or another output, or cannot be created.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// The GIF would pass its limits (`live::animation::MAX_GIF_FRAMES`,
+    /// `MAX_GIF_BYTES`): nothing is put in place.
+    #[error("{}: {message}", quote_path(path))]
+    GifTooLarge {
+        /// The GIF file.
+        path: PathBuf,
+        /// What limit.
+        message: String,
+    },
     /// Encoding a PNG failed.
     #[error("{}: {message}", quote_path(path))]
     Png {
@@ -104,6 +113,7 @@ impl RenderError {
             RenderError::Run(RayTraceError::Tga(_)) => 1,
             RenderError::Run(_) => 2,
             RenderError::Output(_) | RenderError::Png { .. } => 1,
+            RenderError::GifTooLarge { .. } => 2,
             RenderError::Plan(e) => i32::from(e.exit_code()),
         }
     }
@@ -291,6 +301,10 @@ fn write_gif(
     let out = std::io::BufWriter::with_capacity(1 << 16, &mut *file);
     let mut out = animate_run(scene, card, out, pace).map_err(|e| match e {
         AnimationError::Run(e) => RenderError::Run(e),
+        e @ AnimationError::TooLarge => RenderError::GifTooLarge {
+            path: path.clone(),
+            message: e.to_string(),
+        },
         AnimationError::Encode(gif::EncodingError::Io(e)) => output(e),
         AnimationError::Encode(e) => output(std::io::Error::other(e.to_string())),
     })?;

@@ -337,18 +337,52 @@ impl Op {
             Op::WriteByte { .. } => machine.write_u8(a, b, c as u8),
             Op::ReadByte { .. } => out.push(machine.read_u8(a, b)),
             Op::Fill { .. } => {
-                for i in 0..c {
-                    machine.write_u8(a, b.wrapping_add(i), d as u8);
+                // A piece at a time (the same writes in the same order as
+                // byte by byte), so a 64 KiB fill costs a few block copies.
+                let bytes = [d as u8; PIECE];
+                for (offset, len) in pieces(a, b, c) {
+                    machine.write_block(a, offset, &bytes[..len]);
                 }
             }
             Op::Sum { .. } => {
-                let sum: u32 = (0..c)
-                    .map(|i| u32::from(machine.read_u8(a, b.wrapping_add(i))))
-                    .sum();
+                let mut bytes = Vec::with_capacity(PIECE);
+                let mut sum = 0u32;
+                for (offset, len) in pieces(a, b, c) {
+                    bytes.clear();
+                    machine.read_block_into(a, offset, len, &mut bytes);
+                    sum += bytes.iter().map(|&v| u32::from(v)).sum::<u32>();
+                }
                 out.extend_from_slice(&sum.to_le_bytes());
             }
         }
     }
+}
+
+/// The largest piece of a fill or a sum: 32 KiB, so that a piece aligned
+/// to it lies in one kind of memory (below A0000h, a window, the text
+/// buffer at B8000h, ROM).
+const PIECE: usize = 0x8000;
+
+/// The `count` bytes from `segment:offset` on (the offset wrapping at
+/// 64 KiB, as byte by byte), as (offset, length) pieces in order, none
+/// crossing an offset wrap or a [`PIECE`]-aligned linear address.
+fn pieces(segment: u16, offset: u16, count: u16) -> impl Iterator<Item = (u16, usize)> {
+    let base = usize::from(segment) << 4;
+    let mut done = 0usize;
+    std::iter::from_fn(move || {
+        let left = usize::from(count) - done;
+        if left == 0 {
+            return None;
+        }
+        let at = (usize::from(offset) + done) & 0xFFFF;
+        let linear = (base + at) & 0xF_FFFF;
+        let to_wrap = 0x10000 - at;
+        let to_piece = PIECE - (linear % PIECE);
+        let to_top = 0x10_0000 - linear;
+        let len = left.min(to_wrap).min(to_piece).min(to_top);
+        done += len;
+        Some((at as u16, len))
+    })
 }
 
 /// Bytes of buffer a flags value of op 1 dumps.

@@ -136,3 +136,73 @@ fn every_op_round_trips_and_results_have_their_lengths() {
     assert_eq!(pc.read_u8(0x5000, 0x0001), 0x80);
     assert_eq!(pc.read_u8(0x5000, 0x0002), 0x00);
 }
+
+/// A fill and a sum done a piece at a time change and read exactly what
+/// they do byte by byte: across the offset's wrap, the A0000h and
+/// B8000h boundaries, a bank window and the 1 MiB wrap, in a packed VESA
+/// mode, a planar mode and text mode.
+#[test]
+fn fills_and_sums_in_pieces_are_byte_by_byte() {
+    let places: [(u16, u16, u16); 7] = [
+        (0xA000, 0x0000, 0xFFFF),
+        (0xA000, 0x8001, 0xFFFF),
+        (0x9800, 0x1234, 0xF000),
+        (0xB000, 0x7FF0, 0x9000),
+        (0x5000, 0xFFFE, 0x0100),
+        (0xFFFF, 0x0000, 0x4000),
+        (0xB800, 0x0FFF, 0x2345),
+    ];
+    for mode in [0x4F02_u16, 0x0012, 0x0003] {
+        let set = |pc: &mut Machine| {
+            let mut r = Regs {
+                ax: mode,
+                bx: 0x0101,
+                ..Regs::default()
+            };
+            pc.int10(&mut r);
+        };
+        let (mut pieces, mut bytes) = (
+            Machine::new(CardConfig::default()),
+            Machine::new(CardConfig::default()),
+        );
+        set(&mut pieces);
+        set(&mut bytes);
+        for (k, &(segment, offset, count)) in places.iter().enumerate() {
+            let value = 0x11 * (k as u8 + 1);
+            let mut out = Vec::new();
+            Op::Fill {
+                segment,
+                offset,
+                count,
+                value,
+            }
+            .run(&mut pieces, &mut out);
+            for i in 0..count {
+                bytes.write_u8(segment, offset.wrapping_add(i), value);
+            }
+            Op::Sum {
+                segment,
+                offset: offset.wrapping_sub(7),
+                count,
+            }
+            .run(&mut pieces, &mut out);
+            let want: u32 = (0..count)
+                .map(|i| u32::from(bytes.read_u8(segment, offset.wrapping_sub(7).wrapping_add(i))))
+                .sum();
+            assert_eq!(
+                out,
+                want.to_le_bytes(),
+                "mode {mode:#x}, {segment:04X}:{offset:04X}"
+            );
+        }
+        for segment in [0x9000_u16, 0xA000, 0xB000, 0xF000] {
+            for offset in (0..=0xFFFF_u16).step_by(97) {
+                assert_eq!(
+                    pieces.read_u8(segment, offset),
+                    bytes.read_u8(segment, offset),
+                    "mode {mode:#x}, {segment:04X}:{offset:04X}"
+                );
+            }
+        }
+    }
+}

@@ -164,11 +164,27 @@ impl Machine {
                 r.cx = (g as u16) << 8 | b as u16;
             }
             0x17 => {
+                // The DAC has 256 entries and its read index wraps, so
+                // the block repeats every 256 entries: at most 256 +
+                // CX mod 256 are read through the port (which leaves the
+                // index where CX reads leave it), the rest are copies.
                 self.out_u8(dac_port::READ_INDEX, r.bx as u8);
-                let data: Vec<u8> = (0..r.cx as usize * 3)
-                    .map(|_| self.in_u8(dac_port::DATA))
+                let count = usize::from(r.cx);
+                let read = if count > 512 {
+                    256 + count % 256
+                } else {
+                    count
+                };
+                let data: Vec<u8> = (0..read * 3).map(|_| self.in_u8(dac_port::DATA)).collect();
+                // Only the last 64 KiB written stay (see
+                // `Machine::write_block_wrapping`): only they are made.
+                let total = count * 3;
+                let skip = total.saturating_sub(0x10000);
+                let tail: Vec<u8> = (skip..total)
+                    .map(|i| data[i % data.len().min(768)])
                     .collect();
-                self.write_block(r.es, r.dx, &data);
+                // `skip as u16`: the offset wraps at 64 KiB.
+                self.write_block_wrapping(r.es, r.dx.wrapping_add(skip as u16), &tail);
             }
             0x18 => self.out_u8(dac_port::PEL_MASK, r.bl()),
             0x19 => {

@@ -154,6 +154,22 @@ impl Machine {
         }
     }
 
+    /// [`write_block`](Self::write_block) of a block that may be longer
+    /// than the 64 KiB its offset can reach: a byte written later at the
+    /// same address replaces one written before (a write's effect does
+    /// not depend on what the address held), so only the last 64 KiB are
+    /// written, in at most two blocks split at the offset's wrap.
+    pub fn write_block_wrapping(&mut self, segment: u16, offset: u16, data: &[u8]) {
+        let skip = data.len().saturating_sub(0x10000);
+        let tail = &data[skip..];
+        let start = ((usize::from(offset) + skip) & 0xFFFF) as u16;
+        let first = tail.len().min(0x10000 - usize::from(start));
+        self.write_block(segment, start, &tail[..first]);
+        if first < tail.len() {
+            self.write_block(segment, 0, &tail[first..]);
+        }
+    }
+
     /// A CPU block read at `segment:offset`.
     pub fn read_block(&mut self, segment: u16, offset: u16, len: usize) -> Vec<u8> {
         let mut out = Vec::with_capacity(len);

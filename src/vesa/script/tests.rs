@@ -206,3 +206,54 @@ fn fills_and_sums_in_pieces_are_byte_by_byte() {
         }
     }
 }
+
+/// INT 10h 1017h with more entries than the DAC has writes what the port
+/// reads, entry after entry, would (the DAC's index wraps at 256), across
+/// the offset's wrap, and leaves the read index where they would.
+#[test]
+fn a_dac_block_longer_than_the_dac_is_the_port_reads() {
+    for count in [0x0300_u16, 0xFFFF, 0x0201] {
+        let (mut fast, mut slow) = (
+            Machine::new(CardConfig::default()),
+            Machine::new(CardConfig::default()),
+        );
+        for pc in [&mut fast, &mut slow] {
+            for i in 0..=255u8 {
+                let mut r = Regs {
+                    ax: 0x1010,
+                    bx: u16::from(i),
+                    cx: u16::from(i / 4) << 8 | u16::from(63 - i / 4),
+                    dx: u16::from(i % 64) << 8,
+                    ..Regs::default()
+                };
+                pc.int10(&mut r);
+            }
+        }
+        let mut r = Regs {
+            ax: 0x1017,
+            bx: 7,
+            cx: count,
+            dx: 0xF000,
+            es: 0x5000,
+            ..Regs::default()
+        };
+        fast.int10(&mut r);
+        slow.out_u8(0x3C7, 7);
+        for i in 0..usize::from(count) * 3 {
+            let v = slow.in_u8(0x3C9);
+            slow.write_u8(0x5000, 0xF000u16.wrapping_add(i as u16), v);
+        }
+        for offset in 0..=0xFFFF_u16 {
+            assert_eq!(
+                fast.read_u8(0x5000, offset),
+                slow.read_u8(0x5000, offset),
+                "{count}"
+            );
+        }
+        assert_eq!(
+            fast.in_u8(0x3C9),
+            slow.in_u8(0x3C9),
+            "{count}: the next read"
+        );
+    }
+}

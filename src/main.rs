@@ -1,6 +1,10 @@
 //! `vesaray`: the command line. Thin: it parses arguments, calls the
 //! library, and maps errors to exit statuses (2 bad input, 1 I/O).
 
+// A panic is never an answer to input: an unwrap or expect outside the
+// tests is denied, or carries an `#[allow]` with the reason it cannot fail.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 use std::process::ExitCode;
 use vesaray::run::notice::note;
 
@@ -91,9 +95,43 @@ fn command() -> clap::Command {
     })
 }
 
+/// The command line, parsed; or, for `--help`, `--version`, `help` and
+/// every usage error, what clap has to say and the exit status. The help
+/// and the version are data on standard output, written as every
+/// command's output is (`cli::stdout`): a full stdout is exit status 1.
+fn parse() -> Result<(Cli, clap::ArgMatches), ExitCode> {
+    let parsed = command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    parsed.map_err(|e| {
+        if e.use_stderr() {
+            // A usage error (exit 2); a message that cannot be written is
+            // dropped, as every message is (`note`).
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+        let rendered = e.render();
+        let text = if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+            rendered.ansi().to_string()
+        } else {
+            rendered.to_string()
+        };
+        match cli::stdout::print(&text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(f) if f.is_quiet() => ExitCode::SUCCESS,
+            Err(f) => {
+                note(&f.message);
+                ExitCode::from(f.code)
+            }
+        }
+    })
+}
+
 fn main() -> ExitCode {
-    let matches = command().get_matches();
-    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let (cli, matches) = match parse() {
+        Ok(parsed) => parsed,
+        Err(code) => return code,
+    };
     let result = match &cli.command {
         None => cli::play::run_default(),
         Some(Command::Render(args)) => cli::render::run(args),

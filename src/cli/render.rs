@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -42,11 +43,12 @@ pub struct RenderArgs {
     #[arg(long)]
     json: bool,
     /// Write the run as an animated GIF: the screen with the DAC of each
-    /// moment, paced by the cost model at --speed, the picture held 3 s.
+    /// moment, paced by the cost model at --speed, the picture held 3 s
+    /// (at most 10000 frames and 256 MiB, else an error and no file).
     #[arg(long, value_name = "FILE")]
     gif: Option<PathBuf>,
     /// The pace of --gif: instant, 486dx33, 486sx25 or Nx (N times the
-    /// 486DX-33 estimate).
+    /// 486DX-33 estimate, 0.01 to 1000000).
     #[arg(long, default_value = "20x", requires = "gif",
           value_parser = super::hints::hinted(super::play::parse_speed, super::hints::SPEEDS),
           hide_possible_values = true)]
@@ -204,7 +206,11 @@ fn summary_json(
 ) -> serde_json::Value {
     let files: Vec<serde_json::Value> = named
         .iter()
-        .map(|(option, path)| serde_json::json!({ "option": option, "path": path }))
+        // A name that is not UTF-8 is shown with U+FFFD for its bad bytes
+        // (JSON strings are Unicode); serializing the path would fail.
+        .map(|(option, path)| {
+            serde_json::json!({ "option": option, "path": path.to_string_lossy() })
+        })
         .collect();
     let precision = engine.path.precision();
     let activations = (precision == Precision::F32).then_some(work.activations + 2);
@@ -233,7 +239,7 @@ pub fn run_default() -> Result<(), Failure> {
     let path = PathBuf::from("ray1.tga");
     note(&format!(
         "rendering Figure 1 of the article (Listing Two) to {}",
-        path.display()
+        quote_path(&path)
     ));
     let outputs = Outputs {
         tga: Some(path.clone()),
@@ -242,6 +248,6 @@ pub fn run_default() -> Result<(), Failure> {
     let rendered =
         render(&Scene::figure1(), CardConfig::default(), &outputs).map_err(Failure::from)?;
     super::stdout::print_line(&rendered.summary.colors_line())?;
-    note(&format!("wrote {}", path.display()));
+    note(&format!("wrote {}", quote_path(&path)));
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `vesaray replay`: a recording played back, in the window or to a PNG.
 
 use std::path::PathBuf;
+use vesaray::scene::quote::quote_path;
 
 use clap::Args;
 
@@ -29,17 +30,19 @@ pub struct ReplayArgs {
     /// The moment of --screen-png: picture (the finished picture, before
     /// the palette bands), palette, row:N (after screen row N) or call:N
     /// (after the call on line N of --log).
-    #[arg(long, value_name = "MOMENT", default_value = "picture", requires = "screen_png",
+    /// [default: picture]
+    #[arg(long, value_name = "MOMENT", requires = "screen_png",
           value_parser = super::hints::hinted(parse_moment, super::hints::MOMENTS),
           hide_possible_values = true)]
-    at: Moment,
+    at: Option<Moment>,
     /// Print the calls of the recording, one line each, as the reference
     /// call log writes them (no window).
-    #[arg(long, conflicts_with_all = ["screen_png", "gif"])]
+    #[arg(long, conflicts_with_all = ["screen_png", "gif", "at", "speed", "hold", "scale"])]
     log: bool,
     /// Write the run as an animated GIF (no window): the screen with the
     /// DAC of each moment, paced by the cost model at --speed (default
-    /// 20x), the picture held 3 s.
+    /// 20x), the picture held 3 s (at most 10000 frames and 256 MiB, else
+    /// an error and no file).
     #[arg(long, value_name = "FILE")]
     gif: Option<PathBuf>,
     /// Frames per second of --gif.
@@ -52,6 +55,26 @@ fn parse_moment(s: &str) -> Result<Moment, String> {
     s.parse::<Moment>().map_err(|e| e.to_string())
 }
 
+/// An option the chosen outputs would ignore is a usage error (exit 2):
+/// without a window `--hold` and `--scale` mean nothing, and `--speed`
+/// paces only the window and `--gif`.
+fn check_ignored(args: &ReplayArgs) -> Result<(), Failure> {
+    let headless = args.screen_png.is_some() || args.gif.is_some();
+    let ignored = if headless && args.show.hold.is_some() {
+        Some("--hold (there is no window with --screen-png or --gif)")
+    } else if headless && args.show.scale.is_some() {
+        Some("--scale (there is no window with --screen-png or --gif)")
+    } else if args.screen_png.is_some() && args.gif.is_none() && args.show.speed.is_some() {
+        Some("--speed (--screen-png shows one moment; only a window or --gif is paced)")
+    } else {
+        None
+    };
+    match ignored {
+        Some(what) => Err(failure(2)(format!("{what} would be ignored"))),
+        None => Ok(()),
+    }
+}
+
 fn failure(code: u8) -> impl Fn(String) -> Failure {
     move |message| Failure::with_code(code, message)
 }
@@ -59,6 +82,7 @@ fn failure(code: u8) -> impl Fn(String) -> Failure {
 /// Runs `vesaray replay`: the recording is read as it is played, one
 /// record at a time.
 pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
+    check_ignored(args)?;
     if args.log {
         return replay_outputs::log(&args.file);
     }
@@ -79,7 +103,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         let (mut png, mut gif) = (png, gif);
         let colors = replay_outputs::headless(
             &args.file,
-            png.as_mut().map(|f| (f, args.at)),
+            png.as_mut().map(|f| (f, args.at.unwrap_or_default())),
             gif.as_mut(),
             args.show.speed,
             args.fps,
@@ -91,7 +115,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         Report::new(paths.iter().map(PathBuf::as_path))
             .print_line(&format!("Colors used : {colors}"))?;
         for p in paths {
-            note(&format!("wrote {}", p.display()));
+            note(&format!("wrote {}", quote_path(&p)));
         }
         return Ok(());
     }
@@ -99,7 +123,8 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     // finds the window's size, the rows and the total work.
     let recording = Recording::rereadable(&args.file)?;
     let summary = recording.open()?.summarize().map_err(Failure::from)?;
-    let label = format!("replay {}", args.file.display());
+    args.show.check_scale(summary.width, summary.height)?;
+    let label = format!("replay {}", quote_path(&args.file));
     let title = format!("vesaray {label}");
     let display = open_display(summary.width, summary.height, &title, args.show.scale()).map_err(
         |reason| {
@@ -108,7 +133,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
                 &reason,
                 &format!(
                     "`vesaray replay {} --screen-png screen.png` (the finished picture, before the palette bands, as PNG)",
-                    vesaray::scene::quote::quote(&args.file.display().to_string())
+                    quote_path(&args.file)
                 ),
             )
         },

@@ -5,6 +5,7 @@
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
+use vesaray::scene::quote::quote_path;
 
 use super::args::Failure;
 use super::stdout::print;
@@ -126,9 +127,15 @@ pub fn headless(
 
 /// Ends the GIF of `animation` (written to `path`) and flushes it.
 pub fn finish_gif<W: Write>(animation: Animation<W>, path: &Path) -> Result<RaySvga, Failure> {
-    let gif_failure = |e: AnimationError| Failure::io(format!("{}: {e}", path.display()));
+    let gif_failure = |e: AnimationError| {
+        let message = format!("{}: {e}", quote_path(path));
+        match e {
+            AnimationError::TooLarge => Failure::input(message),
+            _ => Failure::io(message),
+        }
+    };
     let (svga, mut out) = animation.finish().map_err(gif_failure)?;
     out.flush()
-        .map_err(|e| Failure::io(format!("{}: {e}", path.display())))?;
+        .map_err(|e| Failure::io(format!("{}: {e}", quote_path(path))))?;
     Ok(svga)
 }

@@ -6,6 +6,7 @@
 //! that none of them is an input or another output) and they are renamed
 //! into place together, only when the whole run has succeeded.
 
+use crate::scene::quote::quote_path;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -85,8 +86,17 @@ pub enum RenderError {
     /// An output is an input or another output, or cannot be created.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// The GIF would pass its limits (`live::animation::MAX_GIF_FRAMES`,
+    /// `MAX_GIF_BYTES`): nothing is put in place.
+    #[error("{}: {message}", quote_path(path))]
+    GifTooLarge {
+        /// The GIF file.
+        path: PathBuf,
+        /// What limit.
+        message: String,
+    },
     /// Encoding a PNG failed.
-    #[error("{path}: {message}")]
+    #[error("{}: {message}", quote_path(path))]
     Png {
         /// The PNG file.
         path: PathBuf,
@@ -103,6 +113,7 @@ impl RenderError {
             RenderError::Run(RayTraceError::Tga(_)) => 1,
             RenderError::Run(_) => 2,
             RenderError::Output(_) | RenderError::Png { .. } => 1,
+            RenderError::GifTooLarge { .. } => 2,
             RenderError::Plan(e) => i32::from(e.exit_code()),
         }
     }
@@ -153,6 +164,10 @@ pub fn render_reading(
 
 /// [`render_reading`] telling `on_row` the number of rows done after
 /// each row of the run (for a progress display).
+#[allow(
+    clippy::expect_used,
+    reason = "RayTrace always closes the screen, which leaves the capture"
+)]
 pub fn render_observed(
     scene: &Scene,
     card: CardConfig,
@@ -286,6 +301,10 @@ fn write_gif(
     let out = std::io::BufWriter::with_capacity(1 << 16, &mut *file);
     let mut out = animate_run(scene, card, out, pace).map_err(|e| match e {
         AnimationError::Run(e) => RenderError::Run(e),
+        e @ AnimationError::TooLarge => RenderError::GifTooLarge {
+            path: path.clone(),
+            message: e.to_string(),
+        },
         AnimationError::Encode(gif::EncodingError::Io(e)) => output(e),
         AnimationError::Encode(e) => output(std::io::Error::other(e.to_string())),
     })?;

@@ -136,3 +136,124 @@ fn every_op_round_trips_and_results_have_their_lengths() {
     assert_eq!(pc.read_u8(0x5000, 0x0001), 0x80);
     assert_eq!(pc.read_u8(0x5000, 0x0002), 0x00);
 }
+
+/// A fill and a sum done a piece at a time change and read exactly what
+/// they do byte by byte: across the offset's wrap, the A0000h and
+/// B8000h boundaries, a bank window and the 1 MiB wrap, in a packed VESA
+/// mode, a planar mode and text mode.
+#[test]
+fn fills_and_sums_in_pieces_are_byte_by_byte() {
+    let places: [(u16, u16, u16); 7] = [
+        (0xA000, 0x0000, 0xFFFF),
+        (0xA000, 0x8001, 0xFFFF),
+        (0x9800, 0x1234, 0xF000),
+        (0xB000, 0x7FF0, 0x9000),
+        (0x5000, 0xFFFE, 0x0100),
+        (0xFFFF, 0x0000, 0x4000),
+        (0xB800, 0x0FFF, 0x2345),
+    ];
+    for mode in [0x4F02_u16, 0x0012, 0x0003] {
+        let set = |pc: &mut Machine| {
+            let mut r = Regs {
+                ax: mode,
+                bx: 0x0101,
+                ..Regs::default()
+            };
+            pc.int10(&mut r);
+        };
+        let (mut pieces, mut bytes) = (
+            Machine::new(CardConfig::default()),
+            Machine::new(CardConfig::default()),
+        );
+        set(&mut pieces);
+        set(&mut bytes);
+        for (k, &(segment, offset, count)) in places.iter().enumerate() {
+            let value = 0x11 * (k as u8 + 1);
+            let mut out = Vec::new();
+            Op::Fill {
+                segment,
+                offset,
+                count,
+                value,
+            }
+            .run(&mut pieces, &mut out);
+            for i in 0..count {
+                bytes.write_u8(segment, offset.wrapping_add(i), value);
+            }
+            Op::Sum {
+                segment,
+                offset: offset.wrapping_sub(7),
+                count,
+            }
+            .run(&mut pieces, &mut out);
+            let want: u32 = (0..count)
+                .map(|i| u32::from(bytes.read_u8(segment, offset.wrapping_sub(7).wrapping_add(i))))
+                .sum();
+            assert_eq!(
+                out,
+                want.to_le_bytes(),
+                "mode {mode:#x}, {segment:04X}:{offset:04X}"
+            );
+        }
+        for segment in [0x9000_u16, 0xA000, 0xB000, 0xF000] {
+            for offset in (0..=0xFFFF_u16).step_by(97) {
+                assert_eq!(
+                    pieces.read_u8(segment, offset),
+                    bytes.read_u8(segment, offset),
+                    "mode {mode:#x}, {segment:04X}:{offset:04X}"
+                );
+            }
+        }
+    }
+}
+
+/// INT 10h 1017h with more entries than the DAC has writes what the port
+/// reads, entry after entry, would (the DAC's index wraps at 256), across
+/// the offset's wrap, and leaves the read index where they would.
+#[test]
+fn a_dac_block_longer_than_the_dac_is_the_port_reads() {
+    for count in [0x0300_u16, 0xFFFF, 0x0201] {
+        let (mut fast, mut slow) = (
+            Machine::new(CardConfig::default()),
+            Machine::new(CardConfig::default()),
+        );
+        for pc in [&mut fast, &mut slow] {
+            for i in 0..=255u8 {
+                let mut r = Regs {
+                    ax: 0x1010,
+                    bx: u16::from(i),
+                    cx: u16::from(i / 4) << 8 | u16::from(63 - i / 4),
+                    dx: u16::from(i % 64) << 8,
+                    ..Regs::default()
+                };
+                pc.int10(&mut r);
+            }
+        }
+        let mut r = Regs {
+            ax: 0x1017,
+            bx: 7,
+            cx: count,
+            dx: 0xF000,
+            es: 0x5000,
+            ..Regs::default()
+        };
+        fast.int10(&mut r);
+        slow.out_u8(0x3C7, 7);
+        for i in 0..usize::from(count) * 3 {
+            let v = slow.in_u8(0x3C9);
+            slow.write_u8(0x5000, 0xF000u16.wrapping_add(i as u16), v);
+        }
+        for offset in 0..=0xFFFF_u16 {
+            assert_eq!(
+                fast.read_u8(0x5000, offset),
+                slow.read_u8(0x5000, offset),
+                "{count}"
+            );
+        }
+        assert_eq!(
+            fast.in_u8(0x3C9),
+            slow.in_u8(0x3C9),
+            "{count}: the next read"
+        );
+    }
+}

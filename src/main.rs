@@ -34,11 +34,13 @@ enum Command {
     /// as it is at that moment; then beep, a key, the palette, a key, and
     /// back to text mode.
     ///
-    /// Keys: Esc quits, Space pauses and resumes, S saves the screen as
-    /// PNG. Without a display, use `vesaray render`.
+    /// Any key goes on at a key wait, Space included; the keys are listed
+    /// below. Without a display, use `vesaray render`.
+    #[command(after_help = vesaray::live::play::key_table_text())]
     Play(cli::play::PlayArgs),
     /// Play back a recording made with `vesaray play --record FILE`, in the
     /// window or (with --screen-png) headless.
+    #[command(after_help = vesaray::live::play::key_table_text())]
     Replay(cli::replay::ReplayArgs),
     /// The emulated VESA BIOS's mode table, as 4F00h and 4F01h report it.
     Modes(cli::modes::ModesArgs),

@@ -337,3 +337,24 @@ fn completions_and_man_page() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("nosuch"), "{}", stderr(&o));
 }
+
+/// `play --help` ends with the key table, and the README has the same
+/// table, row for row.
+#[test]
+fn play_help_and_the_readme_have_one_key_table() {
+    let help = std::process::Command::new(env!("CARGO_BIN_EXE_vesaray"))
+        .args(["play", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8(help.stdout).unwrap();
+    assert!(
+        help.contains(&vesaray::live::play::key_table_text()),
+        "{help}"
+    );
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    for (keys, what) in vesaray::live::play::KEY_TABLE {
+        let row = format!("| {keys} | {what} |");
+        assert!(readme.contains(&row), "README lacks the row {row}");
+    }
+}

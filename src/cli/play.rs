@@ -1,6 +1,8 @@
 //! `vesaray play`, and the default command with a display.
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::Duration;
 
 use clap::Args;
@@ -19,7 +21,7 @@ use vesaray::ray::raytrace::{ray_trace, Ending, RayTraceError};
 use vesaray::ray::trace::World;
 use vesaray::ray::RaySvga;
 use vesaray::run::notice::note;
-use vesaray::run::output::PendingFile;
+use vesaray::run::output::{interrupt_into, PendingFile};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
@@ -31,9 +33,15 @@ pub struct ShowArgs {
     /// window, 20x in a --gif.
     #[arg(long, value_parser = parse_speed)]
     pub speed: Option<Speed>,
-    /// Replace each key wait at the end by a pause of this many seconds.
+    /// Replace each of the three key waits (the picture done, the
+    /// palette, the DOS prompt in text mode) by a pause of this many
+    /// seconds.
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub hold: Option<f64>,
+    /// Where F5 saves screenshots (vesaray-screen-N.png). Default: the
+    /// current directory.
+    #[arg(long, value_name = "DIR")]
+    pub capture_dir: Option<PathBuf>,
     /// Window size: N (1 to 16) times the mode, or fit (the largest whole
     /// factor the display holds). Default: the largest that fits, at most
     /// 2 (640x480 and below doubled when that fits); below 1 (every k-th
@@ -82,7 +90,7 @@ impl ShowArgs {
             rough_work: TotalWork::default(),
             speed: self.speed(),
             hold: self.hold.map(Duration::from_secs_f64),
-            save_dir: save_dir(),
+            save_dir: self.capture_dir(),
             label,
             total_rows,
             verbose: true,
@@ -90,11 +98,18 @@ impl ShowArgs {
     }
 }
 
-/// Where S saves the screen: the current directory, by its absolute
-/// name (so the saved file is named `/dir/vesaray-screen-1.png`, not
-/// `/dir/./vesaray-screen-1.png`).
-fn save_dir() -> PathBuf {
-    std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."))
+impl ShowArgs {
+    /// Where F5 saves the screen: `--capture-dir`, by default the current
+    /// directory, by its absolute name (so the saved file is named
+    /// `/dir/vesaray-screen-1.png`, not `/dir/./vesaray-screen-1.png`).
+    fn capture_dir(&self) -> PathBuf {
+        let here = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+        match &self.capture_dir {
+            Some(d) if d.is_absolute() => d.clone(),
+            Some(d) => here.join(d),
+            None => here,
+        }
+    }
 }
 
 /// The display, or why there is none: that `DISPLAY` is not set, or that
@@ -209,10 +224,13 @@ pub fn play<D: Display>(
 ) -> Result<(), Failure> {
     let record = file.as_ref().map(|f| f.path().to_path_buf());
     let paced = options.speed.factor().is_some();
-    let live = Live::new(RaySvga::new(card), display, options);
-    let slot = live.work_slot();
-    let quit = live.quit_flag();
-    let mut screen = Recorder::new(live, file, card).with_work(slot.clone());
+    let interrupt = Arc::new(AtomicBool::new(false));
+    interrupt_into(interrupt.clone());
+    let live = Live::new(RaySvga::new(card), display, options).with_interrupt(interrupt);
+    let (slot, quit, speeds) = (live.work_slot(), live.quit_flag(), live.speed_changes());
+    let mut screen = Recorder::new(live, file, card)
+        .with_work(slot.clone())
+        .with_keys(speeds, quit.clone());
     let traced = if paced || record.is_some() {
         // Each row's 486 cost is measured, for the pacing and for the
         // recording's cost records.
@@ -244,13 +262,18 @@ pub fn play<D: Display>(
         message: e.to_string(),
     })?;
     if quit.get() {
-        // Dropping the recorder drops its unfinished file.
-        drop(screen);
-        note(if record.is_some() {
-            "stopped; the recording was not written"
-        } else {
-            "stopped"
-        });
+        // The recording so far is kept, marked cut short.
+        let rows = screen.inner.rows();
+        if screen.cut_short().map_err(Failure::io)? {
+            if let Some(path) = record {
+                note(&format!(
+                    "stopped; recorded the run so far (cut short after {rows} rows) to {}",
+                    path.display()
+                ));
+                return Ok(());
+            }
+        }
+        note("stopped");
         return Ok(());
     }
     let mut live = screen.finish(summary.colors_used).map_err(Failure::io)?;
@@ -273,6 +296,7 @@ pub fn run_default() -> Result<(), Failure> {
                 speed: Some(Speed::Dx33),
                 hold: None,
                 scale: None,
+                capture_dir: None,
             };
             let (rough, exact) = total_work_in_background(&scene);
             let options = PlayOptions {
@@ -300,6 +324,7 @@ mod tests {
             speed: Some(Speed::Instant),
             hold: None,
             scale: None,
+            capture_dir: None,
         };
         let options = show.options("Figure 1".into(), 480, TotalWork::default());
         // As `Live` names it: joined to the save directory, then made

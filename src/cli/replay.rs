@@ -11,7 +11,7 @@ use super::stdout::print_line;
 use vesaray::live::animation::{DEFAULT_FPS, MAX_FPS};
 use vesaray::live::moment::Moment;
 use vesaray::live::play::{Live, TotalWork};
-use vesaray::live::record::{replay, RecordReader};
+use vesaray::live::record::{replay, Aside, RecordReader};
 use vesaray::ray::RaySvga;
 use vesaray::run::notice::note;
 use vesaray::run::output::{commit_all, Plan};
@@ -123,12 +123,23 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     let colors = replay(
         &mut reader,
         &mut live,
-        |l, w| l.work_slot().set(Some(*w)),
+        |l, aside| match aside {
+            Aside::Cost(w) => l.work_slot().set(Some(*w)),
+            Aside::Speed(speed) => l.set_speed(speed),
+        },
         |l| l.quit(),
     )
     .map_err(Failure::from)?;
     if live.quit() {
         note("stopped");
+        return Ok(());
+    }
+    if reader.cut_short() {
+        note(&format!(
+            "the recording was cut short (Esc or SIGINT) after {} rows; its end is not known",
+            live.rows()
+        ));
+        live.cut_short_wait();
         return Ok(());
     }
     if let Some(n) = colors {

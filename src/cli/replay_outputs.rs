@@ -11,7 +11,7 @@ use vesaray::live::animation::{Animation, AnimationError, DEFAULT_SPEED};
 use vesaray::live::call_listing::list_calls;
 use vesaray::live::moment::{Moment, MomentWatch};
 use vesaray::live::pace::Speed;
-use vesaray::live::record::{Event, RecordReader, Replayer};
+use vesaray::live::record::{Aside, Event, RecordReader, Replayer};
 use vesaray::ray::RaySvga;
 use vesaray::run::output::PendingFile;
 use vesaray::run::render::encode_screen_png;
@@ -61,7 +61,11 @@ pub fn headless(
         }
         if let (Some(a), false) = (animation.as_mut(), played) {
             played = player
-                .play(event, &reader, a, &mut |a, w| a.cost(w))?
+                .play(event, &reader, a, &mut |a, aside| {
+                    if let Aside::Cost(w) = aside {
+                        a.cost(w)
+                    }
+                })?
                 .is_some();
         }
     }

@@ -19,7 +19,7 @@ use crate::ray::Call;
 pub fn call_of(event: &Event) -> Option<&Call> {
     match event {
         Event::Call(call) => Some(call),
-        Event::Cost(_) | Event::End(_) => None,
+        Event::Cost(_) | Event::Speed(_) | Event::Cut | Event::End(_) => None,
     }
 }
 

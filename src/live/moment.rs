@@ -111,7 +111,7 @@ pub fn play_event<S: RayScreen>(
 ) -> Result<(), crate::ray::SetModeError> {
     match event {
         Event::Call(call) => call.apply(screen),
-        Event::Cost(_) | Event::End(_) => Ok(()),
+        Event::Cost(_) | Event::Speed(_) | Event::Cut | Event::End(_) => Ok(()),
     }
 }
 

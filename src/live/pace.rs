@@ -76,6 +76,52 @@ impl Speed {
     }
 }
 
+/// The steps the speed keys go through, slowest first.
+pub const SPEED_STEPS: [Speed; 6] = [
+    Speed::Sx25,
+    Speed::Dx33,
+    Speed::Times(2.0),
+    Speed::Times(4.0),
+    Speed::Times(10.0),
+    Speed::Instant,
+];
+
+impl Speed {
+    /// How fast it is against the 486DX-33 (the order of [`SPEED_STEPS`]:
+    /// the 486SX-25, much slower than the DX, first, `instant` last).
+    fn rank(&self) -> f64 {
+        match self {
+            Speed::Instant => f64::INFINITY,
+            Speed::Sx25 => 0.0,
+            Speed::Dx33 => 1.0,
+            Speed::Times(n) => *n,
+        }
+    }
+
+    /// The next step of [`SPEED_STEPS`] slower than this (the slowest
+    /// stays).
+    pub fn slower(&self) -> Speed {
+        let rank = self.rank();
+        SPEED_STEPS
+            .iter()
+            .rev()
+            .find(|s| s.rank() < rank)
+            .copied()
+            .unwrap_or(SPEED_STEPS[0])
+    }
+
+    /// The next step of [`SPEED_STEPS`] faster than this (`instant`
+    /// stays).
+    pub fn faster(&self) -> Speed {
+        let rank = self.rank();
+        SPEED_STEPS
+            .iter()
+            .find(|s| s.rank() > rank)
+            .copied()
+            .unwrap_or(Speed::Instant)
+    }
+}
+
 /// Keeps the emulated clock: the 486 time of the work done so far, and
 /// when (in paced time since the start) each step is due.
 #[derive(Debug, Clone)]
@@ -83,6 +129,9 @@ pub struct Pacer {
     speed: Speed,
     work: Work,
     estimate_s: f64,
+    /// The paced time and the estimate when the speed last changed: the
+    /// work after it is due from then on, at the new speed.
+    since: (Duration, f64),
 }
 
 impl Pacer {
@@ -92,7 +141,17 @@ impl Pacer {
             speed,
             work: Work::default(),
             estimate_s: 0.0,
+            since: (Duration::ZERO, 0.0),
         }
+    }
+
+    /// Goes on at `speed` from `now` (paced time since the start): the
+    /// estimate so far is taken again in its machine's time, and what
+    /// comes next is due from `now` on.
+    pub fn set_speed(&mut self, speed: Speed, now: Duration) {
+        self.speed = speed;
+        self.estimate_s = speed.model().seconds(&self.work);
+        self.since = (now, self.estimate_s);
     }
 
     /// The speed.
@@ -119,9 +178,12 @@ impl Pacer {
     /// When the work so far is due, in paced time since the start
     /// (`None` when not paced).
     pub fn due(&self) -> Option<Duration> {
-        self.speed
-            .factor()
-            .map(|f| Duration::from_secs_f64((self.estimate_s / f).min(1e9)))
+        let (at, base) = self.since;
+        self.speed.factor().map(|f| {
+            at.saturating_add(Duration::from_secs_f64(
+                ((self.estimate_s - base) / f).clamp(0.0, 1e9),
+            ))
+        })
     }
 }
 
@@ -140,5 +202,43 @@ mod tests {
         let due = p.due().unwrap().as_secs_f64();
         assert!((due - p.estimate_s() / 2.0).abs() < 1e-9);
         assert!(Pacer::new(Speed::Instant).due().is_none());
+    }
+
+    #[test]
+    fn the_speed_keys_step_through_the_models_and_instant() {
+        let mut s = Speed::Sx25;
+        let mut up = vec![s];
+        while s != Speed::Instant {
+            s = s.faster();
+            up.push(s);
+        }
+        assert_eq!(up, SPEED_STEPS);
+        assert_eq!(Speed::Instant.faster(), Speed::Instant);
+        assert_eq!(Speed::Instant.slower(), Speed::Times(10.0));
+        assert_eq!(Speed::Dx33.slower(), Speed::Sx25);
+        assert_eq!(Speed::Sx25.slower(), Speed::Sx25);
+        // A speed between the steps goes to the next one either way.
+        assert_eq!(Speed::Times(3.0).faster(), Speed::Times(4.0));
+        assert_eq!(Speed::Times(3.0).slower(), Speed::Times(2.0));
+    }
+
+    #[test]
+    fn a_new_speed_paces_what_comes_next_from_now() {
+        let w = Work {
+            div: 33_000_000 / 73,
+            ..Work::default()
+        };
+        let mut p = Pacer::new(Speed::Dx33);
+        p.add(&w);
+        let one = p.due().unwrap();
+        p.set_speed(Speed::Times(2.0), one);
+        assert_eq!(p.due(), Some(one));
+        p.add(&w);
+        let two = p.due().unwrap().as_secs_f64();
+        assert!((two - one.as_secs_f64() * 1.5).abs() < 1e-6, "{two}");
+        // The SX-25 takes the work so far in its own time.
+        p.set_speed(Speed::Sx25, Duration::from_secs(9));
+        let sx = CostModel::I486SX_25.seconds(p.work());
+        assert!((p.estimate_s() - sx).abs() < 1e-9);
     }
 }

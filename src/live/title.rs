@@ -22,6 +22,8 @@ pub enum Phase {
     Palette,
     /// `VESA_Close` has set text mode 03h: the DOS screen.
     TextMode,
+    /// The end of a recording cut short (Esc or SIGINT while recording).
+    CutShort,
 }
 
 impl Phase {
@@ -33,6 +35,7 @@ impl Phase {
             Phase::Done => Some("done"),
             Phase::Palette => Some("palette"),
             Phase::TextMode => Some("text mode"),
+            Phase::CutShort => Some("recording cut short"),
         }
     }
 }
@@ -83,7 +86,7 @@ pub struct Title<'a> {
     pub phase: Phase,
     /// What the run waits for.
     pub wait: Wait,
-    /// Paused with Space.
+    /// Paused with P.
     pub paused: bool,
 }
 
@@ -150,7 +153,7 @@ impl fmt::Display for Title<'_> {
             Wait::Hold | Wait::Running => {}
         }
         if self.paused {
-            write!(f, " | PAUSED (Space)")?;
+            write!(f, " | PAUSED (P)")?;
         }
         Ok(())
     }
@@ -280,10 +283,7 @@ mod tests {
             s.starts_with("vesaray Figure 1 | text mode 80x25 scale 2 |"),
             "{s}"
         );
-        assert!(
-            s.ends_with("| text mode | press a key | PAUSED (Space)"),
-            "{s}"
-        );
+        assert!(s.ends_with("| text mode | press a key | PAUSED (P)"), "{s}");
     }
 
     #[test]

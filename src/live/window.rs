@@ -6,7 +6,7 @@
 
 use minifb::{Key, KeyRepeat, ScaleMode, WindowOptions};
 
-use crate::live::play::{Display, Input};
+use crate::live::play::{Display, Input, Seek};
 use crate::live::scale::{resample_into, Factor, Scale};
 use crate::vesa::screen::Frame;
 
@@ -114,6 +114,34 @@ impl Window {
     }
 }
 
+/// What `key` does ([`crate::live::play::KEY_TABLE`]); `None` for the
+/// modifiers alone (Ctrl-F11 is F11; Shift is not "a key").
+fn input_of(key: Key) -> Option<Input> {
+    Some(match key {
+        Key::Escape => Input::Quit,
+        Key::P | Key::Pause => Input::Pause,
+        Key::F5 => Input::Save,
+        Key::F11 | Key::Minus | Key::NumPadMinus => Input::Slower,
+        Key::F12 | Key::Equal | Key::NumPadPlus => Input::Faster,
+        Key::Right => Input::Seek(Seek::NextRows),
+        Key::Left => Input::Seek(Seek::PreviousRows),
+        Key::PageDown => Input::Seek(Seek::NextActivation),
+        Key::End => Input::Seek(Seek::End),
+        Key::T => Input::Seek(Seek::Text),
+        Key::LeftShift
+        | Key::RightShift
+        | Key::LeftCtrl
+        | Key::RightCtrl
+        | Key::LeftAlt
+        | Key::RightAlt
+        | Key::LeftSuper
+        | Key::RightSuper
+        | Key::CapsLock
+        | Key::NumLock => return None,
+        _ => Input::Key,
+    })
+}
+
 impl Display for Window {
     fn show(&mut self, frame: &Frame, title: &str) -> Vec<Input> {
         if title != self.title {
@@ -134,12 +162,7 @@ impl Display for Window {
         self.window
             .get_keys_pressed(KeyRepeat::No)
             .into_iter()
-            .map(|key| match key {
-                Key::Escape => Input::Quit,
-                Key::Space => Input::Pause,
-                Key::S => Input::Save,
-                _ => Input::Key,
-            })
+            .filter_map(input_of)
             .collect()
     }
 

@@ -13,6 +13,7 @@ use std::rc::Rc;
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
 use crate::live::cost::{picture_work, sampled_picture_work, Work, WorkSlot};
@@ -30,18 +31,12 @@ use crate::run::render::write_png;
 use crate::scene::Scene;
 use crate::vesa::screen::{self, Frame};
 
-/// What the user did, as a [`Display`] reports it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Input {
-    /// Esc, or the window was closed: stop now.
-    Quit,
-    /// Space: pause or resume.
-    Pause,
-    /// S: save the current screen as PNG.
-    Save,
-    /// Any other key (ends a key wait).
-    Key,
-}
+mod keys;
+pub use keys::*;
+
+/// Where a speed change waits for the recording (taken by the recorder
+/// before the next call it writes).
+pub type SpeedSlot = Rc<Cell<Option<Speed>>>;
 
 /// Where frames are shown.
 pub trait Display {
@@ -63,7 +58,7 @@ pub struct PlayOptions {
     pub speed: Speed,
     /// Each key wait becomes a pause of this long.
     pub hold: Option<Duration>,
-    /// Where S saves screens.
+    /// Where F5 saves screens (`--capture-dir`).
     pub save_dir: PathBuf,
     /// What is shown (scene name) in the title.
     pub label: String,
@@ -130,6 +125,9 @@ pub struct Live<D> {
     phase: Phase,
     wait: Wait,
     saved: Vec<PathBuf>,
+    speed_changes: SpeedSlot,
+    interrupt: Option<Arc<AtomicBool>>,
+    seeks: Option<Vec<Seek>>,
 }
 
 impl<D: Display> Live<D> {
@@ -148,7 +146,54 @@ impl<D: Display> Live<D> {
             phase: Phase::Tracing,
             wait: Wait::Running,
             saved: Vec::new(),
+            speed_changes: SpeedSlot::default(),
+            interrupt: None,
+            seeks: None,
         }
+    }
+
+    /// Quits, as Esc does, once `flag` is set (by SIGINT).
+    pub fn with_interrupt(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.interrupt = Some(flag);
+        self
+    }
+
+    /// Where each speed change made with the keys is put, for the
+    /// recording.
+    pub fn speed_changes(&self) -> SpeedSlot {
+        self.speed_changes.clone()
+    }
+
+    /// Goes on at `speed` (a speed key, or a replay following its
+    /// recording): the title says it at once, and what comes next is
+    /// paced by it.
+    pub fn set_speed(&mut self, speed: Speed) {
+        self.pacer.set_speed(speed, self.clock.elapsed());
+        self.options.speed = speed;
+    }
+
+    /// Takes the seek keys (a replay, which carries them out); in a
+    /// traced run, which cannot seek, they are keys like any other.
+    pub fn with_seeking(mut self) -> Self {
+        self.seeks = Some(Vec::new());
+        self
+    }
+
+    /// The seeks asked for with the keys since the last call.
+    pub fn take_seeks(&mut self) -> Vec<Seek> {
+        self.seeks.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
+    /// A speed key: one step slower or faster, recorded.
+    fn step_speed(&mut self, faster: bool) {
+        let speed = if faster {
+            self.options.speed.faster()
+        } else {
+            self.options.speed.slower()
+        };
+        self.set_speed(speed);
+        self.speed_changes.set(Some(speed));
+        self.say(&format!("speed {speed}"));
     }
 
     /// Where the row source puts the work of each row (taken when the row
@@ -186,6 +231,11 @@ impl<D: Display> Live<D> {
     /// What the screen shows now.
     pub fn frame(&self) -> Frame {
         screen::frame(&self.svga.machine().card)
+    }
+
+    /// The rows written while tracing so far.
+    pub fn rows(&self) -> u32 {
+        self.rows
     }
 
     /// The phase of the run.
@@ -239,7 +289,7 @@ impl<D: Display> Live<D> {
     /// pressed.
     fn show(&mut self, frame: &Frame) -> bool {
         let title = self.title(false);
-        let inputs = self.display.show(frame, &title);
+        let inputs = self.inputs(frame, &title);
         self.last_frame = Some(Instant::now());
         let mut key = false;
         for input in inputs {
@@ -250,7 +300,14 @@ impl<D: Display> Live<D> {
                 }
                 Input::Pause => self.pause(),
                 Input::Save => self.save(frame),
-                Input::Key => key = true,
+                Input::Slower => self.step_speed(false),
+                Input::Faster => self.step_speed(true),
+                Input::Seek(seek) if self.seeks.is_some() => {
+                    self.seeks.get_or_insert_with(Vec::new).push(seek);
+                    // A seek ends a key wait of the replay too.
+                    key = true;
+                }
+                Input::Seek(_) | Input::Key => key = true,
             }
             if self.quit.get() {
                 return false;
@@ -259,14 +316,29 @@ impl<D: Display> Live<D> {
         key
     }
 
-    /// Paused: shows the screen until Space (or quit).
+    /// `frame` shown under `title`: what the user did (Esc once SIGINT
+    /// came).
+    fn inputs(&mut self, frame: &Frame, title: &str) -> Vec<Input> {
+        let mut inputs = self.display.show(frame, title);
+        if self
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+        {
+            inputs.insert(0, Input::Quit);
+        }
+        inputs
+    }
+
+    /// Paused: shows the screen until P or Pause again (or quit); the
+    /// speed keys and F5 still work.
     fn pause(&mut self) {
         self.clock.pause(Instant::now());
         let frame = self.frame();
-        self.say("paused (Space resumes)");
+        self.say("paused (P resumes)");
         'wait: loop {
             let title = self.title(true);
-            for input in self.display.show(&frame, &title) {
+            for input in self.inputs(&frame, &title) {
                 match input {
                     Input::Quit => {
                         self.quit.set(true);
@@ -274,6 +346,14 @@ impl<D: Display> Live<D> {
                     }
                     Input::Pause => break 'wait,
                     Input::Save => self.save(&frame),
+                    Input::Slower => self.step_speed(false),
+                    Input::Faster => self.step_speed(true),
+                    Input::Seek(seek) => {
+                        if let Some(seeks) = self.seeks.as_mut() {
+                            seeks.push(seek);
+                            break 'wait;
+                        }
+                    }
                     Input::Key => {}
                 }
             }
@@ -328,11 +408,12 @@ impl<D: Display> Live<D> {
     /// Waits until the emulated clock has caught up (refreshing the screen
     /// meanwhile), or just refreshes at 60 fps when not paced.
     fn pace(&mut self) {
-        let Some(due) = self.pacer.due() else {
-            self.tick(false);
-            return;
-        };
         loop {
+            // Again each time: a speed key changes when the work is due.
+            let Some(due) = self.pacer.due() else {
+                self.tick(false);
+                return;
+            };
             if self.quit.get() {
                 return;
             }
@@ -396,11 +477,20 @@ impl<D: Display> Live<D> {
             }
             None => {
                 self.wait = Wait::Key;
-                self.say(&format!("{phase}: press a key to go on (Esc quits)"));
+                self.say(&format!(
+                    "{phase}: press a key to go on (Space too; Esc quits)"
+                ));
                 self.linger(None, true);
             }
         }
         self.wait = Wait::Running;
+    }
+
+    /// The end of a replay of a recording cut short: its last screen,
+    /// titled so, until a key (or the end of `--hold`).
+    pub fn cut_short_wait(&mut self) {
+        self.phase = Phase::CutShort;
+        self.wait_for_key();
     }
 
     /// Back at DOS after `VESA_Close`: `printed` (RAY's `Colors used : N`)

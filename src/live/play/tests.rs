@@ -248,3 +248,75 @@ fn escape_during_the_beep_flash_shows_nothing_more() {
     assert!(titles.last().unwrap().contains("| done"));
     assert_eq!(titles.iter().filter(|t| t.contains("| done")).count(), 1);
 }
+
+/// A display that answers each title asking for a key with `answer`
+/// (and then a key), keeping the titles.
+struct Answer(Vec<String>, Vec<Input>);
+
+impl Display for Answer {
+    fn show(&mut self, _: &Frame, title: &str) -> Vec<Input> {
+        self.0.push(title.to_string());
+        if title.contains("press a key") {
+            return self.1.pop().into_iter().collect();
+        }
+        Vec::new()
+    }
+}
+
+#[test]
+fn any_key_ends_a_key_wait_and_pause_is_its_own_key() {
+    let mut opts = options();
+    opts.hold = None;
+    opts.speed = Speed::Dx33;
+    // Pause, then (after P resumes it) a speed key: neither ends the wait;
+    // then the plain key does (Space is one, as the window reports it).
+    let script = vec![Input::Key, Input::Faster, Input::Pause, Input::Pause];
+    let mut live = on_card(Answer(Vec::new(), script), opts);
+    live.set_mode(0x101, 640, 480).unwrap();
+    live.wait_key();
+    let titles = &live.display().0;
+    let waits = titles.iter().filter(|t| t.contains("press a key")).count();
+    assert!(waits >= 3, "{titles:?}");
+    assert!(
+        titles.iter().any(|t| t.contains("PAUSED (P)")),
+        "{titles:?}"
+    );
+    assert!(titles.last().unwrap().contains("| 2x"), "{titles:?}");
+    assert!(!live.quit());
+}
+
+#[test]
+fn a_speed_key_shows_in_the_title_at_once_and_is_recorded() {
+    let mut opts = options();
+    opts.speed = Speed::Dx33;
+    let film = Film {
+        script: vec![(2, Input::Slower)],
+        ..Film::default()
+    };
+    let mut live = on_card(film, opts);
+    let changes = live.speed_changes();
+    live.set_mode(0x101, 640, 480).unwrap();
+    live.set_mode(0x101, 640, 480).unwrap();
+    let titles: Vec<&str> = live
+        .display()
+        .frames
+        .iter()
+        .map(|(_, t)| t.as_str())
+        .collect();
+    assert!(titles[1].contains("| 486dx33"), "{titles:?}");
+    assert!(
+        titles[2].contains("486SX-25") && titles[2].contains("| 486sx25"),
+        "{titles:?}"
+    );
+    assert_eq!(changes.take(), Some(Speed::Sx25));
+}
+
+#[test]
+fn seek_keys_are_keys_in_a_traced_run() {
+    let mut opts = options();
+    opts.hold = None;
+    let mut live = on_card(Answer(Vec::new(), vec![Input::Seek(Seek::End)]), opts);
+    live.set_mode(0x101, 640, 480).unwrap();
+    live.wait_key();
+    assert!(live.take_seeks().is_empty());
+}

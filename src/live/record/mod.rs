@@ -26,11 +26,16 @@
 //! | `09h` | `VESA_ShowPalette` | none |
 //! | `0Ah` | `VESA_Close` | none |
 //! | `0Bh` | the cost of the next row | count `u8` (14), then count `u64`s: the fields of [`Work`] in declaration order |
+//! | `0Ch` | a speed change made with the keys (from the next record on) | kind `u8` (0 instant, 1 486DX-33, 2 486SX-25, 3 N times the DX), N as `f64` |
+//! | `0Dh` | the run was cut short (Esc or SIGINT): the last record | none |
 //! | `FFh` | end of the run | `Colors used` as `u32` |
 //!
-//! A file ends after the `FFh` record; anything after it is an error, and
-//! so is a file that stops inside a record or has no end record. Readers
-//! of version 1 refuse other versions.
+//! A file ends after the `FFh` or the `0Dh` record; anything after it is
+//! an error, and so is a file that stops inside a record or has no end
+//! record. A cut recording holds every record up to the last complete
+//! row, and may stop anywhere a run can (even before the mode set).
+//! Readers of version 1 refuse other versions; those before `0Ch` and
+//! `0Dh` were added refuse these records by their tag.
 //!
 //! # Reading
 //!
@@ -68,6 +73,8 @@ use std::io::{self, BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
 use crate::live::cost::{CostModel, Work, WorkSlot};
+use crate::live::pace::Speed;
+use crate::live::play::SpeedSlot;
 use crate::ray::{Call, CallSink, RayScreen, RaySvga, SetModeError, Tapped};
 use crate::run::output::{OutputError, PendingFile};
 use crate::vesa::{CardConfig, VesaMode};
@@ -154,14 +161,39 @@ const COUNTERS: [&str; Work::FIELDS] = [
 
 /// One record of a recording: a call of RAY's, or what the calls
 /// alone do not say.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Event {
     /// A call to RAYSVGA (records 01h-0Ah).
     Call(Call),
     /// The measured work of the next row (for pacing a replay).
     Cost(Work),
+    /// The speed the run was shown at from here on (a speed key).
+    Speed(Speed),
+    /// The run was cut short (Esc or SIGINT): the last record.
+    Cut,
     /// The end of the run, with `Colors used`.
     End(u32),
+}
+
+/// The kind byte and factor of a speed record.
+fn speed_code(speed: Speed) -> (u8, f64) {
+    match speed {
+        Speed::Instant => (0, 0.0),
+        Speed::Dx33 => (1, 1.0),
+        Speed::Sx25 => (2, 1.0),
+        Speed::Times(n) => (3, n),
+    }
+}
+
+/// The speed of a speed record's kind and factor, if valid.
+fn speed_of(kind: u8, factor: f64) -> Option<Speed> {
+    match kind {
+        0 => Some(Speed::Instant),
+        1 => Some(Speed::Dx33),
+        2 => Some(Speed::Sx25),
+        3 => format!("{factor}x").parse().ok(),
+        _ => None,
+    }
 }
 
 /// The name of the record with tag `tag` in messages.
@@ -178,6 +210,8 @@ fn record_name(tag: u8) -> &'static str {
         0x09 => "palette display (09h)",
         0x0A => "close (0Ah)",
         0x0B => "cost (0Bh)",
+        0x0C => "speed (0Ch)",
+        0x0D => "cut short (0Dh)",
         0xFF => "end (FFh)",
         _ => "unknown",
     }
@@ -245,7 +279,7 @@ impl RecordError {
 
 /// A recording read whole into memory (small recordings and tests; a
 /// replay streams with [`RecordReader`] instead).
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
     /// The card the run used.
     pub card: CardConfig,
@@ -315,8 +349,10 @@ pub struct Summary {
     pub traced_rows: u32,
     /// The sum of the cost records.
     pub work: Work,
-    /// `Colors used` of the end record.
+    /// `Colors used` of the end record (0 when cut short).
     pub colors_used: u32,
+    /// The run was cut short (Esc or SIGINT).
+    pub cut_short: bool,
 }
 
 #[cfg(test)]

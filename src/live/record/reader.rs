@@ -14,6 +14,7 @@ pub struct RecordReader<R> {
     record_at: u64,
     rules: Rules,
     done: bool,
+    cut: bool,
 }
 
 impl RecordReader<BufReader<File>> {
@@ -39,6 +40,7 @@ impl<R: BufRead> RecordReader<R> {
             record_at: 0,
             rules: Rules::new(CardConfig::default()),
             done: false,
+            cut: false,
         };
         let mut magic = [0u8; 8];
         if r.fill(&mut magic)? < magic.len() || magic != MAGIC {
@@ -64,6 +66,11 @@ impl<R: BufRead> RecordReader<R> {
     /// The card the run used.
     pub fn card(&self) -> CardConfig {
         self.card
+    }
+
+    /// Whether the recording read so far ended cut short (Esc or SIGINT).
+    pub fn cut_short(&self) -> bool {
+        self.cut
     }
 
     /// The file, as errors name it.
@@ -149,13 +156,18 @@ impl<R: BufRead> RecordReader<R> {
             return Err(self.malformed(start, "the recording has no end record (FFh)".into()));
         }
         let tag = tag[0];
-        let name = record_name(tag);
-        if name == "unknown" {
+        if record_name(tag) == "unknown" {
             return Err(self.malformed(start, format!("unknown record tag {tag:02X}h")));
         }
         self.rules
             .next(tag)
             .map_err(|what| self.malformed(start, what))?;
+        self.decode(tag, start).map(Some)
+    }
+
+    /// The payload of the record with `tag` that starts at `start`.
+    fn decode(&mut self, tag: u8, start: u64) -> Result<Event, RecordError> {
+        let name = record_name(tag);
         let broken = |r: &Self, b: Broken| match b {
             Broken::What(what) => r.malformed(start, what),
             Broken::SetMode(source) => RecordError::SetMode {
@@ -224,6 +236,22 @@ impl<R: BufRead> RecordReader<R> {
                     .map_err(|what| self.malformed(start, what))?;
                 Event::Cost(w)
             }
+            0x0C => {
+                let p: [u8; 9] = self.exact(start, name)?;
+                let factor = f64::from_le_bytes([p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8]]);
+                let speed = speed_of(p[0], factor).ok_or_else(|| {
+                    self.malformed(
+                        start,
+                        format!("a speed record of kind {} and factor {factor}", p[0]),
+                    )
+                })?;
+                Event::Speed(speed)
+            }
+            0x0D => {
+                self.last()?;
+                self.cut = true;
+                Event::Cut
+            }
             _ => {
                 let n = u32::from_le_bytes(self.exact(start, name)?);
                 if !(1..=255).contains(&n) {
@@ -232,16 +260,22 @@ impl<R: BufRead> RecordReader<R> {
                         format!("`Colors used` is {n}; RAY's palette has 1 to 255"),
                     ));
                 }
-                let end = self.at;
-                let mut more = [0u8; 1];
-                if self.fill(&mut more)? != 0 {
-                    return Err(self.malformed(end, "data after the end record".into()));
-                }
-                self.done = true;
+                self.last()?;
                 Event::End(n)
             }
         };
-        Ok(Some(e))
+        Ok(e)
+    }
+
+    /// After the last record (end or cut short): nothing may follow.
+    fn last(&mut self) -> Result<(), RecordError> {
+        let end = self.at;
+        let mut more = [0u8; 1];
+        if self.fill(&mut more)? != 0 {
+            return Err(self.malformed(end, "data after the end record".into()));
+        }
+        self.done = true;
+        Ok(())
     }
 
     /// Reads the whole recording into memory.
@@ -263,6 +297,7 @@ impl<R: BufRead> RecordReader<R> {
         let mut traced_rows = 0u32;
         let mut work = Work::default();
         let mut colors_used = 0;
+        let mut cut_short = false;
         while let Some(e) = self.next_event()? {
             match e {
                 Event::Call(Call::WaitKey)
@@ -271,6 +306,7 @@ impl<R: BufRead> RecordReader<R> {
                 Event::Call(Call::Row { .. }) if tracing => traced_rows += 1,
                 Event::Cost(w) => work = work.plus(&w),
                 Event::End(n) => colors_used = n,
+                Event::Cut => cut_short = true,
                 _ => {}
             }
         }
@@ -283,6 +319,7 @@ impl<R: BufRead> RecordReader<R> {
             traced_rows,
             work,
             colors_used,
+            cut_short,
         })
     }
 }

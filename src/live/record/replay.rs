@@ -2,9 +2,21 @@
 
 use super::*;
 
+/// What a recording says beside RAY's calls, handed to the replay's
+/// `on_aside` as it comes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Aside<'a> {
+    /// The cost of the next row.
+    Cost(&'a Work),
+    /// The speed the run was shown at from here on.
+    Speed(Speed),
+}
+
 /// Plays a recording on `screen` as it is read, record by record: the
 /// same calls RAY made, so the card ends in the same state. Each cost
-/// record is handed to `on_cost` before the row it belongs to; `stop` is
+/// record is handed to `on_cost` before the row it belongs to, and each
+/// speed change when it comes; a recording cut short ends with `None`
+/// ([`RecordReader::cut_short`] says so); `stop` is
 /// asked before each record (true: stop there). A run of palette
 /// activations with nothing between them is made once: the later ones
 /// load the DAC with the palette it already holds. Returns `Colors used`
@@ -13,7 +25,7 @@ use super::*;
 pub fn replay<R: BufRead, S: RayScreen>(
     reader: &mut RecordReader<R>,
     screen: &mut S,
-    mut on_cost: impl FnMut(&mut S, &Work),
+    mut on_cost: impl FnMut(&mut S, Aside),
     mut stop: impl FnMut(&S) -> bool,
 ) -> Result<Option<u32>, RecordError> {
     let mut player = Replayer::default();
@@ -44,9 +56,12 @@ impl Replayer {
         e: Event,
         reader: &RecordReader<R>,
         screen: &mut S,
-        on_cost: &mut impl FnMut(&mut S, &Work),
+        on_cost: &mut impl FnMut(&mut S, Aside),
     ) -> Result<Option<u32>, RecordError> {
-        let again = std::mem::replace(&mut self.activated, e == Event::Call(Call::Activate));
+        let again = std::mem::replace(
+            &mut self.activated,
+            matches!(e, Event::Call(Call::Activate)),
+        );
         match e {
             Event::Call(Call::Activate) if again => {}
             Event::Call(call) => call.apply(screen).map_err(|source| RecordError::SetMode {
@@ -54,7 +69,9 @@ impl Replayer {
                 offset: reader.record_offset(),
                 source,
             })?,
-            Event::Cost(w) => on_cost(screen, &w),
+            Event::Cost(w) => on_cost(screen, Aside::Cost(&w)),
+            Event::Speed(speed) => on_cost(screen, Aside::Speed(speed)),
+            Event::Cut => {}
             Event::End(n) => return Ok(Some(n)),
         }
         Ok(None)

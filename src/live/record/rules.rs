@@ -62,6 +62,10 @@ impl Rules {
                 ));
             }
         }
+        if tag == 0x0D {
+            // A run may be cut short anywhere.
+            return Ok(());
+        }
         if let Some(m) = self.mode {
             if tag == 0x01 {
                 return Err(format!(

@@ -1,5 +1,7 @@
 use super::*;
+use std::cell::Cell;
 use std::io::Read;
+use std::rc::Rc;
 
 fn mode101() -> Event {
     Event::Call(Call::SetMode {
@@ -433,4 +435,84 @@ fn a_run_of_activations_is_made_once_with_the_same_result() {
     assert_eq!(streamed.machine().memory, each.machine().memory);
     assert_eq!(streamed.machine().card.vram, each.machine().card.vram);
     assert_eq!(streamed.memory_palette, each.memory_palette);
+}
+
+/// The sample up to its first row, then a speed change, a second row and
+/// the cut-short record.
+fn cut_sample() -> Vec<Event> {
+    let mut events = sample().events[..6].to_vec();
+    events.extend([Event::Speed(Speed::Sx25), row(1), Event::Cut]);
+    events
+}
+
+#[test]
+fn a_cut_recording_replays_to_its_last_row_and_says_so() {
+    let events = cut_sample();
+    let bytes = bytes_of(events.clone());
+    let r = Recording::parse(&bytes, Path::new("cut")).unwrap();
+    assert_eq!(r.events, events);
+    assert_eq!(r.colors_used(), None);
+    let mut reader = RecordReader::new(&bytes[..], Path::new("cut")).unwrap();
+    let mut svga = RaySvga::new(reader.card());
+    let mut speeds = Vec::new();
+    let colors = replay(
+        &mut reader,
+        &mut svga,
+        |_, aside| {
+            if let Aside::Speed(s) = aside {
+                speeds.push(s);
+            }
+        },
+        |_| false,
+    )
+    .unwrap();
+    assert_eq!(colors, None);
+    assert!(reader.cut_short());
+    assert_eq!(speeds, [Speed::Sx25]);
+    // The second row is on the card.
+    assert_eq!(svga.machine().card.vram[640 + 5], 6);
+    let s = RecordReader::new(&bytes[..], Path::new("cut"))
+        .unwrap()
+        .summarize()
+        .unwrap();
+    assert!(s.cut_short);
+    assert_eq!((s.traced_rows, s.colors_used), (2, 0));
+    // Nothing may follow the cut-short record, and a bad speed is refused.
+    let mut more = bytes.clone();
+    more.push(0x07);
+    assert!(error_of(&more).contains("data after the end record"));
+    let mut bad = bytes_of(sample().events[..6].to_vec());
+    bad.extend_from_slice(&[0x0C, 9, 0, 0, 0, 0, 0, 0, 0, 0]);
+    assert!(
+        error_of(&bad).contains("speed record of kind 9"),
+        "{}",
+        error_of(&bad)
+    );
+}
+
+#[test]
+fn a_recorder_stopped_by_quit_keeps_the_run_so_far() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.rec");
+    let file = PendingFile::create(&path).unwrap();
+    let (speeds, quit) = (SpeedSlot::default(), Rc::new(Cell::new(false)));
+    let mut rec = Recorder::new(
+        RaySvga::new(CardConfig::default()),
+        Some(file),
+        CardConfig::default(),
+    )
+    .with_keys(speeds.clone(), quit.clone());
+    rec.set_mode(0x101, 640, 480).unwrap();
+    rec.write_pixel(0, 0, &[1; 640]);
+    speeds.set(Some(Speed::Times(4.0)));
+    rec.write_pixel(0, 1, &[2; 640]);
+    quit.set(true);
+    // What the run does after the quit is not recorded.
+    rec.write_pixel(0, 2, &[0; 640]);
+    assert!(!path.exists(), "nothing is in place before the end");
+    assert!(rec.cut_short().unwrap());
+    let r = Recording::load(&path).unwrap();
+    assert_eq!(r.traced_rows(), 2);
+    assert_eq!(r.events.last(), Some(&Event::Cut));
+    assert!(r.events.contains(&Event::Speed(Speed::Times(4.0))));
 }

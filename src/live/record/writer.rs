@@ -1,5 +1,8 @@
 //! Writing a recording: the header, the records, and the `Recorder` decorator.
 
+use std::cell::Cell;
+use std::rc::Rc;
+
 use super::*;
 
 pub(super) fn header(card: CardConfig) -> Vec<u8> {
@@ -48,6 +51,13 @@ pub(super) fn encode(e: &Event, out: &mut Vec<u8>) {
                 out.extend_from_slice(&v.to_le_bytes());
             }
         }
+        Event::Speed(speed) => {
+            let (kind, factor) = speed_code(*speed);
+            out.push(0x0C);
+            out.push(kind);
+            out.extend_from_slice(&factor.to_le_bytes());
+        }
+        Event::Cut => out.push(0x0D),
         Event::End(n) => {
             out.push(0xFF);
             out.extend_from_slice(&n.to_le_bytes());
@@ -63,6 +73,8 @@ pub struct RecordFile {
     buf: Vec<u8>,
     error: Option<io::Error>,
     work: Option<WorkSlot>,
+    speed: Option<SpeedSlot>,
+    stop: Option<Rc<Cell<bool>>>,
 }
 
 impl RecordFile {
@@ -82,6 +94,13 @@ impl RecordFile {
 
 impl CallSink for RecordFile {
     fn hear(&mut self, call: Call) {
+        if self.stop.as_ref().is_some_and(|s| s.get()) {
+            // Cut short: what comes after the quit is not the run.
+            return;
+        }
+        if let Some(speed) = self.speed.as_ref().and_then(|s| s.take()) {
+            self.push(&Event::Speed(speed));
+        }
         if matches!(call, Call::Row { .. }) {
             if let Some(w) = self.work.as_ref().and_then(|s| s.get()) {
                 self.push(&Event::Cost(w));
@@ -113,6 +132,8 @@ impl<S> Tapped<S, RecordFile> {
                 buf,
                 error: None,
                 work: None,
+                speed: None,
+                stop: None,
             },
         }
     }
@@ -124,11 +145,32 @@ impl<S> Tapped<S, RecordFile> {
         self
     }
 
+    /// Records the speed changes put into `slot` (before the next call),
+    /// and records nothing once `stop` is set (the user quit).
+    pub fn with_keys(mut self, slot: SpeedSlot, stop: Rc<Cell<bool>>) -> Self {
+        self.sink.speed = Some(slot);
+        self.sink.stop = Some(stop);
+        self
+    }
+
     /// Writes the end record and puts the file into place (nothing to do
     /// without a file). Returns the inner screen.
-    pub fn finish(mut self, colors_used: u32) -> Result<S, RecordError> {
+    pub fn finish(self, colors_used: u32) -> Result<S, RecordError> {
+        self.close(Event::End(colors_used))
+    }
+
+    /// Marks the recording cut short after the last call recorded (a
+    /// complete row at most) and puts it into place: a valid recording
+    /// of the run so far. Whether a file was written.
+    pub fn cut_short(self) -> Result<bool, RecordError> {
+        let written = self.sink.out.is_some();
+        self.close(Event::Cut)?;
+        Ok(written)
+    }
+
+    fn close(mut self, last: Event) -> Result<S, RecordError> {
         let sink = &mut self.sink;
-        sink.push(&Event::End(colors_used));
+        sink.push(&last);
         if let Some(mut file) = sink.out.take() {
             let write = match sink.error.take() {
                 Some(e) => Err(e),

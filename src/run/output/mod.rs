@@ -32,6 +32,9 @@ use std::sync::{Mutex, MutexGuard, Once};
 
 use tempfile::TempPath;
 
+mod interrupt;
+pub use interrupt::interrupt_into;
+
 /// The size of each output's write buffer.
 const BUFFER: usize = 1 << 16;
 
@@ -303,7 +306,10 @@ fn watch_signals() {
         let _ = std::thread::Builder::new()
             .name("vesaray-signals".into())
             .spawn(move || {
-                if let Some(signal) = signals.forever().next() {
+                for signal in signals.forever() {
+                    if signal == SIGINT && interrupt::defer_interrupt() {
+                        continue;
+                    }
                     // The lock is kept until the process ends: no file
                     // is created or renamed after this.
                     let files = live();

@@ -429,6 +429,7 @@ fn a_window_replay_streams_and_shows_a_run_of_activations_once() {
         speed: vesaray::live::pace::Speed::Instant,
         hold: Some(std::time::Duration::ZERO),
         save_dir: dir.clone(),
+        capture_aspect: None,
         label: "test".into(),
         total_rows: summary.traced_rows,
         total_work: TotalWork::default(),
@@ -440,7 +441,11 @@ fn a_window_replay_streams_and_shows_a_run_of_activations_once() {
     let colors = replay(
         &mut reader,
         &mut live,
-        |l, w| l.work_slot().set(Some(*w)),
+        |l, aside| {
+            if let vesaray::live::record::Aside::Cost(w) = aside {
+                l.work_slot().set(Some(*w))
+            }
+        },
         |l| l.quit(),
     )
     .unwrap();

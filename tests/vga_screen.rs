@@ -262,29 +262,30 @@ fn text_mode_after_close() {
     );
     assert_eq!(r.bx, 0x0003);
     let f = frame(&m.card);
-    assert_eq!((f.width, f.height), (640, 400));
+    assert_eq!((f.width, f.height), (720, 400));
     // Blank but for the cursor, homed by the mode set: scan lines 13 and
-    // 14 of cell (0, 0), light grey.
+    // 14 of cell (0, 0), all 9 dots, light grey.
     for (i, &p) in f.pixels.iter().enumerate() {
-        let (x, y) = (i % 640, i / 640);
-        let cursor = x < 8 && (13..=14).contains(&y);
+        let (x, y) = (i % 720, i / 720);
+        let cursor = x < 9 && (13..=14).contains(&y);
         assert_eq!(p, if cursor { 0xAAAAAA } else { 0 }, "pixel ({x}, {y})");
     }
     // The text buffer at B800h: blank cells, light grey on black.
     assert_eq!(m.read_block(0xB800, 0, 4), vec![0x20, 0x07, 0x20, 0x07]);
-    // A blue-background cell at row 1, column 2.
+    // A blue-background cell at row 1, column 2 (9 dots a cell).
     m.write_u8(0xB800, (80 + 2) * 2 + 1, 0x1F);
     let f = frame(&m.card);
-    assert_eq!(f.pixels[16 * 640 + 16], 0x0000AA);
-    assert_eq!(f.pixels[16 * 640 + 15], 0x000000);
-    // A character is drawn in its foreground colour (white on blue).
+    assert_eq!(f.pixels[16 * 720 + 18], 0x0000AA);
+    assert_eq!(f.pixels[16 * 720 + 17], 0x000000);
+    // A character is drawn in its foreground colour (white on blue), its
+    // 9th dot the background.
     m.write_u8(0xB800, (80 + 2) * 2, b'H');
     let f = frame(&m.card);
     let glyph = vesaray::vesa::text::glyph(b'H');
     for line in 0..16 {
-        for x in 0..8 {
-            let on = glyph[line / 2] >> x & 1 != 0;
-            let p = f.pixels[(16 + line) * 640 + 16 + x];
+        for x in 0..9 {
+            let on = x < 8 && glyph[line] >> (7 - x) & 1 != 0;
+            let p = f.pixels[(16 + line) * 720 + 18 + x];
             assert_eq!(p, if on { 0xFFFFFF } else { 0x0000AA }, "({x}, {line})");
         }
     }

@@ -10,145 +10,15 @@
 //! absence a failure.
 #![cfg(feature = "window")]
 
+mod xvfb;
 mod xwd;
 
+use xvfb::*;
+
 use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn which(tool: &str) -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join(tool))
-        .find(|p| p.is_file())
-}
-
-/// Stops the X server we started when the test ends: SIGTERM, on which
-/// Xvfb removes its lock file and socket (a killed one leaves both, and
-/// the display numbers they hold run out over many runs), then SIGKILL
-/// if it has not ended within two seconds.
-struct Server(Child);
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        if let Ok(pid) = i32::try_from(self.0.id()) {
-            // SAFETY: `kill` on the pid of our own child, not yet reaped.
-            unsafe { libc::kill(pid, libc::SIGTERM) };
-            let began = Instant::now();
-            while began.elapsed() < Duration::from_secs(2) {
-                if let Ok(Some(_)) = self.0.try_wait() {
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(10));
-            }
-        }
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// Whether display `n` is held: its lock file names a process that
-/// exists. A lock left by a server that was killed (its process gone) is
-/// removed, with its socket, so that the number can be used again.
-fn display_held(n: u32) -> bool {
-    let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
-    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-    match std::fs::read_to_string(&lock) {
-        Ok(text) => {
-            let alive = text.trim().parse::<i32>().is_ok_and(|pid| {
-                // SAFETY: signal 0 only asks whether the process exists.
-                pid > 0
-                    && (unsafe { libc::kill(pid, 0) } == 0
-                        || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM))
-            });
-            if alive {
-                return true;
-            }
-            let _ = std::fs::remove_file(&socket);
-            std::fs::remove_file(&lock).is_err()
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => socket.exists(),
-        Err(_) => true,
-    }
-}
-
-/// One test at a time picks a display number and starts its server.
-static STARTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn start_xvfb(xvfb: &Path, screen: &str) -> (Server, String) {
-    let _one = STARTING.lock().unwrap_or_else(|e| e.into_inner());
-    let base = 60 + (std::process::id() % 200);
-    for n in base..base + 50 {
-        if display_held(n) {
-            continue;
-        }
-        let child = Command::new(xvfb)
-            .args([
-                &format!(":{n}"),
-                "-screen",
-                "0",
-                screen,
-                "-nolisten",
-                "tcp",
-                // Without it the server resets when its last client
-                // closes, and a `play` started during the reset cannot
-                // open the display (seen under load: XOpenDisplay failed).
-                "-noreset",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start Xvfb");
-        let mut server = Server(child);
-        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-        let began = Instant::now();
-        while began.elapsed() < Duration::from_secs(10) {
-            if socket.exists() {
-                return (server, format!(":{n}"));
-            }
-            if let Ok(Some(_)) = server.0.try_wait() {
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        drop(server);
-    }
-    panic!("could not start Xvfb on any display");
-}
-
-/// Figure 1's screen: `ray1.vram` through `ray1.dac`, 6-bit values shown
-/// as `(c << 2) | (c >> 4)`.
-fn expected_screen() -> Vec<u32> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/ray1");
-    let vram = std::fs::read(dir.join("ray1.vram")).unwrap();
-    let dac = std::fs::read(dir.join("ray1.dac")).unwrap();
-    let c = |v: u8| u32::from((v << 2) | (v >> 4));
-    vram[..640 * 480]
-        .iter()
-        .map(|&i| {
-            let e = &dac[3 * i as usize..3 * i as usize + 3];
-            (c(e[0]) << 16) | (c(e[1]) << 8) | c(e[2])
-        })
-        .collect()
-}
-
-/// Xvfb and xwd, or `None` (and a loud notice) when the test is skipped.
-fn tools() -> Option<(PathBuf, PathBuf)> {
-    match (which("Xvfb"), which("xwd")) {
-        (Some(xvfb), Some(xwd)) => Some((xvfb, xwd)),
-        _ => {
-            if std::env::var_os("VESARAY_REQUIRE_XVFB").is_some() {
-                panic!("Xvfb and xwd are required (VESARAY_REQUIRE_XVFB is set)");
-            }
-            eprintln!();
-            eprintln!("!!!!!!!! SKIPPED: the window test needs Xvfb and xwd !!!!!!!!");
-            eprintln!("!!!!!!!! (apt-get install -y xvfb x11-apps; .ci/run does) !!!!!!!!");
-            eprintln!();
-            None
-        }
-    }
-}
 
 /// `vesaray play --speed instant --hold HOLD` (Figure 1) on `display`,
 /// in `dir`, its stdout and stderr piped.
@@ -272,12 +142,12 @@ fn play_to_a_closed_or_full_stdout(display: &str, dir: &Path) {
 
 /// `play --record` stopped by a signal in the middle of the run leaves
 /// neither the recording nor its temporary file, and exits with status
-/// 128 + the signal.
+/// 128 + the signal (SIGINT is a key instead: see window_keys.rs).
 fn play_record_stopped_by_a_signal_leaves_no_file(display: &str) {
     let dir = std::env::temp_dir().join(format!("vesaray-xvfb-rec-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    for (signal, number) in [("TERM", 15), ("INT", 2)] {
+    for (signal, number) in [("TERM", 15), ("HUP", 1)] {
         // At the 486DX-33's pace Figure 1 takes minutes.
         let mut child = Command::new(env!("CARGO_BIN_EXE_vesaray"))
             .args(["play", "--speed", "486dx33", "--record", "run.rec"])
@@ -321,80 +191,6 @@ fn play_record_stopped_by_a_signal_leaves_no_file(display: &str) {
         assert!(left.is_empty(), "SIG{signal} left {left:?}");
     }
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// `picture` (`w` x `h`) with each pixel repeated `k` times across and
-/// down.
-fn doubled(picture: &[u32], w: usize, k: usize) -> Vec<u32> {
-    let h = picture.len() / w;
-    let mut out = Vec::with_capacity(w * h * k * k);
-    for y in 0..h * k {
-        for x in 0..w * k {
-            out.push(picture[(y / k) * w + x / k]);
-        }
-    }
-    out
-}
-
-/// The DOS screen after Figure 1, drawn here from the font crate and
-/// the EGA palette of text mode 03h: `Colors used : 255`, an empty line,
-/// `C:\>` and the cursor after it (scan lines 13-14), light grey on black.
-fn expected_dos_screen() -> Vec<u32> {
-    let grey = 0xAAAAAA;
-    let mut lines = [[b' '; 80]; 25];
-    lines[0][..17].copy_from_slice(b"Colors used : 255");
-    lines[2][..4].copy_from_slice(b"C:\\>");
-    let mut pixels = vec![0u32; 640 * 400];
-    for (y, row) in pixels.chunks_exact_mut(640).enumerate() {
-        for (x, p) in row.iter_mut().enumerate() {
-            let (column, line) = (x / 8, y % 16);
-            let byte = lines[y / 16][column];
-            let glyph = font8x8::legacy::BASIC_LEGACY[byte as usize];
-            let cursor = y / 16 == 2 && column == 4 && (13..=14).contains(&line);
-            if cursor || glyph[line / 2] >> (x % 8) & 1 != 0 {
-                *p = grey;
-            }
-        }
-    }
-    pixels
-}
-
-/// The window's id, name (title) and `WM_CLASS`, from xwininfo and xprop.
-fn window_properties(display: &str) -> Option<(String, String)> {
-    let tree = Command::new("xwininfo")
-        .args(["-root", "-tree", "-display", display])
-        .output()
-        .ok()?;
-    let tree = String::from_utf8_lossy(&tree.stdout);
-    let id = tree
-        .lines()
-        .find(|l| l.contains("\"vesaray "))?
-        .split_whitespace()
-        .next()?
-        .to_string();
-    let props = Command::new("xprop")
-        .args(["-display", display, "-id", &id, "WM_NAME", "WM_CLASS"])
-        .output()
-        .ok()?;
-    let props = String::from_utf8_lossy(&props.stdout).to_string();
-    let name = props
-        .lines()
-        .find(|l| l.starts_with("WM_NAME"))?
-        .to_string();
-    let class = props
-        .lines()
-        .find(|l| l.starts_with("WM_CLASS"))?
-        .to_string();
-    Some((name, class))
-}
-
-fn screenshot(xwd_tool: &Path, display: &str) -> xwd::Dump {
-    let shot = Command::new(xwd_tool)
-        .args(["-root", "-silent", "-display", display])
-        .output()
-        .expect("run xwd");
-    assert!(shot.status.success(), "xwd failed");
-    xwd::parse(&shot.stdout).expect("parse the xwd screenshot")
 }
 
 #[test]
@@ -443,25 +239,36 @@ fn play_doubles_the_screen_names_its_window_and_ends_at_the_dos_prompt() {
 
     wait_for("(palette)");
     wait_for("(text mode)");
-    std::thread::sleep(Duration::from_millis(700));
+    std::thread::sleep(Duration::from_millis(300));
+    // The 720x400 text screen at 4:3 (720x540), doubled like the mode
+    // (the window has room for it), and the title says so. The cursor
+    // blinks: a screenshot shows it on or off.
+    let (on, off) = (
+        doubled(&stretched(&expected_dos_screen(true), 720, 540), 720, 2),
+        doubled(&stretched(&expected_dos_screen(false), 720, 540), 720, 2),
+    );
     let dump = screenshot(&xwd_tool, &display);
     let (name, _) = window_properties(&display).expect("the window and its properties");
-    let dos = doubled(&expected_dos_screen(), 640, 2);
-    let found = dump.find(&dos, 1280, 800);
+    let found = dump
+        .find(&on, 1440, 1080)
+        .or_else(|| dump.find(&off, 1440, 1080));
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "exit status {:?}", out.status);
     assert!(String::from_utf8_lossy(&out.stdout).contains("Colors used : 255"));
-    assert!(name.contains("| text mode 80x25 scale 2 |"), "{name}");
+    assert!(
+        name.contains("| text mode 80x25 scale 2 4:3 (400 lines as 1080) |"),
+        "{name}"
+    );
     match found {
-        Some((x, y)) => eprintln!("the window shows the DOS screen doubled, at ({x}, {y})"),
+        Some((x, y)) => eprintln!("the window shows the DOS screen at 4:3, at ({x}, {y})"),
         None => {
             let (cx, cy) = (
-                dump.width.saturating_sub(1280) / 2,
-                dump.height.saturating_sub(800) / 2,
+                dump.width.saturating_sub(1440) / 2,
+                dump.height.saturating_sub(1080) / 2,
             );
             panic!(
-                "the screenshot does not show the DOS screen; {} of 1280x800 pixels differ at the centre",
-                dump.differences(&dos, 1280, 800, cx, cy)
+                "the screenshot does not show the DOS screen; {} of 1440x1080 pixels differ at the centre",
+                dump.differences(&on, 1440, 1080, cx, cy)
             );
         }
     }

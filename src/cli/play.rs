@@ -15,7 +15,7 @@ use vesaray::live::play::{
     total_work_in_background, Display, Live, PlayOptions, Stoppable, TotalWork,
 };
 use vesaray::live::record::Recorder;
-use vesaray::live::scale::Scale;
+use vesaray::live::scale::{Aspect, Scale};
 use vesaray::paths::engine::Engine;
 use vesaray::ray::raytrace::{ray_trace, Ending, RayTraceError};
 use vesaray::ray::trace::World;
@@ -48,6 +48,14 @@ pub struct ShowArgs {
     /// pixel) only when the mode does not fit the display at all.
     #[arg(long, value_name = "N|fit", value_parser = parse_scale)]
     pub scale: Option<Scale>,
+    /// The shape the window shows the screen at: 4:3 (the default, as a
+    /// 1994 monitor showed every mode: 640x400 as 640x480, the 720x400
+    /// text screen as 720x540; the width stays a whole factor, the lines
+    /// are stretched) or square (one line per line). Given, F5's
+    /// screenshots are taken at it too (by default they keep the card's
+    /// own pixels).
+    #[arg(long, value_name = "4:3|square", value_parser = parse_aspect)]
+    pub aspect: Option<Aspect>,
 }
 
 #[derive(Args, Debug)]
@@ -68,6 +76,10 @@ pub fn parse_speed(s: &str) -> Result<Speed, String> {
     s.parse::<Speed>().map_err(|e| e.to_string())
 }
 
+fn parse_aspect(s: &str) -> Result<Aspect, String> {
+    s.parse::<Aspect>().map_err(|e| e.to_string())
+}
+
 fn parse_scale(s: &str) -> Result<Scale, String> {
     s.parse::<Scale>().map_err(|e| e.to_string())
 }
@@ -78,9 +90,13 @@ impl ShowArgs {
         self.speed.unwrap_or(Speed::Dx33)
     }
 
-    /// The window's scale: `--scale`, by default [`Scale::Auto`].
-    pub fn scale(&self) -> Scale {
-        self.scale.unwrap_or(Scale::Auto)
+    /// The window's scale and aspect: `--scale`, by default
+    /// [`Scale::Auto`], and `--aspect`, by default 4:3.
+    pub fn scale(&self) -> (Scale, Aspect) {
+        (
+            self.scale.unwrap_or(Scale::Auto),
+            self.aspect.unwrap_or(Aspect::Monitor),
+        )
     }
 
     /// The play options for a picture of `total_rows` rows.
@@ -91,6 +107,7 @@ impl ShowArgs {
             speed: self.speed(),
             hold: self.hold.map(Duration::from_secs_f64),
             save_dir: self.capture_dir(),
+            capture_aspect: self.aspect,
             label,
             total_rows,
             verbose: true,
@@ -119,10 +136,10 @@ pub fn open_display(
     width: u16,
     height: u16,
     title: &str,
-    scale: Scale,
+    (scale, aspect): (Scale, Aspect),
 ) -> Result<vesaray::live::window::Window, String> {
-    vesaray::live::window::Window::open(width as usize, height as usize, title, scale).map_err(
-        |e| {
+    vesaray::live::window::Window::open(width as usize, height as usize, title, scale, aspect)
+        .map_err(|e| {
             let display = std::env::var_os("DISPLAY").filter(|d| !d.is_empty());
             match display {
                 Some(d) => format!(
@@ -131,13 +148,12 @@ pub fn open_display(
                 ),
                 None => format!("DISPLAY is not set: {e}"),
             }
-        },
-    )
+        })
 }
 
 /// The display, or the failure that says to use `render`.
 #[cfg(not(feature = "window"))]
-pub fn open_display(_: u16, _: u16, _: &str, _: Scale) -> Result<NoWindow, String> {
+pub fn open_display(_: u16, _: u16, _: &str, _: (Scale, Aspect)) -> Result<NoWindow, String> {
     Err("this vesaray was built without the `window` feature".to_string())
 }
 
@@ -290,12 +306,13 @@ pub fn play<D: Display>(
 pub fn run_default() -> Result<(), Failure> {
     let scene = Scene::figure1();
     let (w, h) = scene.render.resolution();
-    match open_display(w, h, "vesaray Figure 1", Scale::Auto) {
+    match open_display(w, h, "vesaray Figure 1", (Scale::Auto, Aspect::Monitor)) {
         Ok(display) => {
             let show = ShowArgs {
                 speed: Some(Speed::Dx33),
                 hold: None,
                 scale: None,
+                aspect: None,
                 capture_dir: None,
             };
             let (rough, exact) = total_work_in_background(&scene);
@@ -324,6 +341,7 @@ mod tests {
             speed: Some(Speed::Instant),
             hold: None,
             scale: None,
+            aspect: None,
             capture_dir: None,
         };
         let options = show.options("Figure 1".into(), 480, TotalWork::default());

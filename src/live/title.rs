@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use crate::live::cost::Clock;
 use crate::live::pace::Speed;
-use crate::live::scale::Factor;
+use crate::live::scale::Shown;
 use crate::vesa::VesaMode;
 
 /// Where a run shown live is.
@@ -72,8 +72,8 @@ pub struct Title<'a> {
     pub label: &'a str,
     /// The VESA mode, or `None` in text mode.
     pub mode: Option<VesaMode>,
-    /// The factor the window shows the screen at, if it says.
-    pub factor: Option<Factor>,
+    /// How the window shows the screen (factor, lines), if it says.
+    pub shown: Option<Shown>,
     /// Rows written, and rows of the picture.
     pub rows: (u32, u32),
     /// The 486 estimate (`None`: not metered, as at `--speed instant`).
@@ -121,8 +121,8 @@ impl fmt::Display for Title<'_> {
             Some(m) => write!(f, "mode {:#x} {}x{}", m.number, m.width, m.height)?,
             None => write!(f, "text mode 80x25")?,
         }
-        if let Some(k) = self.factor {
-            write!(f, " scale {k}")?;
+        if let Some(shown) = self.shown {
+            write!(f, " {shown}")?;
         }
         let (rows, total) = (self.rows.0.min(self.rows.1), self.rows.1.max(1));
         let pct = self.percent();
@@ -206,12 +206,16 @@ impl Stopwatch {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::live::scale::Factor;
 
     fn figure1(rows: u32, so_far_s: f64, total_s: Option<f64>) -> Title<'static> {
         Title {
             label: "Figure 1",
             mode: VesaMode::find(0x101),
-            factor: Some(Factor::Up(2)),
+            shown: Some(Shown {
+                factor: Factor::Up(2),
+                lines: (480, 960),
+            }),
             rows: (rows, 480),
             estimate: Some(Estimate {
                 model: "486DX-33",
@@ -255,7 +259,7 @@ mod tests {
         let mut t = figure1(120, 0.0, None);
         t.estimate = None;
         t.speed = Speed::Instant;
-        t.factor = None;
+        t.shown = None;
         assert_eq!(
             t.to_string(),
             "vesaray Figure 1 | mode 0x101 640x480 | row 120/480 (25%) | 0:17 | instant"
@@ -276,11 +280,17 @@ mod tests {
         assert!(!t.to_string().contains("press a key"));
         t.phase = Phase::TextMode;
         t.mode = None;
+        t.shown = Some(Shown::new(
+            Factor::Up(2),
+            crate::live::scale::Aspect::Monitor,
+            720,
+            400,
+        ));
         t.wait = Wait::Key;
         t.paused = true;
         let s = t.to_string();
         assert!(
-            s.starts_with("vesaray Figure 1 | text mode 80x25 scale 2 |"),
+            s.starts_with("vesaray Figure 1 | text mode 80x25 scale 2 4:3 (400 lines as 1080) |"),
             "{s}"
         );
         assert!(s.ends_with("| text mode | press a key | PAUSED (P)"), "{s}");

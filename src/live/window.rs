@@ -7,8 +7,8 @@
 use minifb::{Key, KeyRepeat, ScaleMode, WindowOptions};
 
 use crate::live::play::{Display, Input, Seek};
-use crate::live::scale::{resample_into, Factor, Scale};
-use crate::vesa::screen::Frame;
+use crate::live::scale::{factor_for, resample_into, Aspect, Factor, Scale, Shown};
+use crate::vesa::screen::{Frame, TEXT_SIZE};
 
 /// Why the window could not be opened (usually: no display).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -19,6 +19,7 @@ pub struct WindowError(pub String);
 pub struct Window {
     window: minifb::Window,
     factor: Factor,
+    aspect: Aspect,
     mode_size: (usize, usize),
     size: (usize, usize),
     title: String,
@@ -84,16 +85,26 @@ fn set_wm_class(id: std::os::raw::c_ulong) {
 fn set_wm_class(_: std::os::raw::c_ulong) {}
 
 impl Window {
-    /// Opens a window for a `width` x `height` screen at the factor
-    /// `scale` gives on this display.
+    /// Opens a window for a `width` x `height` screen shown at `aspect`,
+    /// at the factor `scale` gives on this display.
     pub fn open(
         width: usize,
         height: usize,
         title: &str,
         scale: Scale,
+        aspect: Aspect,
     ) -> Result<Window, WindowError> {
-        let factor = Factor::choose(scale, width, height, screen_size());
-        let size = factor.apply(width, height);
+        // Room for the text screen too (720x400, shown 720x540 at 4:3)
+        // at the same factor, as RAY ends on it: the mode is centred.
+        let (text_w, text_h) = TEXT_SIZE;
+        let room = (
+            width.max(text_w),
+            aspect
+                .lines(width, height)
+                .max(aspect.lines(text_w, text_h)),
+        );
+        let factor = Factor::choose(scale, room.0, room.1, screen_size());
+        let size = factor.apply(room.0, room.1);
         let options = WindowOptions {
             scale_mode: ScaleMode::Center,
             ..WindowOptions::default()
@@ -106,6 +117,7 @@ impl Window {
         Ok(Window {
             window,
             factor,
+            aspect,
             mode_size: (width, height),
             size,
             title: title.to_string(),
@@ -150,7 +162,7 @@ impl Display for Window {
         }
         let (w, h) = resample_into(
             frame,
-            self.factor,
+            (self.factor, self.aspect),
             self.mode_size,
             self.size,
             &mut self.buffer,
@@ -166,7 +178,14 @@ impl Display for Window {
             .collect()
     }
 
-    fn factor(&self) -> Option<Factor> {
-        Some(self.factor)
+    fn shown(&self, width: usize, height: usize) -> Option<Shown> {
+        let factor = factor_for(
+            (width, height),
+            self.factor,
+            self.aspect,
+            self.mode_size,
+            self.size,
+        );
+        Some(Shown::new(factor, self.aspect, width, height))
     }
 }

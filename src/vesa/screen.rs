@@ -8,10 +8,15 @@
 //! - Planar 16-colour modes: the four plane bits → attribute palette and
 //!   color select → PEL mask → DAC; the screen is black while the
 //!   attribute controller's palette address source bit is clear.
-//! - Text mode 03h: 80x25 cells of 8x16 pixels, each character's glyph
-//!   ([`text::glyph`], the 8x8 PC font doubled) in its foreground colour
-//!   on its background colour, and the cursor (not blinking) at the
-//!   CRTC's cursor location.
+//! - Text mode 03h: 720x400, 80x25 cells of 9x16 pixels, each
+//!   character's glyph ([`text::cell_dots`]: the VGA's code page 437 font
+//!   and its 9th-column rule) in its foreground colour on its background
+//!   colour; with the blink bit of the attribute mode control set,
+//!   attribute bit 7 makes the character blink (32 frames shown, 32
+//!   hidden) instead of a bright background; the cursor at the CRTC's
+//!   cursor location blinks 16 frames on, 16 off. [`frame_at`] draws the
+//!   screen at a given vertical retrace (70 a second), [`frame`] at the
+//!   first (cursor and blinking characters shown).
 //!
 //! Memory wraps at the end of the mode's address space; horizontal pel
 //! panning is not modelled.
@@ -43,8 +48,8 @@ impl Frame {
     }
 }
 
-/// Size of the text screen of mode 03h (80x25 cells of 8x16).
-pub const TEXT_SIZE: (usize, usize) = (640, 400);
+/// Size of the text screen of mode 03h (80x25 cells of 9x16).
+pub const TEXT_SIZE: (usize, usize) = (720, 400);
 
 /// A packed 256-colour page (`BytesPerScanLine * height` indices from
 /// offset 0) through the DAC.
@@ -77,11 +82,26 @@ pub fn capture_frame(capture: &Capture) -> Frame {
     packed_frame(capture.mode, &capture.vram, &dac)
 }
 
-/// The screen of `card`.
+/// The size of the screen of `card` in pixels.
+pub fn size(card: &Card) -> (usize, usize) {
+    match card.mode {
+        VideoMode::Vesa(mode) => (mode.width as usize, mode.height as usize),
+        VideoMode::Text => TEXT_SIZE,
+    }
+}
+
+/// The screen of `card` (at the first vertical retrace: the cursor and
+/// the blinking characters shown).
 pub fn frame(card: &Card) -> Frame {
+    frame_at(card, 0)
+}
+
+/// The screen of `card` at vertical retrace `retrace` since the mode
+/// set (what blinks in text mode depends on it).
+pub fn frame_at(card: &Card, retrace: u64) -> Frame {
     match card.mode {
         VideoMode::Vesa(mode) => vesa_frame(card, mode),
-        VideoMode::Text => text_frame(card),
+        VideoMode::Text => text_frame(card, retrace),
     }
 }
 
@@ -133,29 +153,35 @@ fn vesa_frame(card: &Card, mode: VesaMode) -> Frame {
     }
 }
 
-fn text_frame(card: &Card) -> Frame {
+fn text_frame(card: &Card, retrace: u64) -> Frame {
     let (w, h) = TEXT_SIZE;
     let mut pixels = vec![0u32; w * h];
     if card.attribute.pas {
-        let blink = card.attribute.get(0x10) & 0x08 != 0;
+        let mode = card.attribute.get(0x10);
+        let (blink, line_graphics) = (mode & 0x08 != 0, mode & 0x04 != 0);
+        let cursor_on = (retrace / text::CURSOR_BLINK_FRAMES) % 2 == 0;
+        let blink_shown = (retrace / text::TEXT_BLINK_FRAMES) % 2 == 0;
         let color = |index: u8| card.dac.rgb(card.attribute.dac_index(index));
         let cursor = usize::from(card.cursor);
+        let (cw, ch) = text::CELL;
         for (y, row) in pixels.chunks_exact_mut(w).enumerate() {
-            let line = y % 16;
-            for (column, cell_pixels) in row.chunks_exact_mut(8).enumerate() {
-                let cell = (y / 16) * 80 + column;
+            let line = y % ch;
+            for (column, cell_pixels) in row.chunks_exact_mut(cw).enumerate() {
+                let cell = (y / ch) * 80 + column;
                 let byte = card.vram[(cell * 2) % TEXT_BUFFER_BYTES];
                 let attr = card.vram[(cell * 2 + 1) % TEXT_BUFFER_BYTES];
                 let background = color(if blink { (attr >> 4) & 7 } else { attr >> 4 });
                 let foreground = color(attr & 0x0F);
-                // The 8x8 glyph, each line twice; the cursor's lines solid.
-                let bits = if cell == cursor && text::CURSOR_LINES.contains(&line) {
-                    0xFF
+                let hidden = blink && attr & 0x80 != 0 && !blink_shown;
+                let dots = if cell == cursor && cursor_on && text::CURSOR_LINES.contains(&line) {
+                    0x1FF
+                } else if hidden {
+                    0
                 } else {
-                    text::glyph(byte)[line / 2]
+                    text::cell_dots(byte, line, line_graphics)
                 };
                 for (x, p) in cell_pixels.iter_mut().enumerate() {
-                    *p = if bits >> x & 1 != 0 {
+                    *p = if dots >> (8 - x) & 1 != 0 {
                         foreground
                     } else {
                         background
@@ -189,25 +215,51 @@ mod tests {
     }
 
     #[test]
-    fn text_cells_show_their_glyphs() {
+    fn text_cells_show_their_glyphs_in_nine_dots() {
         let mut pc = crate::vesa::Machine::new(crate::vesa::CardConfig::default());
         pc.print("C:\\>");
         let f = frame(&pc.card);
-        assert_eq!((f.width, f.height), TEXT_SIZE);
+        assert_eq!((f.width, f.height), (720, 400));
         let grey = pc.card.dac.rgb(pc.card.attribute.dac_index(7));
         let glyph = text::glyph(b'C');
         for line in 0..16 {
-            for x in 0..8 {
-                let on = glyph[line / 2] >> x & 1 != 0;
-                assert_eq!(f.pixels[line * 640 + x], if on { grey } else { 0 });
+            for x in 0..9 {
+                let on = x < 8 && glyph[line] >> (7 - x) & 1 != 0;
+                assert_eq!(f.pixels[line * 720 + x], if on { grey } else { 0 });
             }
         }
-        // The cursor after the prompt: two solid lines in cell (4, 0).
-        assert!(f.pixels[13 * 640 + 32..13 * 640 + 40]
-            .iter()
-            .all(|&p| p == grey));
-        assert!(f.pixels[12 * 640 + 32..12 * 640 + 40]
-            .iter()
-            .all(|&p| p == 0));
+        // The cursor after the prompt: two solid lines in cell (4, 0), on
+        // for 16 retraces, then off for 16.
+        let cursor = |f: &Frame, line: usize| f.pixels[line * 720 + 36..line * 720 + 45].to_vec();
+        assert_eq!(cursor(&f, 13), [grey; 9]);
+        assert_eq!(cursor(&f, 12), [0; 9]);
+        assert_eq!(cursor(&frame_at(&pc.card, 15), 14), [grey; 9]);
+        assert_eq!(cursor(&frame_at(&pc.card, 16), 14), [0; 9]);
+        assert_eq!(cursor(&frame_at(&pc.card, 32), 14), [grey; 9]);
+    }
+
+    #[test]
+    fn attributes_give_colours_and_blink() {
+        let mut pc = crate::vesa::Machine::new(crate::vesa::CardConfig::default());
+        // A full block, bright white on blue, blinking (bit 7).
+        pc.card.vram[0] = 0xDB;
+        pc.card.vram[1] = 0x9F;
+        let (white, blue) = (0xFFFFFF, 0x0000AA);
+        let shown = frame_at(&pc.card, 0);
+        assert_eq!(shown.pixels[5 * 720], white);
+        // The 9th column of a block (C0h-DFh) repeats the 8th.
+        assert_eq!(shown.pixels[5 * 720 + 8], white);
+        let hidden = frame_at(&pc.card, 32);
+        assert_eq!(hidden.pixels[5 * 720], blue);
+        assert_eq!(frame_at(&pc.card, 64).pixels[5 * 720], white);
+        // Without the blink bit of the mode control, bit 7 is a bright
+        // background and nothing blinks.
+        let mode = pc.card.attribute.get(0x10);
+        pc.card.attribute.set(0x10, mode & !0x08);
+        let f = frame_at(&pc.card, 32);
+        assert_eq!(f.pixels[5 * 720], white);
+        assert_eq!(f.pixels[720 * 16 - 1], 0);
+        pc.card.vram[0] = b' ';
+        assert_eq!(frame_at(&pc.card, 32).pixels[5 * 720], 0x5555FF);
     }
 }

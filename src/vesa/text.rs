@@ -4,10 +4,13 @@
 //! to the console), into the character/attribute pairs at B800h; and the
 //! PC font the monitor draws them with.
 //!
-//! The font is the `font8x8` crate's 8x8 glyphs of U+0000-U+007F, each
-//! line doubled into the 8x16 cell of mode 03h. Bytes 80h-FFh (code page
-//! 437's accented letters and line drawing) and the control symbols
-//! 00h-1Fh are drawn blank: nothing RAY or DOS prints here uses them.
+//! The font is the VGA BIOS's 8x16 font of code page 437, all 256 glyphs
+//! (IBM's `CP437.F16`, as the `codepage437` crate ships it, MIT): 16 lines
+//! of 8 pixels, the most significant bit the leftmost. The card draws each
+//! in a 9-pixel cell ([`CELL`]); the 9th column repeats the 8th for the
+//! line-drawing glyphs C0h-DFh ([`LINE_GRAPHICS`]) and is background for
+//! the others, as the VGA does with the attribute controller's line
+//! graphics bit set (the BIOS sets it for mode 03h).
 
 use super::bios::{Machine, Regs};
 use super::card::VideoMode;
@@ -18,20 +21,42 @@ pub const COLUMNS: u16 = 80;
 pub const ROWS: u16 = 25;
 /// The attribute of blank cells and of printed text: light grey on black.
 pub const NORMAL: u8 = 0x07;
-/// The scan lines of the cursor in the 8x16 cell (the VGA BIOS's 0Dh-0Eh
+/// The scan lines of the cursor in the 9x16 cell (the VGA BIOS's 0Dh-0Eh
 /// for mode 03h).
 pub const CURSOR_LINES: std::ops::RangeInclusive<usize> = 13..=14;
+/// The cell of mode 03h in pixels: 9 dots across (8 of the glyph and the
+/// 9th column), 16 scan lines.
+pub const CELL: (usize, usize) = (9, 16);
+/// The glyphs whose 9th column repeats their 8th (the box-drawing and
+/// block characters, so that lines join).
+pub const LINE_GRAPHICS: std::ops::RangeInclusive<u8> = 0xC0..=0xDF;
+/// Vertical retraces (at 70 Hz in mode 03h) the cursor stays on, then
+/// off: it blinks 16 frames on, 16 off.
+pub const CURSOR_BLINK_FRAMES: u64 = 16;
+/// Vertical retraces characters with the blink attribute stay shown, then
+/// hidden: 32 each way, half the cursor's rate, as on the VGA.
+pub const TEXT_BLINK_FRAMES: u64 = 32;
+/// The vertical refresh of mode 03h (720x400 at 70 Hz).
+pub const TEXT_REFRESH_HZ: f64 = 70.0;
 
 /// The BIOS data area's cursor position of page 0: column, then row.
 const BDA_CURSOR: usize = 0x450;
 
-/// The glyph of character `byte`: 8 lines of 8 pixels, bit 0 the
+/// The glyph of character `byte`: 16 lines of 8 pixels, bit 7 the
 /// leftmost.
-pub fn glyph(byte: u8) -> [u8; 8] {
-    match byte {
-        0x20..=0x7F => font8x8::legacy::BASIC_LEGACY[byte as usize],
-        _ => font8x8::legacy::NOTHING_TO_DISPLAY,
-    }
+pub fn glyph(byte: u8) -> [u8; 16] {
+    let at = usize::from(byte) * 16;
+    let mut lines = [0u8; 16];
+    lines.copy_from_slice(&codepage437::raw::CP437_F16[at..at + 16]);
+    lines
+}
+
+/// The 9 dots of line `line` of `byte`'s cell, bit 8 the leftmost (the
+/// 9th column, bit 0, as [`LINE_GRAPHICS`] says when `line_graphics`).
+pub fn cell_dots(byte: u8, line: usize, line_graphics: bool) -> u16 {
+    let bits = u16::from(glyph(byte)[line % 16]);
+    let ninth = line_graphics && LINE_GRAPHICS.contains(&byte);
+    (bits << 1) | if ninth { bits & 1 } else { 0 }
 }
 
 impl Machine {
@@ -203,10 +228,27 @@ mod tests {
     }
 
     #[test]
-    fn glyphs_come_from_the_font() {
-        assert_eq!(glyph(b'A'), font8x8::legacy::BASIC_LEGACY[0x41]);
-        assert_ne!(glyph(b'C'), [0; 8]);
-        assert_eq!(glyph(b' '), [0; 8]);
-        assert_eq!(glyph(0xDB), [0; 8]);
+    fn glyphs_come_from_the_font_all_256() {
+        let font = codepage437::raw::CP437_F16;
+        assert_eq!(glyph(b'A')[..], font[0x41 * 16..0x42 * 16]);
+        assert_eq!(glyph(b' '), [0; 16]);
+        // Code page 437 beyond ASCII: the full block, a box line, ü.
+        assert_eq!(glyph(0xDB)[2..14], [0xFF; 12]);
+        assert!(glyph(0xC4).contains(&0xFF));
+        assert_ne!(glyph(0x81), [0; 16]);
+        // Blank: NUL, the space and FFh (the no-break space) only.
+        let blank: Vec<u8> = (0..=255u8).filter(|&b| glyph(b) == [0; 16]).collect();
+        assert_eq!(blank, [0x00, 0x20, 0xFF]);
+    }
+
+    #[test]
+    fn the_ninth_column_repeats_the_eighth_for_line_graphics_only() {
+        // The horizontal line C4h joins across cells; a glyph outside
+        // C0h-DFh (B1h, medium shade) does not.
+        let line = (0..16).find(|&l| glyph(0xC4)[l] == 0xFF).unwrap();
+        assert_eq!(cell_dots(0xC4, line, true), 0x1FF);
+        assert_eq!(cell_dots(0xC4, line, false), 0x1FE);
+        let shade = (0..16).find(|&l| glyph(0xB1)[l] & 1 != 0).unwrap();
+        assert_eq!(cell_dots(0xB1, shade, true) & 1, 0);
     }
 }

@@ -8,17 +8,17 @@
 //! the keys pressed.
 
 use std::cell::Cell;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::rc::Rc;
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, OnceLock};
 
 use crate::live::cost::{picture_work, sampled_picture_work, Work, WorkSlot};
 use crate::live::pace::{Pacer, Speed};
-use crate::live::scale::Factor;
+use crate::live::scale::{Aspect, Shown};
 use crate::live::title::{Estimate, Phase, Stopwatch, Title, Wait};
 use crate::ray::palette::PaletteSink;
 use crate::ray::raytrace::RowSource;
@@ -30,7 +30,9 @@ use crate::run::output::PendingFile;
 use crate::run::render::write_png;
 use crate::scene::Scene;
 use crate::vesa::screen::{self, Frame};
+use crate::vesa::text::TEXT_REFRESH_HZ;
 
+mod controls;
 mod keys;
 pub use keys::*;
 
@@ -44,9 +46,10 @@ pub trait Display {
     /// call.
     fn show(&mut self, frame: &Frame, title: &str) -> Vec<Input>;
 
-    /// The factor the screen is shown at, if the display scales it (the
-    /// title says it).
-    fn factor(&self) -> Option<Factor> {
+    /// How a `width` x `height` screen is shown, if the display scales
+    /// it (the title says it).
+    fn shown(&self, width: usize, height: usize) -> Option<Shown> {
+        let _ = (width, height);
         None
     }
 }
@@ -60,6 +63,9 @@ pub struct PlayOptions {
     pub hold: Option<Duration>,
     /// Where F5 saves screens (`--capture-dir`).
     pub save_dir: PathBuf,
+    /// The aspect F5's screenshots are taken at (`--aspect` given); by
+    /// default they keep the card's own pixels.
+    pub capture_aspect: Option<Aspect>,
     /// What is shown (scene name) in the title.
     pub label: String,
     /// Rows the picture has (for the progress).
@@ -128,6 +134,7 @@ pub struct Live<D> {
     speed_changes: SpeedSlot,
     interrupt: Option<Arc<AtomicBool>>,
     seeks: Option<Vec<Seek>>,
+    text_since: Option<Instant>,
 }
 
 impl<D: Display> Live<D> {
@@ -149,51 +156,8 @@ impl<D: Display> Live<D> {
             speed_changes: SpeedSlot::default(),
             interrupt: None,
             seeks: None,
+            text_since: None,
         }
-    }
-
-    /// Quits, as Esc does, once `flag` is set (by SIGINT).
-    pub fn with_interrupt(mut self, flag: Arc<AtomicBool>) -> Self {
-        self.interrupt = Some(flag);
-        self
-    }
-
-    /// Where each speed change made with the keys is put, for the
-    /// recording.
-    pub fn speed_changes(&self) -> SpeedSlot {
-        self.speed_changes.clone()
-    }
-
-    /// Goes on at `speed` (a speed key, or a replay following its
-    /// recording): the title says it at once, and what comes next is
-    /// paced by it.
-    pub fn set_speed(&mut self, speed: Speed) {
-        self.pacer.set_speed(speed, self.clock.elapsed());
-        self.options.speed = speed;
-    }
-
-    /// Takes the seek keys (a replay, which carries them out); in a
-    /// traced run, which cannot seek, they are keys like any other.
-    pub fn with_seeking(mut self) -> Self {
-        self.seeks = Some(Vec::new());
-        self
-    }
-
-    /// The seeks asked for with the keys since the last call.
-    pub fn take_seeks(&mut self) -> Vec<Seek> {
-        self.seeks.as_mut().map(std::mem::take).unwrap_or_default()
-    }
-
-    /// A speed key: one step slower or faster, recorded.
-    fn step_speed(&mut self, faster: bool) {
-        let speed = if faster {
-            self.options.speed.faster()
-        } else {
-            self.options.speed.slower()
-        };
-        self.set_speed(speed);
-        self.speed_changes.set(Some(speed));
-        self.say(&format!("speed {speed}"));
     }
 
     /// Where the row source puts the work of each row (taken when the row
@@ -228,9 +192,16 @@ impl<D: Display> Live<D> {
         &self.pacer
     }
 
-    /// What the screen shows now.
+    /// What the screen shows now (in text mode: at the vertical retrace
+    /// of now, for the cursor's and the characters' blink).
     pub fn frame(&self) -> Frame {
-        screen::frame(&self.svga.machine().card)
+        screen::frame_at(&self.svga.machine().card, self.retrace())
+    }
+
+    /// The vertical retraces of text mode since it was set (70 a second).
+    pub fn retrace(&self) -> u64 {
+        self.text_since
+            .map_or(0, |t| (t.elapsed().as_secs_f64() * TEXT_REFRESH_HZ) as u64)
     }
 
     /// The rows written while tracing so far.
@@ -267,7 +238,10 @@ impl<D: Display> Live<D> {
         Title {
             label: &self.options.label,
             mode: self.svga.machine().card.vesa_mode(),
-            factor: self.display.factor(),
+            shown: {
+                let (w, h) = screen::size(&self.svga.machine().card);
+                self.display.shown(w, h)
+            },
             rows: (self.rows, self.options.total_rows),
             estimate,
             elapsed_s: self.clock.elapsed().as_secs_f64(),
@@ -279,117 +253,9 @@ impl<D: Display> Live<D> {
         .to_string()
     }
 
-    fn say(&self, text: &str) {
+    pub(super) fn say(&self, text: &str) {
         if self.options.verbose {
             note(text);
-        }
-    }
-
-    /// Shows `frame` and handles the control keys; true if another key was
-    /// pressed.
-    fn show(&mut self, frame: &Frame) -> bool {
-        let title = self.title(false);
-        let inputs = self.inputs(frame, &title);
-        self.last_frame = Some(Instant::now());
-        let mut key = false;
-        for input in inputs {
-            match input {
-                Input::Quit => {
-                    self.quit.set(true);
-                    return false;
-                }
-                Input::Pause => self.pause(),
-                Input::Save => self.save(frame),
-                Input::Slower => self.step_speed(false),
-                Input::Faster => self.step_speed(true),
-                Input::Seek(seek) if self.seeks.is_some() => {
-                    self.seeks.get_or_insert_with(Vec::new).push(seek);
-                    // A seek ends a key wait of the replay too.
-                    key = true;
-                }
-                Input::Seek(_) | Input::Key => key = true,
-            }
-            if self.quit.get() {
-                return false;
-            }
-        }
-        key
-    }
-
-    /// `frame` shown under `title`: what the user did (Esc once SIGINT
-    /// came).
-    fn inputs(&mut self, frame: &Frame, title: &str) -> Vec<Input> {
-        let mut inputs = self.display.show(frame, title);
-        if self
-            .interrupt
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::Relaxed))
-        {
-            inputs.insert(0, Input::Quit);
-        }
-        inputs
-    }
-
-    /// Paused: shows the screen until P or Pause again (or quit); the
-    /// speed keys and F5 still work.
-    fn pause(&mut self) {
-        self.clock.pause(Instant::now());
-        let frame = self.frame();
-        self.say("paused (P resumes)");
-        'wait: loop {
-            let title = self.title(true);
-            for input in self.inputs(&frame, &title) {
-                match input {
-                    Input::Quit => {
-                        self.quit.set(true);
-                        break 'wait;
-                    }
-                    Input::Pause => break 'wait,
-                    Input::Save => self.save(&frame),
-                    Input::Slower => self.step_speed(false),
-                    Input::Faster => self.step_speed(true),
-                    Input::Seek(seek) => {
-                        if let Some(seeks) = self.seeks.as_mut() {
-                            seeks.push(seek);
-                            break 'wait;
-                        }
-                    }
-                    Input::Key => {}
-                }
-            }
-            sleep(FRAME);
-        }
-        self.clock.resume(Instant::now());
-    }
-
-    /// Saves `frame` as PNG in the save directory.
-    fn save(&mut self, frame: &Frame) {
-        let path = (1..)
-            .map(|n| {
-                self.options
-                    .save_dir
-                    .join(format!("vesaray-screen-{n}.png"))
-            })
-            .find(|p| !p.exists())
-            .unwrap_or_else(|| self.options.save_dir.join("vesaray-screen.png"));
-        let result = PendingFile::create(&path)
-            .map_err(|e| e.to_string())
-            .and_then(|file| {
-                write_png(
-                    file,
-                    &frame.to_rgb(),
-                    frame.width as u32,
-                    frame.height as u32,
-                )
-                .map_err(|e| e.to_string())
-            });
-        match result {
-            Ok(()) => {
-                let shown = absolute(&path);
-                note(&format!("saved the screen to {}", shown.display()));
-                self.saved.push(shown);
-            }
-            Err(e) => note(&format!("could not save the screen: {e}")),
         }
     }
 
@@ -430,10 +296,14 @@ impl<D: Display> Live<D> {
     /// Shows the screen for `d` (or until a key when `until_key`).
     fn linger(&mut self, d: Option<Duration>, until_key: bool) {
         let began = Instant::now();
-        let frame = self.frame();
+        let mut frame = self.frame();
         loop {
             if self.quit.get() {
                 return;
+            }
+            if self.text_since.is_some() {
+                // The cursor blinks.
+                frame = self.frame();
             }
             let key = self.show(&frame);
             if until_key && key {
@@ -505,17 +375,6 @@ impl<D: Display> Live<D> {
         pc.print(printed);
         pc.print(DOS_PROMPT);
         self.wait_for_key();
-    }
-}
-
-/// The path made absolute against the current directory.
-fn absolute(path: &Path) -> PathBuf {
-    if path.is_absolute() {
-        path.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .map(|d| d.join(path))
-            .unwrap_or_else(|_| path.to_path_buf())
     }
 }
 
@@ -596,6 +455,7 @@ impl<D: Display> RayScreen for Live<D> {
     /// what is printed next comes with [`Live::back_at_dos`].
     fn close(&mut self) {
         self.svga.close();
+        self.text_since = Some(Instant::now());
         self.phase = Phase::TextMode;
         self.tick(true);
     }

@@ -34,6 +34,7 @@ fn options() -> PlayOptions {
         speed: Speed::Instant,
         hold: Some(Duration::ZERO),
         save_dir: std::env::temp_dir(),
+        capture_aspect: None,
         label: "test".into(),
         total_rows: 480,
         total_work: TotalWork::default(),
@@ -157,7 +158,8 @@ fn back_at_dos_prints_the_colours_and_the_prompt_on_the_text_screen() {
     assert_eq!(pc.cursor(), (4, 2));
     // What the window was shown last is that screen, titled so.
     let (frame, title) = live.display().frames.last().unwrap();
-    assert_eq!(*frame, screen::frame(&live.svga.machine().card));
+    let card = &live.svga.machine().card;
+    assert!((0..64).any(|r| *frame == screen::frame_at(card, r)));
     assert!(frame.pixels.iter().any(|&p| p != 0), "the text is drawn");
     assert!(title.contains("| text mode 80x25 |"), "{title}");
 }

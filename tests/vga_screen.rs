@@ -282,9 +282,9 @@ fn text_mode_after_close() {
     m.write_u8(0xB800, (80 + 2) * 2, b'H');
     let f = frame(&m.card);
     let glyph = vesaray::vesa::text::glyph(b'H');
-    for line in 0..16 {
+    for (line, bits) in glyph.iter().enumerate() {
         for x in 0..9 {
-            let on = x < 8 && glyph[line] >> (7 - x) & 1 != 0;
+            let on = x < 8 && bits >> (7 - x) & 1 != 0;
             let p = f.pixels[(16 + line) * 720 + 18 + x];
             assert_eq!(p, if on { 0xFFFFFF } else { 0x0000AA }, "({x}, {line})");
         }

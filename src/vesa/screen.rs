@@ -159,8 +159,8 @@ fn text_frame(card: &Card, retrace: u64) -> Frame {
     if card.attribute.pas {
         let mode = card.attribute.get(0x10);
         let (blink, line_graphics) = (mode & 0x08 != 0, mode & 0x04 != 0);
-        let cursor_on = (retrace / text::CURSOR_BLINK_FRAMES) % 2 == 0;
-        let blink_shown = (retrace / text::TEXT_BLINK_FRAMES) % 2 == 0;
+        let cursor_on = (retrace / text::CURSOR_BLINK_FRAMES).is_multiple_of(2);
+        let blink_shown = (retrace / text::TEXT_BLINK_FRAMES).is_multiple_of(2);
         let color = |index: u8| card.dac.rgb(card.attribute.dac_index(index));
         let cursor = usize::from(card.cursor);
         let (cw, ch) = text::CELL;
@@ -222,9 +222,9 @@ mod tests {
         assert_eq!((f.width, f.height), (720, 400));
         let grey = pc.card.dac.rgb(pc.card.attribute.dac_index(7));
         let glyph = text::glyph(b'C');
-        for line in 0..16 {
+        for (line, bits) in glyph.iter().enumerate() {
             for x in 0..9 {
-                let on = x < 8 && glyph[line] >> (7 - x) & 1 != 0;
+                let on = x < 8 && bits >> (7 - x) & 1 != 0;
                 assert_eq!(f.pixels[line * 720 + x], if on { grey } else { 0 });
             }
         }

@@ -28,12 +28,13 @@ use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Mutex, MutexGuard, Once};
+use std::sync::{Mutex, MutexGuard};
 
 use tempfile::TempPath;
 
-mod interrupt;
-pub use interrupt::interrupt_into;
+mod signals;
+pub use signals::interrupt_into;
+use signals::watch_signals;
 
 /// The size of each output's write buffer.
 const BUFFER: usize = 1 << 16;
@@ -288,38 +289,6 @@ static NEXT: AtomicU64 = AtomicU64::new(0);
 
 fn live() -> MutexGuard<'static, BTreeMap<u64, PathBuf>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Starts (once) the thread that removes the temporary files on SIGINT,
-/// SIGTERM, SIGHUP and SIGQUIT and exits with 128 + the signal.
-fn watch_signals() {
-    static STARTED: Once = Once::new();
-    STARTED.call_once(|| {
-        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
-        // Without the handlers the signals keep their default action:
-        // the run still dies, only its temporary files stay behind.
-        let Ok(mut signals) =
-            signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP, SIGQUIT])
-        else {
-            return;
-        };
-        let _ = std::thread::Builder::new()
-            .name("vesaray-signals".into())
-            .spawn(move || {
-                for signal in signals.forever() {
-                    if signal == SIGINT && interrupt::defer_interrupt() {
-                        continue;
-                    }
-                    // The lock is kept until the process ends: no file
-                    // is created or renamed after this.
-                    let files = live();
-                    for path in files.values() {
-                        let _ = fs::remove_file(path);
-                    }
-                    std::process::exit(128 + signal);
-                }
-            });
-    });
 }
 
 /// A temporary file being written, registered for the signal thread.

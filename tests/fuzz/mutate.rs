@@ -556,7 +556,7 @@ pub fn recording(rng: &mut Rng, base: &[u8]) -> Mutation {
             let (_, r) = recs[rng.usize(..recs.len())].clone();
             let t = loop {
                 let t = rng.u8(..);
-                if t == 0 || (0x0C..0xFF).contains(&t) {
+                if t == 0 || (0x0E..0xFF).contains(&t) {
                     break t;
                 }
             };

@@ -242,7 +242,7 @@ impl<R: BufRead> RecordReader<R> {
                 let speed = speed_of(p[0], factor).ok_or_else(|| {
                     self.malformed(
                         start,
-                        format!("a speed record of kind {} and factor {factor}", p[0]),
+                        format!("a speed record of kind {} and factor {factor:e}", p[0]),
                     )
                 })?;
                 Event::Speed(speed)

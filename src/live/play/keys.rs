@@ -16,7 +16,8 @@ pub enum Input {
     Slower,
     /// F12 or `+`: one step faster ([`Speed::faster`](crate::live::pace::Speed::faster)).
     Faster,
-    /// A seek of a replay (ignored by a traced run).
+    /// A seek of a replay (Right, Left, Page Down, End, T; the replay does
+    /// not carry them out yet, so they are not in [`KEY_TABLE`]).
     Seek(Seek),
     /// Any other key, Space included (ends a key wait).
     Key,
@@ -39,22 +40,13 @@ pub enum Seek {
 
 /// The keys, as the table of `play --help` and the README gives them:
 /// (keys, what they do).
-pub const KEY_TABLE: [(&str, &str); 9] = [
+pub const KEY_TABLE: [(&str, &str); 6] = [
     ("any other key", "goes on at a key wait (Space included)"),
     ("P, Pause", "pauses and resumes"),
     ("F11, -", "slower: 486sx25, 486dx33, 2x, 4x, 10x, instant"),
     ("F12, +", "faster, through the same steps"),
     ("F5", "saves the screen as PNG into --capture-dir"),
     ("Esc", "quits (a recording is kept, marked cut short)"),
-    (
-        "Right, Left",
-        "replay: seeks to the next or previous block of rows",
-    ),
-    (
-        "Page Down, End",
-        "replay: the next palette activation, the end",
-    ),
-    ("T", "replay: the text screen after VESA_Close"),
 ];
 
 /// [`KEY_TABLE`] as aligned lines of text (the end of `play --help`).
@@ -74,7 +66,7 @@ mod tests {
     #[test]
     fn the_key_table_lists_every_control_key() {
         let text = key_table_text();
-        for key in ["Space", "P, Pause", "F11", "F12", "F5", "Esc", "End", "T "] {
+        for key in ["Space", "P, Pause", "F11", "F12", "F5", "Esc"] {
             assert!(text.contains(key), "{key} missing in\n{text}");
         }
         assert_eq!(text.lines().count(), KEY_TABLE.len() + 1);

@@ -13,7 +13,7 @@ use vesaray::paths::engine::TracePath;
 use vesaray::run::notice::note;
 use vesaray::run::output::Plan;
 use vesaray::run::render::write_png;
-use vesaray::scene::quote::quote;
+use vesaray::scene::quote::{quote, quote_path};
 use vesaray::scene::Scene;
 use vesaray::study::bench::{self, BenchScene, Repeats, BENCH_PATHS};
 
@@ -62,13 +62,13 @@ pub struct BenchArgs {
 /// `--from-table`: the plot of a table printed earlier.
 fn replot(table: &Path, plot: &Path) -> Result<(), Failure> {
     let text = std::fs::read_to_string(table)
-        .map_err(|e| Failure::io(format!("{}: {e}", table.display())))?;
+        .map_err(|e| Failure::io(format!("{}: {e}", quote_path(table))))?;
     let ms = bench::parse_table(&text)
-        .map_err(|e| Failure::input(format!("{}: {e}", table.display())))?;
+        .map_err(|e| Failure::input(format!("{}: {e}", quote_path(table))))?;
     if ms.is_empty() {
         return Err(Failure::input(format!(
             "{}: no row of a bench table",
-            table.display()
+            quote_path(table)
         )));
     }
     let mut plan = Plan::new();

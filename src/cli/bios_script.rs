@@ -92,10 +92,10 @@ fn read_script(path: &Path) -> Result<Vec<u8>, Failure> {
 fn read_result(path: &Path, len: usize) -> Result<Vec<u8>, Failure> {
     match read_at_most(path, len as u64 + 1) {
         Ok(bytes) => Ok(bytes),
-        Err(InputError::Io(e)) => Err(Failure::io(format!("{}: {e}", path.display()))),
+        Err(InputError::Io(e)) => Err(Failure::io(format!("{}: {e}", quote_path(path)))),
         Err(InputError::TooLarge) => Err(Failure::io(format!(
             "{}: longer than the model's result of {len} bytes: not a result of this script",
-            path.display()
+            quote_path(path)
         ))),
     }
 }
@@ -110,7 +110,7 @@ fn compare(
     other: &[u8],
     report: Report,
 ) -> Result<(), Failure> {
-    let name = path.display();
+    let name = quote_path(path);
     let records = match conformance::compare(script, machine, other) {
         Comparison::Length { model, other } => {
             return Err(Failure::io(format!(

@@ -1,6 +1,8 @@
 //! `vesaray play`, and the default command with a display.
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::Duration;
 use vesaray::scene::quote::quote_path;
 
@@ -14,13 +16,13 @@ use vesaray::live::play::{
     total_work_in_background, Display, Live, PlayOptions, Stoppable, TotalWork,
 };
 use vesaray::live::record::Recorder;
-use vesaray::live::scale::Scale;
+use vesaray::live::scale::{Aspect, Scale};
 use vesaray::paths::engine::Engine;
 use vesaray::ray::raytrace::{ray_trace, Ending, RayTraceError};
 use vesaray::ray::trace::World;
 use vesaray::ray::RaySvga;
 use vesaray::run::notice::note;
-use vesaray::run::output::PendingFile;
+use vesaray::run::output::{interrupt_into, PendingFile};
 use vesaray::scene::Scene;
 use vesaray::vesa::CardConfig;
 
@@ -32,9 +34,15 @@ pub struct ShowArgs {
     /// 486dx33.
     #[arg(long, value_parser = hinted(parse_speed, SPEEDS), hide_possible_values = true)]
     pub speed: Option<Speed>,
-    /// Replace each key wait at the end by a pause of this many seconds.
+    /// Replace each of the three key waits (the picture done, the
+    /// palette, the DOS prompt in text mode) by a pause of this many
+    /// seconds.
     #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
     pub hold: Option<f64>,
+    /// Where F5 saves screenshots (vesaray-screen-N.png). Default: the
+    /// current directory.
+    #[arg(long, value_name = "DIR")]
+    pub capture_dir: Option<PathBuf>,
     /// Window size: N (1 to 16, and at most what keeps the window's
     /// buffer within 256 MiB: 7 for 1280x1024) times the mode, or fit (the
     /// largest whole factor the display holds). Default: the largest that fits, at most
@@ -43,6 +51,14 @@ pub struct ShowArgs {
     #[arg(long, value_name = "N|fit", value_parser = hinted(parse_scale, SCALES),
           hide_possible_values = true)]
     pub scale: Option<Scale>,
+    /// The shape the window shows the screen at: 4:3 (the default, as a
+    /// 1994 monitor showed every mode: 640x400 as 640x480, the 720x400
+    /// text screen as 720x540; the width stays a whole factor, the lines
+    /// are stretched) or square (one line per line). Given, F5's
+    /// screenshots are taken at it too (by default they keep the card's
+    /// own pixels).
+    #[arg(long, value_name = "4:3|square", value_parser = parse_aspect)]
+    pub aspect: Option<Aspect>,
 }
 
 #[derive(Args, Debug)]
@@ -61,6 +77,10 @@ pub struct PlayArgs {
 
 pub fn parse_speed(s: &str) -> Result<Speed, String> {
     s.parse::<Speed>().map_err(|e| e.to_string())
+}
+
+fn parse_aspect(s: &str) -> Result<Aspect, String> {
+    s.parse::<Aspect>().map_err(|e| e.to_string())
 }
 
 fn parse_scale(s: &str) -> Result<Scale, String> {
@@ -87,9 +107,13 @@ impl ShowArgs {
         }
     }
 
-    /// The window's scale: `--scale`, by default [`Scale::Auto`].
-    pub fn scale(&self) -> Scale {
-        self.scale.unwrap_or(Scale::Auto)
+    /// The window's scale and aspect: `--scale`, by default
+    /// [`Scale::Auto`], and `--aspect`, by default 4:3.
+    pub fn scale(&self) -> (Scale, Aspect) {
+        (
+            self.scale.unwrap_or(Scale::Auto),
+            self.aspect.unwrap_or(Aspect::Monitor),
+        )
     }
 
     /// The play options for a picture of `total_rows` rows.
@@ -99,7 +123,8 @@ impl ShowArgs {
             rough_work: TotalWork::default(),
             speed: self.speed(),
             hold: self.hold.map(Duration::from_secs_f64),
-            save_dir: save_dir(),
+            save_dir: self.capture_dir(),
+            capture_aspect: self.aspect,
             label,
             total_rows,
             verbose: true,
@@ -107,11 +132,18 @@ impl ShowArgs {
     }
 }
 
-/// Where S saves the screen: the current directory, by its absolute
-/// name (so the saved file is named `/dir/vesaray-screen-1.png`, not
-/// `/dir/./vesaray-screen-1.png`).
-fn save_dir() -> PathBuf {
-    std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."))
+impl ShowArgs {
+    /// Where F5 saves the screen: `--capture-dir`, by default the current
+    /// directory, by its absolute name (so the saved file is named
+    /// `/dir/vesaray-screen-1.png`, not `/dir/./vesaray-screen-1.png`).
+    fn capture_dir(&self) -> PathBuf {
+        let here = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+        match &self.capture_dir {
+            Some(d) if d.is_absolute() => d.clone(),
+            Some(d) => here.join(d),
+            None => here,
+        }
+    }
 }
 
 /// The display, or why there is none: that `DISPLAY` is not set, or that
@@ -121,10 +153,10 @@ pub fn open_display(
     width: u16,
     height: u16,
     title: &str,
-    scale: Scale,
+    (scale, aspect): (Scale, Aspect),
 ) -> Result<vesaray::live::window::Window, String> {
-    vesaray::live::window::Window::open(width as usize, height as usize, title, scale).map_err(
-        |e| {
+    vesaray::live::window::Window::open(width as usize, height as usize, title, scale, aspect)
+        .map_err(|e| {
             let display = std::env::var_os("DISPLAY").filter(|d| !d.is_empty());
             match display {
                 Some(d) => format!(
@@ -133,13 +165,12 @@ pub fn open_display(
                 ),
                 None => format!("DISPLAY is not set: {e}"),
             }
-        },
-    )
+        })
 }
 
 /// The display, or the failure that says to use `render`.
 #[cfg(not(feature = "window"))]
-pub fn open_display(_: u16, _: u16, _: &str, _: Scale) -> Result<NoWindow, String> {
+pub fn open_display(_: u16, _: u16, _: &str, _: (Scale, Aspect)) -> Result<NoWindow, String> {
     Err("this vesaray was built without the `window` feature".to_string())
 }
 
@@ -224,10 +255,13 @@ pub fn play<D: Display>(
 ) -> Result<(), Failure> {
     let record = file.as_ref().map(|f| f.path().to_path_buf());
     let paced = options.speed.factor().is_some();
-    let live = Live::new(RaySvga::new(card), display, options);
-    let slot = live.work_slot();
-    let quit = live.quit_flag();
-    let mut screen = Recorder::new(live, file, card).with_work(slot.clone());
+    let interrupt = Arc::new(AtomicBool::new(false));
+    interrupt_into(interrupt.clone());
+    let live = Live::new(RaySvga::new(card), display, options).with_interrupt(interrupt);
+    let (slot, quit, speeds) = (live.work_slot(), live.quit_flag(), live.speed_changes());
+    let mut screen = Recorder::new(live, file, card)
+        .with_work(slot.clone())
+        .with_keys(speeds, quit.clone());
     let traced = if paced || record.is_some() {
         // Each row's 486 cost is measured, for the pacing and for the
         // recording's cost records.
@@ -259,13 +293,18 @@ pub fn play<D: Display>(
         Failure::with_code(code, e)
     })?;
     if quit.get() {
-        // Dropping the recorder drops its unfinished file.
-        drop(screen);
-        note(if record.is_some() {
-            "stopped; the recording was not written"
-        } else {
-            "stopped"
-        });
+        // The recording so far is kept, marked cut short.
+        let rows = screen.inner.rows();
+        if screen.cut_short().map_err(Failure::io)? {
+            if let Some(path) = record {
+                note(&format!(
+                    "stopped; recorded the run so far (cut short after {rows} rows) to {}",
+                    quote_path(&path)
+                ));
+                return Ok(());
+            }
+        }
+        note("stopped");
         return Ok(());
     }
     let mut live = screen.finish(summary.colors_used).map_err(Failure::io)?;
@@ -282,12 +321,14 @@ pub fn play<D: Display>(
 pub fn run_default() -> Result<(), Failure> {
     let scene = Scene::figure1();
     let (w, h) = scene.render.resolution();
-    match open_display(w, h, "vesaray Figure 1", Scale::Auto) {
+    match open_display(w, h, "vesaray Figure 1", (Scale::Auto, Aspect::Monitor)) {
         Ok(display) => {
             let show = ShowArgs {
                 speed: Some(Speed::Dx33),
                 hold: None,
                 scale: None,
+                aspect: None,
+                capture_dir: None,
             };
             let (rough, exact) = total_work_in_background(&scene);
             let options = PlayOptions {
@@ -315,6 +356,8 @@ mod tests {
             speed: Some(Speed::Instant),
             hold: None,
             scale: None,
+            aspect: None,
+            capture_dir: None,
         };
         let options = show.options("Figure 1".into(), 480, TotalWork::default());
         // As `Live` names it: joined to the save directory, then made

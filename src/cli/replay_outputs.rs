@@ -13,7 +13,7 @@ use vesaray::live::animation::{Animation, AnimationError, DEFAULT_SPEED};
 use vesaray::live::call_listing::list_calls;
 use vesaray::live::moment::{Moment, MomentWatch};
 use vesaray::live::pace::Speed;
-use vesaray::live::record::{Event, RecordReader, Replayer};
+use vesaray::live::record::{Aside, Event, RecordReader, Replayer};
 use vesaray::ray::RaySvga;
 use vesaray::run::output::PendingFile;
 use vesaray::run::render::encode_screen_png;
@@ -60,7 +60,7 @@ impl Recording {
             }),
             None => vesaray::input::open(&self.path),
         };
-        let file = file.map_err(|e| Failure::io(format!("{}: {e}", self.path.display())))?;
+        let file = file.map_err(|e| Failure::io(format!("{}: {e}", quote_path(&self.path))))?;
         RecordReader::new(BufReader::with_capacity(1 << 16, file), &self.path)
             .map_err(Failure::from)
     }
@@ -111,7 +111,11 @@ pub fn headless(
         }
         if let (Some(a), false) = (animation.as_mut(), played) {
             played = player
-                .play(event, &reader, a, &mut |a, w| a.cost(w))?
+                .play(event, &reader, a, &mut |a, aside| {
+                    if let Aside::Cost(w) = aside {
+                        a.cost(w)
+                    }
+                })?
                 .is_some();
         }
     }

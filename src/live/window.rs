@@ -6,9 +6,9 @@
 
 use minifb::{Key, KeyRepeat, ScaleMode, WindowOptions};
 
-use crate::live::play::{Display, Input};
-use crate::live::scale::{resample_into, Factor, Scale};
-use crate::vesa::screen::Frame;
+use crate::live::play::{Display, Input, Seek};
+use crate::live::scale::{factor_for, resample_into, Aspect, Factor, Scale, Shown};
+use crate::vesa::screen::{Frame, TEXT_SIZE};
 
 /// Why the window could not be opened (usually: no display).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -19,6 +19,7 @@ pub struct WindowError(pub String);
 pub struct Window {
     window: minifb::Window,
     factor: Factor,
+    aspect: Aspect,
     mode_size: (usize, usize),
     size: (usize, usize),
     title: String,
@@ -85,16 +86,26 @@ fn set_wm_class(id: std::os::raw::c_ulong) {
 fn set_wm_class(_: std::os::raw::c_ulong) {}
 
 impl Window {
-    /// Opens a window for a `width` x `height` screen at the factor
-    /// `scale` gives on this display.
+    /// Opens a window for a `width` x `height` screen shown at `aspect`,
+    /// at the factor `scale` gives on this display.
     pub fn open(
         width: usize,
         height: usize,
         title: &str,
         scale: Scale,
+        aspect: Aspect,
     ) -> Result<Window, WindowError> {
-        let factor = Factor::choose(scale, width, height, screen_size());
-        let size = factor.apply(width, height);
+        // Room for the text screen too (720x400, shown 720x540 at 4:3)
+        // at the same factor, as RAY ends on it: the mode is centred.
+        let (text_w, text_h) = TEXT_SIZE;
+        let room = (
+            width.max(text_w),
+            aspect
+                .lines(width, height)
+                .max(aspect.lines(text_w, text_h)),
+        );
+        let factor = Factor::choose(scale, room.0, room.1, screen_size());
+        let size = factor.apply(room.0, room.1);
         let options = WindowOptions {
             scale_mode: ScaleMode::Center,
             ..WindowOptions::default()
@@ -107,12 +118,41 @@ impl Window {
         Ok(Window {
             window,
             factor,
+            aspect,
             mode_size: (width, height),
             size,
             title: title.to_string(),
             buffer: Vec::new(),
         })
     }
+}
+
+/// What `key` does ([`crate::live::play::KEY_TABLE`]); `None` for the
+/// modifiers alone (Ctrl-F11 is F11; Shift is not "a key").
+fn input_of(key: Key) -> Option<Input> {
+    Some(match key {
+        Key::Escape => Input::Quit,
+        Key::P | Key::Pause => Input::Pause,
+        Key::F5 => Input::Save,
+        Key::F11 | Key::Minus | Key::NumPadMinus => Input::Slower,
+        Key::F12 | Key::Equal | Key::NumPadPlus => Input::Faster,
+        Key::Right => Input::Seek(Seek::NextRows),
+        Key::Left => Input::Seek(Seek::PreviousRows),
+        Key::PageDown => Input::Seek(Seek::NextActivation),
+        Key::End => Input::Seek(Seek::End),
+        Key::T => Input::Seek(Seek::Text),
+        Key::LeftShift
+        | Key::RightShift
+        | Key::LeftCtrl
+        | Key::RightCtrl
+        | Key::LeftAlt
+        | Key::RightAlt
+        | Key::LeftSuper
+        | Key::RightSuper
+        | Key::CapsLock
+        | Key::NumLock => return None,
+        _ => Input::Key,
+    })
 }
 
 impl Display for Window {
@@ -123,7 +163,7 @@ impl Display for Window {
         }
         let (w, h) = resample_into(
             frame,
-            self.factor,
+            (self.factor, self.aspect),
             self.mode_size,
             self.size,
             &mut self.buffer,
@@ -135,16 +175,18 @@ impl Display for Window {
         self.window
             .get_keys_pressed(KeyRepeat::No)
             .into_iter()
-            .map(|key| match key {
-                Key::Escape => Input::Quit,
-                Key::Space => Input::Pause,
-                Key::S => Input::Save,
-                _ => Input::Key,
-            })
+            .filter_map(input_of)
             .collect()
     }
 
-    fn factor(&self) -> Option<Factor> {
-        Some(self.factor)
+    fn shown(&self, width: usize, height: usize) -> Option<Shown> {
+        let factor = factor_for(
+            (width, height),
+            self.factor,
+            self.aspect,
+            self.mode_size,
+            self.size,
+        );
+        Some(Shown::new(factor, self.aspect, width, height))
     }
 }

@@ -9,16 +9,17 @@
 
 use crate::scene::quote::quote_path;
 use std::cell::Cell;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::rc::Rc;
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, OnceLock};
 
 use crate::live::cost::{picture_work, sampled_picture_work, Work, WorkSlot};
 use crate::live::pace::{Pacer, Speed};
-use crate::live::scale::Factor;
+use crate::live::scale::{Aspect, Shown};
 use crate::live::title::{Estimate, Phase, Stopwatch, Title, Wait};
 use crate::ray::palette::PaletteSink;
 use crate::ray::raytrace::RowSource;
@@ -30,19 +31,15 @@ use crate::run::output::PendingFile;
 use crate::run::render::write_png;
 use crate::scene::Scene;
 use crate::vesa::screen::{self, Frame};
+use crate::vesa::text::TEXT_REFRESH_HZ;
 
-/// What the user did, as a [`Display`] reports it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Input {
-    /// Esc, or the window was closed: stop now.
-    Quit,
-    /// Space: pause or resume.
-    Pause,
-    /// S: save the current screen as PNG.
-    Save,
-    /// Any other key (ends a key wait).
-    Key,
-}
+mod controls;
+mod keys;
+pub use keys::*;
+
+/// Where a speed change waits for the recording (taken by the recorder
+/// before the next call it writes).
+pub type SpeedSlot = Rc<Cell<Option<Speed>>>;
 
 /// Where frames are shown.
 pub trait Display {
@@ -50,9 +47,10 @@ pub trait Display {
     /// call.
     fn show(&mut self, frame: &Frame, title: &str) -> Vec<Input>;
 
-    /// The factor the screen is shown at, if the display scales it (the
-    /// title says it).
-    fn factor(&self) -> Option<Factor> {
+    /// How a `width` x `height` screen is shown, if the display scales
+    /// it (the title says it).
+    fn shown(&self, width: usize, height: usize) -> Option<Shown> {
+        let _ = (width, height);
         None
     }
 }
@@ -64,8 +62,11 @@ pub struct PlayOptions {
     pub speed: Speed,
     /// Each key wait becomes a pause of this long.
     pub hold: Option<Duration>,
-    /// Where S saves screens.
+    /// Where F5 saves screens (`--capture-dir`).
     pub save_dir: PathBuf,
+    /// The aspect F5's screenshots are taken at (`--aspect` given); by
+    /// default they keep the card's own pixels.
+    pub capture_aspect: Option<Aspect>,
     /// What is shown (scene name) in the title.
     pub label: String,
     /// Rows the picture has (for the progress).
@@ -131,6 +132,10 @@ pub struct Live<D> {
     phase: Phase,
     wait: Wait,
     saved: Vec<PathBuf>,
+    speed_changes: SpeedSlot,
+    interrupt: Option<Arc<AtomicBool>>,
+    seeks: Option<Vec<Seek>>,
+    text_since: Option<Instant>,
 }
 
 impl<D: Display> Live<D> {
@@ -149,6 +154,10 @@ impl<D: Display> Live<D> {
             phase: Phase::Tracing,
             wait: Wait::Running,
             saved: Vec::new(),
+            speed_changes: SpeedSlot::default(),
+            interrupt: None,
+            seeks: None,
+            text_since: None,
         }
     }
 
@@ -184,9 +193,21 @@ impl<D: Display> Live<D> {
         &self.pacer
     }
 
-    /// What the screen shows now.
+    /// What the screen shows now (in text mode: at the vertical retrace
+    /// of now, for the cursor's and the characters' blink).
     pub fn frame(&self) -> Frame {
-        screen::frame(&self.svga.machine().card)
+        screen::frame_at(&self.svga.machine().card, self.retrace())
+    }
+
+    /// The vertical retraces of text mode since it was set (70 a second).
+    pub fn retrace(&self) -> u64 {
+        self.text_since
+            .map_or(0, |t| (t.elapsed().as_secs_f64() * TEXT_REFRESH_HZ) as u64)
+    }
+
+    /// The rows written while tracing so far.
+    pub fn rows(&self) -> u32 {
+        self.rows
     }
 
     /// The phase of the run.
@@ -218,7 +239,10 @@ impl<D: Display> Live<D> {
         Title {
             label: &self.options.label,
             mode: self.svga.machine().card.vesa_mode(),
-            factor: self.display.factor(),
+            shown: {
+                let (w, h) = screen::size(&self.svga.machine().card);
+                self.display.shown(w, h)
+            },
             rows: (self.rows, self.options.total_rows),
             estimate,
             elapsed_s: self.clock.elapsed().as_secs_f64(),
@@ -230,87 +254,9 @@ impl<D: Display> Live<D> {
         .to_string()
     }
 
-    fn say(&self, text: &str) {
+    pub(super) fn say(&self, text: &str) {
         if self.options.verbose {
             note(text);
-        }
-    }
-
-    /// Shows `frame` and handles the control keys; true if another key was
-    /// pressed.
-    fn show(&mut self, frame: &Frame) -> bool {
-        let title = self.title(false);
-        let inputs = self.display.show(frame, &title);
-        self.last_frame = Some(Instant::now());
-        let mut key = false;
-        for input in inputs {
-            match input {
-                Input::Quit => {
-                    self.quit.set(true);
-                    return false;
-                }
-                Input::Pause => self.pause(),
-                Input::Save => self.save(frame),
-                Input::Key => key = true,
-            }
-            if self.quit.get() {
-                return false;
-            }
-        }
-        key
-    }
-
-    /// Paused: shows the screen until Space (or quit).
-    fn pause(&mut self) {
-        self.clock.pause(Instant::now());
-        let frame = self.frame();
-        self.say("paused (Space resumes)");
-        'wait: loop {
-            let title = self.title(true);
-            for input in self.display.show(&frame, &title) {
-                match input {
-                    Input::Quit => {
-                        self.quit.set(true);
-                        break 'wait;
-                    }
-                    Input::Pause => break 'wait,
-                    Input::Save => self.save(&frame),
-                    Input::Key => {}
-                }
-            }
-            sleep(FRAME);
-        }
-        self.clock.resume(Instant::now());
-    }
-
-    /// Saves `frame` as PNG in the save directory.
-    fn save(&mut self, frame: &Frame) {
-        let path = (1..)
-            .map(|n| {
-                self.options
-                    .save_dir
-                    .join(format!("vesaray-screen-{n}.png"))
-            })
-            .find(|p| !p.exists())
-            .unwrap_or_else(|| self.options.save_dir.join("vesaray-screen.png"));
-        let result = PendingFile::create(&path)
-            .map_err(|e| e.to_string())
-            .and_then(|file| {
-                write_png(
-                    file,
-                    &frame.to_rgb(),
-                    frame.width as u32,
-                    frame.height as u32,
-                )
-                .map_err(|e| e.to_string())
-            });
-        match result {
-            Ok(()) => {
-                let shown = absolute(&path);
-                note(&format!("saved the screen to {}", quote_path(&shown)));
-                self.saved.push(shown);
-            }
-            Err(e) => note(&format!("could not save the screen: {e}")),
         }
     }
 
@@ -329,11 +275,12 @@ impl<D: Display> Live<D> {
     /// Waits until the emulated clock has caught up (refreshing the screen
     /// meanwhile), or just refreshes at 60 fps when not paced.
     fn pace(&mut self) {
-        let Some(due) = self.pacer.due() else {
-            self.tick(false);
-            return;
-        };
         loop {
+            // Again each time: a speed key changes when the work is due.
+            let Some(due) = self.pacer.due() else {
+                self.tick(false);
+                return;
+            };
             if self.quit.get() {
                 return;
             }
@@ -350,10 +297,14 @@ impl<D: Display> Live<D> {
     /// Shows the screen for `d` (or until a key when `until_key`).
     fn linger(&mut self, d: Option<Duration>, until_key: bool) {
         let began = Instant::now();
-        let frame = self.frame();
+        let mut frame = self.frame();
         loop {
             if self.quit.get() {
                 return;
+            }
+            if self.text_since.is_some() {
+                // The cursor blinks.
+                frame = self.frame();
             }
             let key = self.show(&frame);
             if until_key && key {
@@ -397,11 +348,20 @@ impl<D: Display> Live<D> {
             }
             None => {
                 self.wait = Wait::Key;
-                self.say(&format!("{phase}: press a key to go on (Esc quits)"));
+                self.say(&format!(
+                    "{phase}: press a key to go on (Space too; Esc quits)"
+                ));
                 self.linger(None, true);
             }
         }
         self.wait = Wait::Running;
+    }
+
+    /// The end of a replay of a recording cut short: its last screen,
+    /// titled so, until a key (or the end of `--hold`).
+    pub fn cut_short_wait(&mut self) {
+        self.phase = Phase::CutShort;
+        self.wait_for_key();
     }
 
     /// Back at DOS after `VESA_Close`: `printed` (RAY's `Colors used : N`)
@@ -416,17 +376,6 @@ impl<D: Display> Live<D> {
         pc.print(printed);
         pc.print(DOS_PROMPT);
         self.wait_for_key();
-    }
-}
-
-/// The path made absolute against the current directory.
-fn absolute(path: &Path) -> PathBuf {
-    if path.is_absolute() {
-        path.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .map(|d| d.join(path))
-            .unwrap_or_else(|_| path.to_path_buf())
     }
 }
 
@@ -507,6 +456,7 @@ impl<D: Display> RayScreen for Live<D> {
     /// what is printed next comes with [`Live::back_at_dos`].
     fn close(&mut self) {
         self.svga.close();
+        self.text_since = Some(Instant::now());
         self.phase = Phase::TextMode;
         self.tick(true);
     }

@@ -35,6 +35,7 @@ mod scratch;
 mod signals;
 use scratch::Scratch;
 use signals::{live, watch_signals, NEXT};
+pub use signals::interrupt_into;
 
 /// The size of each output's write buffer.
 const BUFFER: usize = 1 << 16;

@@ -1,12 +1,14 @@
-//! The named temporary files in existence, and the thread that removes
-//! them on SIGINT, SIGTERM, SIGHUP and SIGQUIT (anonymous ones need no
-//! removing: they vanish with the process).
+//! The signals that end a run: the named temporary files in existence,
+//! the thread that removes them on SIGINT, SIGTERM, SIGHUP and SIGQUIT
+//! (anonymous ones need no removing: they vanish with the process), and
+//! SIGINT as a key (a live run asks for the first one as a flag, then
+//! stops as on Esc and keeps its recording).
 
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::PathBuf;
-use std::sync::atomic::AtomicU64;
-use std::sync::{Mutex, MutexGuard, Once};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, Once};
 
 /// The temporary files in existence, for the signal thread: a number
 /// for each, and its path. Held while files are created and while a set
@@ -35,7 +37,10 @@ pub(super) fn watch_signals() {
         let _ = std::thread::Builder::new()
             .name("vesaray-signals".into())
             .spawn(move || {
-                if let Some(signal) = signals.forever().next() {
+                for signal in signals.forever() {
+                    if signal == SIGINT && defer_interrupt() {
+                        continue;
+                    }
                     // The lock is kept until the process ends: no file
                     // is created or renamed after this.
                     let files = live();
@@ -46,4 +51,26 @@ pub(super) fn watch_signals() {
                 }
             });
     });
+}
+
+/// Where the first SIGINT goes instead of ending the process (a live
+/// run that stops as on Esc and keeps its recording).
+static INTERRUPT: Mutex<Option<Arc<AtomicBool>>> = Mutex::new(None);
+
+/// Whether a SIGINT was handed to the flag of [`interrupt_into`] (the
+/// first one only: a second ends the process as usual).
+pub(super) fn defer_interrupt() -> bool {
+    let guard = INTERRUPT.lock().unwrap_or_else(|e| e.into_inner());
+    match guard.as_ref() {
+        Some(flag) => !flag.swap(true, Ordering::SeqCst),
+        None => false,
+    }
+}
+
+/// From now on the first SIGINT sets `flag` rather than ending the
+/// process (the files being written stay); SIGTERM, SIGHUP, SIGQUIT and
+/// a second SIGINT still remove them and exit.
+pub fn interrupt_into(flag: Arc<AtomicBool>) {
+    *INTERRUPT.lock().unwrap_or_else(|e| e.into_inner()) = Some(flag);
+    watch_signals();
 }

@@ -73,7 +73,9 @@ fn replot(table: &Path, plot: &Path) -> Result<(), Failure> {
     }
     let mut plan = Plan::new();
     plan.input("the table", table).output("--plot", plot);
-    let file = plan.open()?.take("--plot").expect("the plot was planned");
+    let Some(file) = plan.open()?.take("--plot") else {
+        return Err(Failure::io("--plot: the plot was not planned".to_string()));
+    };
     let img = bench::plot(&ms).map_err(Failure::io)?;
     write_png(file, img.as_raw(), img.width(), img.height()).map_err(Failure::io)
 }

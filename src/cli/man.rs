@@ -43,7 +43,9 @@ pub fn man(args: &ManArgs, mut cli: Command) -> Result<(), Failure> {
         let mut files = plan.open()?;
         let mut pending = Vec::new();
         for (name, roff) in &pages {
-            let mut file = files.take(name).expect("every page was planned");
+            let Some(mut file) = files.take(name) else {
+                return Err(Failure::io(format!("{name}: the page was not planned")));
+            };
             file.write_all(roff)
                 .map_err(|e| Failure::io(file.error(e)))?;
             pending.push(file);

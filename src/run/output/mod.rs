@@ -34,8 +34,8 @@ use std::sync::atomic::Ordering;
 mod scratch;
 mod signals;
 use scratch::Scratch;
-use signals::{live, watch_signals, NEXT};
 pub use signals::interrupt_into;
+use signals::{live, watch_signals, NEXT};
 
 /// The size of each output's write buffer.
 const BUFFER: usize = 1 << 16;

@@ -103,7 +103,7 @@ fn zsh_completes(dir: &Path, words: &[&str]) -> Vec<String> {
     let driver = format!(
         "zmodload zsh/zpty\n\
          zpty z zsh -f -i\n\
-         zpty -w z 'PS1=\"\"; fpath=({} $fpath); autoload -Uz compinit; compinit -u -d /dev/null'\n\
+         zpty -w z 'PS1=\"\"; fpath=({} $fpath); autoload -Uz compinit; compinit -u -D'\n\
          zpty -w z 'compadd() {{ builtin compadd -O __hits \"$@\"; print -rl -- \"<<${{^__hits[@]}}>>\"; builtin compadd \"$@\"; }}'\n\
          zpty -w z 'bindkey \"^I\" complete-word'\n\
          zpty -w z $'{line}\\t'\n\

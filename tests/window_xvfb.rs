@@ -159,11 +159,22 @@ fn play_record_stopped_by_a_signal_leaves_no_file(display: &str) {
             .stderr(Stdio::piped())
             .spawn()
             .expect("run vesaray play");
+        // The recording's scratch file is open in `dir`: anonymous
+        // (`O_TMPFILE`, seen only among the child's open files) or named.
         let began = Instant::now();
-        while std::fs::read_dir(&dir).unwrap().count() == 0 {
+        let real_dir = std::fs::canonicalize(&dir).unwrap();
+        let fds = format!("/proc/{}/fd", child.id());
+        let open_in_dir = || {
+            std::fs::read_dir(&fds)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .any(|e| std::fs::read_link(e.path()).is_ok_and(|t| t.starts_with(&real_dir)))
+        };
+        while !open_in_dir() {
             assert!(
                 began.elapsed() < Duration::from_secs(20),
-                "no temporary file"
+                "no scratch file was opened"
             );
             if let Ok(Some(status)) = child.try_wait() {
                 panic!("vesaray play ended early: {status}");

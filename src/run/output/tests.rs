@@ -1,5 +1,7 @@
 use super::*;
+use std::fs;
 use std::os::unix::fs::symlink;
+use std::os::unix::fs::MetadataExt;
 use std::sync::atomic::AtomicU64;
 use tempfile::TempPath;
 

@@ -116,13 +116,19 @@ fn bench_says_how_long_it_will_take() {
     let mut cmd = bin();
     cmd.current_dir(&dir).args(["bench", "--quick"]);
     let (terminal, stdout) = on_a_terminal(cmd);
-    assert!(
-        terminal.contains(
-            "bench: 4 measurements (1 scene(s) x 4 path(s)), each at most 3 runs \
-             and no new run after 0.5 s: about 2.0 s or less"
-        ),
-        "{terminal:?}"
-    );
+    let said = "bench: 4 measurements (1 scene(s) x 4 path(s)), each at most 3 runs \
+                and no new run after 0.5 s: about ";
+    let at = terminal
+        .find(said)
+        .unwrap_or_else(|| panic!("{terminal:?}"));
+    // A number of seconds, from the prediction's own timed runs.
+    let rest = &terminal[at + said.len()..];
+    let seconds: f64 = rest
+        .split(" s")
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no time in {rest:?}"));
+    assert!(seconds > 0.0, "{rest:?}");
     assert_eq!(
         stdout.lines().filter(|l| l.starts_with("figure1 ")).count(),
         4

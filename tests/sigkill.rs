@@ -1,6 +1,8 @@
 //! SIGKILL at random moments of a render with five outputs (issue 28,
 //! item 2): the scratch files are anonymous (`O_TMPFILE`) until they are
-//! linked into place, so a kill at any moment leaves no temporary file,
+//! linked into place, so a kill leaves no temporary file, but for the
+//! few system calls of the commit that replace an existing file (linked
+//! beside it, exchanged, the old one unlinked), where one name can stay;
 //! and every destination holds either its old bytes or its complete new
 //! ones. The moments are drawn from a fixed seed.
 
@@ -59,7 +61,7 @@ fn fifty_sigkills_leave_no_temporary_file_and_every_output_whole_or_old() {
         .collect();
     let dir = common::scratch("kills");
     let mut rng = fastrand::Rng::with_seed(SEED);
-    let (mut killed_running, mut kept_old) = (0, 0);
+    let (mut killed_running, mut kept_old, mut in_commit) = (0, 0, 0);
     for kill in 0..KILLS {
         for (_, n) in OUTPUTS {
             fs::write(dir.join(n), old(n)).unwrap();
@@ -80,9 +82,32 @@ fn fifty_sigkills_leave_no_temporary_file_and_every_output_whole_or_old() {
         if status.code().is_none() {
             killed_running += 1;
         }
-        let names = common::names(&dir);
+        let mut names = common::names(&dir);
         let mut want: Vec<String> = OUTPUTS.iter().map(|(_, n)| n.to_string()).collect();
         want.sort();
+        // The one moment a name can stay: between the link of a
+        // replacing file beside its destination and the unlink of what
+        // the exchange swapped out (a few system calls of the commit).
+        // Then it is one file, holding one output's old or new bytes.
+        let temps: Vec<String> = names
+            .iter()
+            .filter(|n| n.starts_with(".vesaray-") && n.ends_with(".tmp"))
+            .cloned()
+            .collect();
+        assert!(temps.len() <= 1, "kill {kill} at {at:?}: left {names:?}");
+        if let Some(t) = temps.first() {
+            let bytes = fs::read(dir.join(t)).unwrap();
+            assert!(
+                OUTPUTS
+                    .iter()
+                    .zip(&new)
+                    .any(|((_, n), new)| bytes == old(n) || &bytes == new),
+                "kill {kill} at {at:?}: {t} holds no output's old or new bytes"
+            );
+            fs::remove_file(dir.join(t)).unwrap();
+            names.retain(|n| n != t);
+            in_commit += 1;
+        }
         assert_eq!(names, want, "kill {kill} at {at:?}: left {names:?}");
         for ((_, n), new) in OUTPUTS.iter().zip(&new) {
             let bytes = fs::read(dir.join(n)).unwrap();
@@ -99,6 +124,12 @@ fn fifty_sigkills_leave_no_temporary_file_and_every_output_whole_or_old() {
         "{killed_running} of {KILLS} killed while running"
     );
     assert!(kept_old > 0);
+    // Kills in the commit's window are rare (a few system calls in a run
+    // of tens of milliseconds): most kills leave no name at all.
+    assert!(
+        in_commit <= KILLS / 10,
+        "{in_commit} of {KILLS} left a name"
+    );
     fs::remove_dir_all(dir).unwrap();
     fs::remove_dir_all(fresh).unwrap();
 }

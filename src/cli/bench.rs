@@ -85,27 +85,33 @@ const QUICK_RUNS: u32 = 3;
 /// `--quick`'s budget per path and scene, seconds.
 const QUICK_BUDGET: f64 = 0.5;
 
-/// Says, before the work, how long it will take: every path on every
-/// scene runs until `runs` runs or `budget` seconds, whichever comes
-/// first, so the whole takes at most the budgets plus the run under way
-/// as each one ends. For a person watching, as the progress bar: only
-/// when standard error is a terminal.
-fn announce(scenes: usize, paths: usize, runs: u32, budget: f64, quick: bool) {
+/// Says, before the work, how long it will take
+/// ([`bench::predict`]: each path timed once on Figure 1, the fast path
+/// on every scene, the others scaled by each scene's work). For a person
+/// watching, as the progress bar: only when standard error is a
+/// terminal.
+fn announce(scenes: &[BenchScene], paths: &[TracePath], repeats: &Repeats, quick: bool) {
     use std::io::IsTerminal;
     if !std::io::stderr().is_terminal() {
         return;
     }
-    let n = scenes * paths;
+    let n = scenes.len() * paths.len();
     let hint = if quick {
         ""
     } else {
         "; --quick looks in a few seconds"
     };
+    let Ok(total) = bench::predict(scenes, paths, repeats) else {
+        return;
+    };
     note(&format!(
-        "bench: {n} measurements ({scenes} scene(s) x {paths} path(s)), each at most {runs} runs \
-         and no new run after {budget} s: about {} s or less, plus one run each where a \
-         budget ends mid-run (the plain path on the large scenes: seconds){hint}",
-        round_seconds(n as f64 * budget)
+        "bench: {n} measurements ({} scene(s) x {} path(s)), each at most {} runs and no new \
+         run after {} s: about {} s{hint}",
+        scenes.len(),
+        paths.len(),
+        repeats.runs,
+        repeats.budget.as_secs_f64(),
+        round_seconds(total.as_secs_f64())
     ));
 }
 
@@ -236,12 +242,12 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     } else {
         (args.runs, args.budget)
     };
-    announce(scenes.len(), paths.len(), runs, budget, args.quick);
     let repeats = Repeats {
         runs: runs as usize,
         budget: Duration::from_secs_f64(budget),
         threads,
     };
+    announce(&scenes, &paths, &repeats, args.quick);
     if !args.json {
         out.line(&bench::table_header())?;
     }

@@ -1,8 +1,8 @@
-//! How long a `bench` run will take, said before it starts: each path is
-//! timed once on Figure 1, the fast path once on every scene, and the
-//! other paths (which test every object for every ray, as the listing
-//! does) scaled from Figure 1 by the cost model's estimate of each
-//! scene's work.
+//! How long a `bench` run will take, said before it starts: the plain
+//! path (which tests every object for every ray, as the listing does,
+//! and takes seconds a run on the large scenes) is timed once on Figure
+//! 1 and scaled by the cost model's estimate of each scene's work; the
+//! other paths, which are quicker, are timed once on every scene.
 
 use std::time::Duration;
 
@@ -33,8 +33,8 @@ pub fn time_of_runs(one: Duration, repeats: &Repeats) -> Duration {
 }
 
 /// The predicted time of [`super::measure`] on `scenes` and `paths`
-/// (the prediction's own timed runs, about 0.1 s, and work estimates,
-/// well under a second on the default scenes, not included).
+/// (the prediction's own timed runs and work estimates, about 2 s on the
+/// default scenes, not included).
 pub fn predict(
     scenes: &[BenchScene],
     paths: &[TracePath],
@@ -48,29 +48,23 @@ pub fn predict(
         CostModel::I486DX_33.seconds(&sampled_picture_work(scene, every))
     };
     let figure1_work = work(&figure1).max(f64::MIN_POSITIVE);
-    // One run of each path on Figure 1 (and of f64, the reference).
-    let mut on_figure1 = Vec::new();
-    for path in paths.iter().copied().chain([TracePath::F64]) {
-        let (t, _) = run_once(&figure1, &engine(path, threads))?;
-        on_figure1.push((path, t));
-    }
-    let scaled = |path: TracePath, ratio: f64| {
-        let t = on_figure1
-            .iter()
-            .find(|(p, _)| *p == path)
-            .map_or(Duration::ZERO, |(_, t)| *t);
-        t.mul_f64(ratio)
+    // The plain path is timed once on Figure 1 and scaled; it is the one
+    // that can take seconds a run.
+    let plain_on_figure1 = if paths.contains(&TracePath::Plain) {
+        run_once(&figure1, &engine(TracePath::Plain, threads))?.0
+    } else {
+        Duration::ZERO
     };
     let mut total = Duration::ZERO;
     for s in scenes {
-        let ratio = work(&s.scene) / figure1_work;
-        // The reference image: one f64 run.
-        total += scaled(TracePath::F64, ratio);
+        // The reference image: one f64 run, timed once here.
+        let reference = run_once(&s.scene, &engine(TracePath::F64, threads))?.0;
+        total += reference;
         for &path in paths {
-            let one = if path == TracePath::Fast {
-                run_once(&s.scene, &engine(path, threads))?.0
-            } else {
-                scaled(path, ratio)
+            let one = match path {
+                TracePath::Plain => plain_on_figure1.mul_f64(work(&s.scene) / figure1_work),
+                TracePath::F64 => reference,
+                _ => run_once(&s.scene, &engine(path, threads))?.0,
             };
             total += time_of_runs(one, repeats);
         }

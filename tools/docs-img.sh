@@ -9,9 +9,8 @@
 # docs/img/bench.png is drawn from the bench table in README.md
 # (`vesaray bench --from-table`), so it shows the numbers the README gives.
 # --bench runs `vesaray bench` first (about a minute and a half) and puts
-# its table into README.md, for a new measurement. The quirk crops and the window screenshot are not made here:
-# tests/quirks.rs checks the pixels the crops show, and play-mid-trace.png
-# needs a display.
+# its table into README.md, for a new measurement. The quirk crops are not
+# made here: tests/quirks.rs checks the pixels each crop shows.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 check=0
@@ -33,6 +32,18 @@ fi
 "$vesaray" render --png "$out/figure1.png" --screen-png "$out/figure1-screen.png" >/dev/null
 "$vesaray" testcard --mode 0x102 --screen-png "$out/testcard-0x102.png" >/dev/null
 "$vesaray" palette --sheet "$out/palette-sheet.png" >/dev/null 2>&1
+# play-mid-trace.png: the window half-way through Figure 1, which is what
+# `replay --at row:276` shows of a recording of `play`; the recording is
+# made on a private Xvfb display (so this needs Xvfb, as the window test).
+rec="$(mktemp -d)"
+Xvfb -displayfd 3 -screen 0 1024x768x24 3>"$rec/display" >/dev/null 2>&1 &
+xvfb=$!
+for _ in $(seq 100); do [ -s "$rec/display" ] && break; sleep 0.1; done
+DISPLAY=":$(cat "$rec/display")" "$vesaray" play --speed instant --hold 0 \
+    --record "$rec/fig1.rec" >/dev/null 2>&1 || { kill "$xvfb"; rm -rf "$rec"; exit 1; }
+kill "$xvfb"
+"$vesaray" replay "$rec/fig1.rec" --screen-png "$out/play-mid-trace.png" --at row:276 >/dev/null
+rm -rf "$rec"
 if [ "$bench" = 1 ] && [ "$check" = 0 ]; then
     table="$(mktemp)"
     "$vesaray" bench > "$table"
@@ -51,7 +62,7 @@ sed -n '/^scene  *path  *median_ms/,/^```/p' README.md | grep -v '^```' > "$tabl
 rm -f "$table"
 if [ "$check" = 1 ]; then
     status=0
-    for f in figure1.png figure1-screen.png testcard-0x102.png palette-sheet.png bench.png; do
+    for f in figure1.png figure1-screen.png testcard-0x102.png palette-sheet.png bench.png play-mid-trace.png; do
         if ! cmp -s "$out/$f" "docs/img/$f"; then
             echo "docs/img/$f is not what vesaray makes now: run tools/docs-img.sh" >&2
             status=1

@@ -12,14 +12,7 @@ use std::os::unix::ffi::{OsStrExt, OsStringExt};
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
 
-use vesaray::live::cost::{MeteredRows, WorkSlot};
-use vesaray::live::record::Recorder;
-use vesaray::ray::raytrace::{ray_trace, Ending};
-use vesaray::ray::trace::World;
-use vesaray::ray::RaySvga;
-use vesaray::run::output::PendingFile;
-use vesaray::scene::Scene;
-use vesaray::vesa::CardConfig;
+use vesaray::ray::raytrace::Ending;
 
 /// A name with a byte that is not UTF-8 and an escape sequence in it.
 fn odd(stem: &str, ext: &str) -> OsString {
@@ -62,19 +55,6 @@ fn os(words: &[&str]) -> Vec<OsString> {
     words.iter().map(OsString::from).collect()
 }
 
-/// The recording of Figure 1 that `play --record` writes.
-fn record(path: &Path) {
-    let scene = Scene::figure1();
-    let card = CardConfig::default();
-    let world: World<f32> = scene.world();
-    let slot = WorkSlot::default();
-    let file = PendingFile::create(path).unwrap();
-    let mut rec = Recorder::new(RaySvga::new(card), Some(file), card).with_work(slot.clone());
-    let mut rows = MeteredRows::new(&scene, &world, move |w| slot.set(Some(w)));
-    let summary = ray_trace(&scene.render, &mut rows, &mut rec, &mut (), Ending::File).unwrap();
-    rec.finish(summary.colors_used).unwrap();
-}
-
 /// The inputs under odd names in `dir`: a scene, a BIOS script and a
 /// recording.
 fn inputs(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
@@ -83,7 +63,7 @@ fn inputs(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
     let script = dir.join(odd("script", "bin"));
     std::fs::copy(common::fixture("bios/dac.bin"), &script).unwrap();
     let rec = dir.join(odd("run", "rec"));
-    record(&rec);
+    common::record_figure1(&rec, Ending::File);
     (scene, script, rec)
 }
 

@@ -19,7 +19,7 @@ use crate::vesa::CardConfig;
 mod plot;
 mod predict;
 pub use plot::{place_labels, plot, plot_size, PlotError, ERROR_FLOOR, PANEL_SIZE};
-pub use predict::{predict, time_of_runs};
+pub use predict::predict;
 
 /// The paths the bench runs, in report order.
 pub const BENCH_PATHS: [TracePath; 4] = [

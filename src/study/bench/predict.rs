@@ -20,7 +20,7 @@ const COUNTED_ROWS: u32 = 12;
 /// The time of `repeats` on a path whose one run takes `one`, as
 /// [`super::time_runs`] spends it: runs until `repeats.runs` runs, a new
 /// one started only while the budget lasts (at least one).
-pub fn time_of_runs(one: Duration, repeats: &Repeats) -> Duration {
+fn time_of_runs(one: Duration, repeats: &Repeats) -> Duration {
     let most = repeats.runs.max(1) as u32;
     if one.is_zero() {
         return Duration::ZERO;
